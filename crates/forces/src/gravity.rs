@@ -1,0 +1,48 @@
+//! Uniform gravity along -Y.
+
+use serde::{Deserialize, Serialize};
+
+use crate::parameter::{ParameterError, non_negative};
+
+/// Uniform gravity of magnitude `acceleration` along -Y (Y points up).
+///
+/// ```
+/// use vehsim_forces::Gravity;
+/// assert_eq!(Gravity::STANDARD.force(2.0), [0.0, -19.62, 0.0]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Gravity {
+    /// `g`, m/s².
+    pub acceleration: f64,
+}
+
+impl Gravity {
+    /// The paper's `g = 9.81 m/s²`.
+    pub const STANDARD: Gravity = Gravity { acceleration: 9.81 };
+
+    /// The weight of a mass `m` at its mass centre, global components.
+    #[inline]
+    pub fn force(&self, mass: f64) -> [f64; 3] {
+        [0.0, -mass * self.acceleration, 0.0]
+    }
+
+    /// Potential energy of a mass `m` whose mass centre is at height `y`, J.
+    pub fn potential_energy(&self, mass: f64, y: f64) -> f64 {
+        mass * self.acceleration * y
+    }
+
+    /// Checks that `g` is finite and non-negative.
+    ///
+    /// # Errors
+    /// When it is not.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        non_negative("gravity", self.acceleration)
+    }
+}
+
+impl Default for Gravity {
+    fn default() -> Self {
+        Self::STANDARD
+    }
+}

@@ -1,0 +1,240 @@
+//! Time integration of `ẋ = f(t, x)`, knowing nothing of mechanics.
+//!
+//! An [`OdeSystem`] says how long its state is and writes `f(t, x)` into a
+//! caller's buffer; it may also project the state back onto a manifold
+//! after each step (the Cartesian formulation's constraint projection).
+//! [`Rk4`] is the classical fourth-order Runge-Kutta method with a fixed
+//! step, the paper's integrator; its stage buffers are allocated once, so a
+//! step allocates nothing.
+//!
+//! ```
+//! use vehsim_integrate::{OdeSystem, Rk4};
+//!
+//! /// ẍ = -x as a first-order system.
+//! struct Oscillator;
+//! impl OdeSystem for Oscillator {
+//!     type Error = std::convert::Infallible;
+//!     fn dimension(&self) -> usize { 2 }
+//!     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+//!         dx[0] = x[1];
+//!         dx[1] = -x[0];
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let mut rk4 = Rk4::new(2);
+//! let mut x = [1.0, 0.0];
+//! let h = 0.01;
+//! for n in 0..628 {
+//!     rk4.step(&mut Oscillator, n as f64 * h, &mut x, h)?;
+//! }
+//! assert!((x[0] - (6.28f64).cos()).abs() < 1e-9);
+//! # Ok::<(), std::convert::Infallible>(())
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// A first-order system `ẋ = f(t, x)`: the seam between a time integrator and
+/// whatever it integrates.
+pub trait OdeSystem {
+    /// Why an evaluation can fail (a singular matrix, a non-physical state).
+    type Error;
+
+    /// The length of the state `x`.
+    fn dimension(&self) -> usize;
+
+    /// Writes `f(t, x)` into `dx` (both of length [`dimension`](Self::dimension)).
+    ///
+    /// # Errors
+    /// When `f` cannot be evaluated at `(t, x)`.
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error>;
+
+    /// Called with the state after every completed step, to project it back
+    /// onto the system's manifold (constraints); does nothing by default.
+    ///
+    /// # Errors
+    /// When the projection fails.
+    fn project(&mut self, _t: f64, _x: &mut [f64]) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// Which time integrator a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Classical fourth-order Runge-Kutta with a fixed step ([`Rk4`]).
+    #[default]
+    Rk4,
+}
+
+impl IntegratorKind {
+    /// The largest `h λ` on the negative real axis for which the method is
+    /// stable: a fixed step must keep `h ω < this` for the stiffest mode `ω`
+    /// (2.785 for classical RK4).
+    pub const fn stability_limit(self) -> f64 {
+        match self {
+            Self::Rk4 => 2.785,
+        }
+    }
+}
+
+/// The classical fourth-order Runge-Kutta method with a fixed step.
+///
+/// ```text
+/// k1 = f(t, x)
+/// k2 = f(t + h/2, x + h/2 k1)
+/// k3 = f(t + h/2, x + h/2 k2)
+/// k4 = f(t + h, x + h k3)
+/// x ← x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+/// ```
+///
+/// Four evaluations per step; after a step, [`start_derivative`](Self::start_derivative)
+/// still holds `k1`, the derivative at the step's starting state, so a caller
+/// recording `f` at every step's start needs no extra evaluation.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    stage: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Stage buffers for states of length `dimension`.
+    pub fn new(dimension: usize) -> Self {
+        let v = || vec![0.0; dimension];
+        Self { k1: v(), k2: v(), k3: v(), k4: v(), stage: v() }
+    }
+
+    /// Advances `x` from `t` to `t + h`, then lets the system project it.
+    ///
+    /// # Errors
+    /// The first failed evaluation or projection; `x` is then unchanged
+    /// (when an evaluation failed) or holds the unprojected new state.
+    ///
+    /// # Panics
+    /// If `x` does not have the length given to [`Rk4::new`].
+    pub fn step<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        x: &mut [f64],
+        h: f64,
+    ) -> Result<(), S::Error> {
+        assert_eq!(x.len(), self.k1.len(), "state length");
+        let half = 0.5 * h;
+        system.derivative(t, x, &mut self.k1)?;
+        axpy(&mut self.stage, x, half, &self.k1);
+        system.derivative(t + half, &self.stage, &mut self.k2)?;
+        axpy(&mut self.stage, x, half, &self.k2);
+        system.derivative(t + half, &self.stage, &mut self.k3)?;
+        axpy(&mut self.stage, x, h, &self.k3);
+        system.derivative(t + h, &self.stage, &mut self.k4)?;
+        let sixth = h / 6.0;
+        for (((xi, a), (b, c)), d) in
+            x.iter_mut().zip(&self.k1).zip(self.k2.iter().zip(&self.k3)).zip(&self.k4)
+        {
+            *xi += sixth * (a + 2.0 * (b + c) + d);
+        }
+        system.project(t + h, x)
+    }
+
+    /// `k1` of the last step: `f` at the state the step started from.
+    pub fn start_derivative(&self) -> &[f64] {
+        &self.k1
+    }
+}
+
+/// `out = x + a y`.
+#[inline]
+fn axpy(out: &mut [f64], x: &[f64], a: f64, y: &[f64]) {
+    for ((o, xi), yi) in out.iter_mut().zip(x).zip(y) {
+        *o = xi + a * yi;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth nonlinear test problem with a known solution:
+    /// `ẋ = -2 t x²`, `x(0) = 1`, so `x(t) = 1 / (1 + t²)`.
+    struct Rational;
+    impl OdeSystem for Rational {
+        type Error = std::convert::Infallible;
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+            dx[0] = -2.0 * t * x[0] * x[0];
+            Ok(())
+        }
+    }
+
+    fn error_at_two(steps: usize) -> f64 {
+        let h = 2.0 / steps as f64;
+        let mut rk4 = Rk4::new(1);
+        let mut x = [1.0];
+        for n in 0..steps {
+            rk4.step(&mut Rational, n as f64 * h, &mut x, h).unwrap();
+        }
+        (x[0] - 0.2).abs()
+    }
+
+    /// Fourth order: halving the step divides the error by about 16.
+    #[test]
+    fn rk4_converges_with_order_four() {
+        let errors: Vec<f64> = [20, 40, 80, 160].iter().map(|&n| error_at_two(n)).collect();
+        for pair in errors.windows(2) {
+            let ratio = pair[0] / pair[1];
+            assert!((14.0..18.5).contains(&ratio), "error ratio {ratio} (errors {errors:?})");
+        }
+        assert!(errors[3] < 1e-8);
+    }
+
+    /// `start_derivative` is `f` at the step's starting state.
+    #[test]
+    fn start_derivative_is_k1() {
+        let mut rk4 = Rk4::new(1);
+        let mut x = [0.5];
+        rk4.step(&mut Rational, 1.0, &mut x, 0.1).unwrap();
+        assert_eq!(rk4.start_derivative(), &[-2.0 * 1.0 * 0.25]);
+    }
+
+    /// A projection runs after the step, on the new state.
+    #[test]
+    fn projection_follows_each_step() {
+        struct Clamped;
+        impl OdeSystem for Clamped {
+            type Error = &'static str;
+            fn dimension(&self) -> usize {
+                1
+            }
+            fn derivative(&mut self, _: f64, _: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+                dx[0] = 1.0;
+                Ok(())
+            }
+            fn project(&mut self, _: f64, x: &mut [f64]) -> Result<(), Self::Error> {
+                x[0] = x[0].min(0.25);
+                Ok(())
+            }
+        }
+        let mut rk4 = Rk4::new(1);
+        let mut x = [0.0];
+        for _ in 0..5 {
+            rk4.step(&mut Clamped, 0.0, &mut x, 0.1).unwrap();
+        }
+        assert_eq!(x, [0.25]);
+    }
+
+    #[test]
+    fn rk4_stability_limit_is_on_the_real_axis() {
+        // |R(z)| = |1 + z + z²/2 + z³/6 + z⁴/24| crosses 1 at z ≈ -2.785.
+        let r = |z: f64| 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
+        let limit = IntegratorKind::Rk4.stability_limit();
+        assert!(r(-limit + 0.01).abs() < 1.0);
+        assert!(r(-limit - 0.01).abs() > 1.0);
+    }
+}
