@@ -1,0 +1,282 @@
+//! The model file: serde types that mirror the TOML a user writes.
+//!
+//! Every table rejects unknown keys, so a misspelt key is an error rather
+//! than a silently ignored line. Numbers are checked later, by
+//! [`Model::new`](crate::Model::new), which names the offending field.
+//!
+//! All geometry is given in the basebody's frame (origin at its mass
+//! centre, X forward, Y up) at the *reference configuration*: the basebody
+//! at the origin and every joint variable zero. Vectors are `[x, y]` or
+//! `[x, y, z]`.
+
+use serde::{Deserialize, Serialize};
+use vehsim_forces::{AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire};
+use vehsim_integrate::IntegratorKind;
+use vehsim_kinematics::JointKind;
+
+use crate::ModelError;
+
+/// A whole model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelDescription {
+    /// A short name, used in output and plots.
+    pub name: String,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Gravitational acceleration along -Y, m/s².
+    #[serde(default = "standard_gravity")]
+    pub gravity: f64,
+    /// The bodies; exactly one is the basebody.
+    pub bodies: Vec<BodyDescription>,
+    /// The joints, one per body other than the basebody.
+    #[serde(default)]
+    pub joints: Vec<JointDescription>,
+    /// Springs along joints.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub springs: Vec<SpringDescription>,
+    /// Dampers along joints.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dampers: Vec<DamperDescription>,
+    /// Tires on bodies.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tires: Vec<TireDescription>,
+    /// The road under the tires.
+    #[serde(default)]
+    pub road: RoadDescription,
+    /// How to run the model.
+    pub run: RunDescription,
+}
+
+impl ModelDescription {
+    /// Parses a model file's text. Only the shape is checked here (unknown
+    /// keys, missing fields, wrong types); [`Model::new`](crate::Model::new)
+    /// checks the numbers and names.
+    ///
+    /// # Errors
+    /// [`ModelError::Syntax`] with the line and column of the mistake.
+    pub fn from_toml(text: &str) -> Result<Self, ModelError> {
+        toml::from_str(text).map_err(|e| ModelError::syntax(text, &e))
+    }
+
+    /// Writes the description as TOML that [`from_toml`](Self::from_toml)
+    /// reads back to an equal description.
+    ///
+    /// # Errors
+    /// When a value cannot be written as TOML.
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string(self)
+    }
+}
+
+fn standard_gravity() -> f64 {
+    9.81
+}
+
+/// A rigid body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyDescription {
+    /// Unique name.
+    pub name: String,
+    /// True for the one moving basebody (the chassis).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub basebody: bool,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Moment of inertia about the mass centre, about Z, kg·m².
+    pub inertia: f64,
+    /// The mass centre at the reference configuration (not for the
+    /// basebody, whose frame is at its mass centre). Default: the point of
+    /// the body's joint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_centre: Option<Vec<f64>>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// The two joint kinds, as written in a model file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointKindDescription {
+    /// Rotation about the axis (ε = 0).
+    Revolute,
+    /// Translation along the axis (ε = 1).
+    Translational,
+}
+
+impl From<JointKindDescription> for JointKind {
+    fn from(k: JointKindDescription) -> Self {
+        match k {
+            JointKindDescription::Revolute => JointKind::Revolute,
+            JointKindDescription::Translational => JointKind::Translational,
+        }
+    }
+}
+
+/// A joint: `child` moves relative to `parent`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointDescription {
+    /// Unique name.
+    pub name: String,
+    /// Revolute or translational.
+    pub kind: JointKindDescription,
+    /// The body it hangs from.
+    pub parent: String,
+    /// The body it carries.
+    pub child: String,
+    /// A point on the joint axis (the attachment point on the parent), at
+    /// the reference configuration.
+    pub point: Vec<f64>,
+    /// The axis: along Z for a revolute joint (the default), in the X-Y
+    /// plane for a translational one. The joint variable grows along it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<Vec<f64>>,
+    /// The name of the joint variable in outputs. Default: `d_K`
+    /// (translational) or `phi_K` (revolute), with `K` the 1-based position
+    /// of the child in the list of bodies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coordinate: Option<String>,
+}
+
+/// A bilinear spring along a joint's variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringDescription {
+    /// A name for messages (default: `springs[K]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The joint it acts along.
+    pub joint: String,
+    /// Stiffness within the knee, N/m (N·m/rad on a revolute joint).
+    pub stiffness: f64,
+    /// The joint variable at which the spring is relaxed, m (rad).
+    pub free_length: f64,
+    /// The deformation beyond which the stiffness changes (none: linear).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knee: Option<f64>,
+    /// Stiffness beyond the knee over stiffness within it (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_ratio: Option<f64>,
+}
+
+impl SpringDescription {
+    /// The force law.
+    pub fn law(&self) -> BilinearSpring {
+        BilinearSpring {
+            stiffness: self.stiffness,
+            free_length: self.free_length,
+            knee: self.knee,
+            stiffness_ratio: self.stiffness_ratio.unwrap_or(1.0),
+        }
+    }
+}
+
+/// An asymmetric damper along a joint's variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperDescription {
+    /// A name for messages (default: `dampers[K]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The joint it acts along.
+    pub joint: String,
+    /// Coefficient in rebound (extension), N·s/m.
+    pub rebound: f64,
+    /// Coefficient in compression, N·s/m.
+    pub compression: f64,
+}
+
+impl DamperDescription {
+    /// The force law.
+    pub fn law(&self) -> AsymmetricDamper {
+        AsymmetricDamper { rebound: self.rebound, compression: self.compression }
+    }
+}
+
+/// A point-follower tire on a body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TireDescription {
+    /// A name for messages (default: `tires[K]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The body carrying the wheel.
+    pub body: String,
+    /// The wheel centre at the reference configuration (default: the
+    /// body's mass centre).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<Vec<f64>>,
+    /// Radius, m.
+    pub radius: f64,
+    /// Radial stiffness, N/m.
+    pub stiffness: f64,
+    /// Radial damping, N·s/m.
+    pub damping: f64,
+}
+
+impl TireDescription {
+    /// The force law.
+    pub fn law(&self) -> PointFollowerTire {
+        PointFollowerTire { radius: self.radius, stiffness: self.stiffness, damping: self.damping }
+    }
+}
+
+/// The road profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RoadDescription {
+    /// `h = 0`.
+    Flat {},
+    /// One haversine bump: `h = H/2 (1 - cos(2π (x - start) / length))` on
+    /// `[start, start + length]`.
+    Bump {
+        /// Peak height `H`, m.
+        height: f64,
+        /// Length, m.
+        length: f64,
+        /// Where it starts, m.
+        start: f64,
+    },
+    /// A measured profile: `(distance, height)` points, inline or from a
+    /// CSV file (relative to the model file).
+    Table {
+        /// A CSV file of two columns, distance and height.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
+        /// The points, inline.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        points: Option<Vec<[f64; 2]>>,
+        /// Linear (default) or cubic.
+        #[serde(default)]
+        interpolation: Interpolation,
+    },
+}
+
+impl Default for RoadDescription {
+    fn default() -> Self {
+        Self::Flat {}
+    }
+}
+
+/// The run: initial state, step, duration and integrator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunDescription {
+    /// Initial forward speed of every body, m/s (`ẋ_B`).
+    pub speed: f64,
+    /// Initial `x_B`, m (the vehicle starts at rest in static equilibrium there).
+    #[serde(default)]
+    pub start_x: f64,
+    /// Fixed time step, s.
+    pub step: f64,
+    /// Duration, s.
+    pub end_time: f64,
+    /// The integrator.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+}

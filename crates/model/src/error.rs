@@ -1,0 +1,100 @@
+//! Why a model description is not a valid model.
+
+use vehsim_topology::TopologyError;
+
+/// A mistake in a model description. Each message is one line that names
+/// the body, joint, element or field at fault and what is expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// The text is not valid TOML, or does not have the model's shape
+    /// (an unknown key, a missing field, a wrong type).
+    #[error("line {line}, column {column}: {message}")]
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser says.
+        message: String,
+    },
+    /// A number or vector out of range.
+    #[error("{location}: {field} must be {expected}, got {value}")]
+    Field {
+        /// Which body, joint, element or table (e.g. `body 'front_wheel'`).
+        location: String,
+        /// The field name, as in the file.
+        field: String,
+        /// What is allowed.
+        expected: String,
+        /// What was given.
+        value: String,
+    },
+    /// The bodies and joints do not form a tree on one basebody.
+    #[error(transparent)]
+    Topology(#[from] TopologyError),
+    /// The joint geometry is unusable (names the joint).
+    #[error(transparent)]
+    Kinematics(#[from] vehsim_kinematics::KinematicsError),
+    /// A spring or damper names a joint that does not exist.
+    #[error("{element}: there is no joint named '{joint}'")]
+    UnknownJoint {
+        /// The element (e.g. `spring 'front_spring'`).
+        element: String,
+        /// The name that matches no joint.
+        joint: String,
+    },
+    /// A tire names a body that does not exist.
+    #[error("{element}: there is no body named '{body}'")]
+    UnknownBody {
+        /// The element (e.g. `tire 'front_tire'`).
+        element: String,
+        /// The name that matches no body.
+        body: String,
+    },
+    /// A joint that cannot be built as described.
+    #[error("joint '{joint}': {problem}")]
+    Joint {
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A generalized coordinate name that cannot be used.
+    #[error("coordinate '{name}': {problem}")]
+    Coordinate {
+        /// The name.
+        name: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The road profile is unusable.
+    #[error("road: {0}")]
+    Road(String),
+}
+
+impl ModelError {
+    /// A [`ModelError::Field`] for `value`.
+    pub(crate) fn field(
+        location: impl Into<String>,
+        field: impl Into<String>,
+        expected: impl Into<String>,
+        value: impl ToString,
+    ) -> Self {
+        Self::Field {
+            location: location.into(),
+            field: field.into(),
+            expected: expected.into(),
+            value: value.to_string(),
+        }
+    }
+
+    /// A [`ModelError::Syntax`] from a TOML error, located in `text`.
+    pub(crate) fn syntax(text: &str, error: &toml::de::Error) -> Self {
+        let offset = error.span().map_or(0, |s| s.start).min(text.len());
+        let before = &text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        let message = error.message().replace('\n', " ").trim().to_owned();
+        Self::Syntax { line, column, message }
+    }
+}

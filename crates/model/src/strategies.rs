@@ -1,0 +1,165 @@
+//! Random valid models as proptest strategies (feature `proptest`), for
+//! property tests of the formulations: random trees (branching, depth,
+//! both joint kinds) with random masses, inertias, mass centres, springs,
+//! dampers and tires, built through [`ModelDescription`] like a model file.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+use vehsim_integrate::IntegratorKind;
+use vehsim_kinematics::strategies::parents;
+
+use crate::{
+    BodyDescription, DamperDescription, JointDescription, JointKindDescription, Model,
+    ModelDescription, RoadDescription, RunDescription, SpringDescription, TireDescription,
+};
+
+#[derive(Debug, Clone)]
+struct RandomBody {
+    mass: f64,
+    inertia: f64,
+    revolute: bool,
+    point: [f64; 2],
+    angle: f64,
+    centre_offset: [f64; 2],
+    spring: Option<(f64, f64, Option<f64>)>,
+    damper: Option<(f64, f64)>,
+    tire: bool,
+}
+
+fn random_body() -> impl Strategy<Value = RandomBody> {
+    (
+        (1.0..200.0f64, 0.05..20.0f64, any::<bool>()),
+        ([-1.5..1.5f64, -1.0..0.5f64], -3.1..3.1f64, [-0.5..0.5f64, -0.5..0.5f64]),
+        prop::option::of((1e3..1e5f64, -0.3..0.3f64, prop::option::of(0.05..0.3f64))),
+        prop::option::of((0.0..3e3f64, 0.0..5e3f64)),
+        any::<bool>(),
+    )
+        .prop_map(
+            |((mass, inertia, revolute), (point, angle, centre_offset), spring, damper, tire)| {
+                RandomBody {
+                    mass,
+                    inertia,
+                    revolute,
+                    point,
+                    angle,
+                    centre_offset,
+                    spring,
+                    damper,
+                    tire,
+                }
+            },
+        )
+}
+
+/// A random planar model of up to `max_bodies` bodies, every one with its
+/// own random inertia and force elements; the road is flat or one bump.
+pub fn planar_model(max_bodies: usize) -> impl Strategy<Value = Model> {
+    parents(max_bodies).prop_flat_map(|parents| {
+        let n = parents.len();
+        (
+            prop::collection::vec(random_body(), n),
+            (100.0..2000.0f64, 50.0..5000.0f64),
+            any::<bool>(),
+        )
+            .prop_map(move |(bodies, base, bump)| model_from(&parents, &bodies, base, bump))
+    })
+}
+
+fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: bool) -> Model {
+    let name = |k: usize| format!("b{k}");
+    let mut d = ModelDescription {
+        name: "random".into(),
+        description: String::new(),
+        gravity: 9.81,
+        bodies: vec![BodyDescription {
+            name: name(0),
+            basebody: true,
+            mass: base.0,
+            inertia: base.1,
+            mass_centre: None,
+        }],
+        joints: Vec::new(),
+        springs: Vec::new(),
+        dampers: Vec::new(),
+        tires: Vec::new(),
+        road: if bump {
+            RoadDescription::Bump { height: 0.1, length: 1.2, start: 0.5 }
+        } else {
+            RoadDescription::Flat {}
+        },
+        run: RunDescription {
+            speed: 4.0,
+            start_x: 0.0,
+            step: 1e-3,
+            end_time: 1.0,
+            integrator: IntegratorKind::Rk4,
+        },
+    };
+    // Reference points accumulate down each chain so deep trees spread out.
+    let mut points = vec![[0.0, 0.0]];
+    for (k, (b, &p)) in bodies.iter().zip(parents).enumerate() {
+        let child = k + 1;
+        let point = [points[p][0] + b.point[0], points[p][1] + b.point[1]];
+        points.push(point);
+        d.bodies.push(BodyDescription {
+            name: name(child),
+            basebody: false,
+            mass: b.mass,
+            inertia: b.inertia,
+            mass_centre: Some(vec![point[0] + b.centre_offset[0], point[1] + b.centre_offset[1]]),
+        });
+        let joint = format!("j{child}");
+        d.joints.push(JointDescription {
+            name: joint.clone(),
+            kind: if b.revolute {
+                JointKindDescription::Revolute
+            } else {
+                JointKindDescription::Translational
+            },
+            parent: name(p),
+            child: name(child),
+            point: point.to_vec(),
+            axis: (!b.revolute).then(|| vec![b.angle.cos(), b.angle.sin()]),
+            coordinate: None,
+        });
+        if let Some((stiffness, free_length, knee)) = b.spring {
+            d.springs.push(SpringDescription {
+                name: None,
+                joint: joint.clone(),
+                stiffness,
+                free_length,
+                knee,
+                stiffness_ratio: knee.map(|_| 3.0),
+            });
+        }
+        if let Some((rebound, compression)) = b.damper {
+            d.dampers.push(DamperDescription {
+                name: None,
+                joint: joint.clone(),
+                rebound,
+                compression,
+            });
+        }
+        if b.tire {
+            d.tires.push(TireDescription {
+                name: None,
+                body: name(child),
+                point: Some(point.to_vec()),
+                radius: 0.3,
+                stiffness: 2e5,
+                damping: 500.0,
+            });
+        }
+    }
+    Model::new(d, Path::new(".")).expect("random models are valid by construction")
+}
+
+/// A random model and a random state of it: generalized positions and
+/// velocities (basebody within ±2 m and any angle, joints within ±1).
+pub fn model_and_state(max_bodies: usize) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
+    planar_model(max_bodies).prop_flat_map(|m| {
+        let s = vehsim_kinematics::strategies::state(m.tree());
+        (Just(m), s).prop_map(|(m, (q, v))| (m, q, v))
+    })
+}

@@ -1,0 +1,121 @@
+//! The `vehsim` command line: argument parsing and the commands.
+//!
+//! [`run`] is the whole program behind `main`, writing to the streams it is
+//! given so tests can drive it. Usage errors exit with 2, failures with 1,
+//! each as one line on the error stream; nothing panics on bad input.
+
+mod model;
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::Error;
+
+/// Multibody vehicle dynamics: the four formulations of "Comparative study
+/// of dynamic analysis techniques in vehicle simulation", on the paper's
+/// vehicle or your own.
+#[derive(Debug, Parser)]
+#[command(name = "vehsim", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print or check model files.
+    Model {
+        #[command(subcommand)]
+        action: ModelAction,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum ModelAction {
+    /// Print the embedded default model (the paper's vehicle) as TOML.
+    Default,
+    /// Validate a model file ('-' reads standard input) and print a one-line summary.
+    Check {
+        /// The model file.
+        file: PathBuf,
+    },
+}
+
+/// Runs `vehsim` with the process's arguments and streams.
+pub fn main() -> ExitCode {
+    let stdout = std::io::stdout();
+    let stderr = std::io::stderr();
+    ExitCode::from(run(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock()))
+}
+
+/// Runs `vehsim` with `args` (the program name first), writing results to
+/// `out` and messages to `err`; returns the exit code (0 success, 1
+/// failure, 2 usage error).
+pub fn run<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = write!(out, "{}", e.render());
+            return 0;
+        }
+        Err(e) => {
+            let _ = writeln!(err, "vehsim: {}", one_line_usage_error(&e.render().to_string()));
+            return 2;
+        }
+    };
+    let result = match cli.command {
+        Command::Model { action: ModelAction::Default } => model::print_default(out),
+        Command::Model { action: ModelAction::Check { file } } => model::check(&file, out),
+    };
+    match result {
+        Ok(()) => 0,
+        // A closed pipe (`vehsim ... | head`) is not a failure.
+        Err(CliError::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        Err(e) => {
+            let _ = writeln!(err, "vehsim: error: {e}");
+            1
+        }
+    }
+}
+
+/// Clap's multi-line usage error as one line: the message, any tip, and
+/// where to look for help.
+fn one_line_usage_error(text: &str) -> String {
+    let mut message = String::new();
+    let mut tips = String::new();
+    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if let Some(tip) = line.strip_prefix("tip:") {
+            tips.push_str(&format!(" ({})", tip.trim()));
+        } else {
+            if !message.is_empty() {
+                message.push(' ');
+            }
+            message.push_str(line);
+        }
+    }
+    if message.is_empty() {
+        message.push_str("error: invalid arguments");
+    }
+    format!("{message}{tips}; see 'vehsim --help'")
+}
+
+/// A command's failure.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error(transparent)]
+    Vehsim(#[from] Error),
+    #[error("cannot write output: {0}")]
+    Output(#[from] std::io::Error),
+}

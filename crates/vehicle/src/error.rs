@@ -1,0 +1,32 @@
+//! The facade's errors: everything a command can fail with.
+
+use std::path::PathBuf;
+
+/// Why a vehsim command failed. The CLI prints it as one line.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A model file is not a valid model.
+    #[error("{}: {source}", path.display())]
+    Model {
+        /// The file.
+        path: PathBuf,
+        /// The first mistake in it.
+        source: vehsim_model::ModelError,
+    },
+    /// Output could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// Where.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,33 @@
+//! vehsim: multibody vehicle dynamics with the four formulations of
+//! "Comparative study of dynamic analysis techniques in vehicle simulation".
+//!
+//! This crate is the facade: it ships the paper's vehicle as the default
+//! model ([`paper_vehicle`]), loads users' model files ([`load_model`]) and
+//! holds the `vehsim` command-line tool. The work is done in the layers
+//! below, which can be used on their own:
+//!
+//! | crate | job |
+//! |---|---|
+//! | [`vehsim_topology`] | bodies and joints as a rooted tree, the path matrix π (Eq. 8) |
+//! | [`vehsim_kinematics`] | DH frames, outward recursions, `T` and `Ṫ q̇` (Eqs. 10-13, 28-30) |
+//! | [`vehsim_forces`] | spring, damper, tire, gravity, roads |
+//! | [`vehsim_integrate`] | the `OdeSystem` seam and RK4 |
+//! | [`vehsim_model`] | the validated model, applied forces, equilibrium, the `Formulation` trait |
+//!
+//! ```
+//! let model = vehsim::paper_vehicle();
+//! assert_eq!(model.coordinates(), ["x_B", "y_B", "theta_B", "d_2", "d_3"]);
+//! assert_eq!(model.topology().path_matrix().to_string(), "[[1,0,0],[1,1,0],[1,0,1]]");
+//! ```
+
+pub mod cli;
+mod error;
+mod models;
+
+pub use error::Error;
+pub use models::{PAPER_VEHICLE_TOML, load_model, model_or_default, paper_vehicle};
+pub use vehsim_forces as forces;
+pub use vehsim_integrate as integrate;
+pub use vehsim_kinematics as kinematics;
+pub use vehsim_model as model;
+pub use vehsim_topology as topology;

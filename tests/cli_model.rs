@@ -1,0 +1,135 @@
+//! `vehsim model default` and `vehsim model check`, run as a user runs them.
+
+use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
+
+const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
+
+#[test]
+fn default_model_checks_with_five_dof_and_the_path_matrix() {
+    let dir = TempDir::new("cli-model");
+    let printed = run_vehsim(&["model", "default"], dir.path(), b"");
+    assert!(printed.status.success(), "{}", stderr(&printed));
+    let checked = run_vehsim(&["model", "check", "-"], dir.path(), &printed.stdout);
+    assert!(checked.status.success(), "{}", stderr(&checked));
+    assert_eq!(
+        stdout(&checked).trim(),
+        "paper-vehicle: 3 bodies, 2 joints, 5 degrees of freedom (x_B, y_B, theta_B, d_2, d_3), path matrix [[1,0,0],[1,1,0],[1,0,1]]"
+    );
+    // The shipped file itself checks the same.
+    let file = dir.write("paper.toml", PAPER);
+    let checked = run_vehsim(&["model", "check", file.to_str().unwrap()], dir.path(), b"");
+    assert!(stdout(&checked).contains("5 degrees of freedom"));
+}
+
+/// Every listed bad model: a one-line error naming the culprit, exit code 1.
+#[test]
+fn bad_models_give_one_line_errors_and_a_failing_exit() {
+    let dir = TempDir::new("cli-bad-model");
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "mass = 118.5",
+            "mass = -118.5",
+            "body 'front_wheel': mass must be a positive finite number, got -118.5",
+        ),
+        (
+            "mass = 118.5",
+            "mass = 0.0",
+            "body 'front_wheel': mass must be a positive finite number, got 0",
+        ),
+        (
+            "inertia = 1.333",
+            "inertia = 0.0",
+            "body 'front_wheel': inertia must be a positive finite number, got 0",
+        ),
+        (
+            "axis = [0.0, -1.0]",
+            "axis = [0.0, 0.0]",
+            "joint 'front_strut': the axis [0, 0, 0] has zero length",
+        ),
+        (
+            "mass = 1427.25",
+            "mass = nan",
+            "body 'chassis': mass must be a positive finite number, got NaN",
+        ),
+        (
+            "joint = \"front_strut\"\nstiffness",
+            "joint = \"front_strutt\"\nstiffness",
+            "spring 'front_spring': there is no joint named 'front_strutt'",
+        ),
+        (
+            "body = \"rear_wheel\"",
+            "body = \"rear_wheell\"",
+            "tire 'rear_tire': there is no body named 'rear_wheell'",
+        ),
+        (
+            "child = \"rear_wheel\"",
+            "child = \"spare_wheel\"",
+            "joint 'rear_strut' refers to unknown body 'spare_wheel'",
+        ),
+        (
+            "child = \"rear_wheel\"",
+            "child = \"front_wheel\"",
+            "body 'front_wheel' has two parents (joints 'front_strut' and 'rear_strut')",
+        ),
+        (
+            "parent = \"chassis\"\nchild = \"rear_wheel\"",
+            "parent = \"rear_wheel\"\nchild = \"rear_wheel\"",
+            "joint 'rear_strut' connects body 'rear_wheel' to itself",
+        ),
+        ("basebody = true\n", "", "no basebody: exactly one body must be marked as the basebody"),
+        (
+            "name = \"rear_wheel\"\n",
+            "name = \"rear_wheel\"\nbasebody = true\n",
+            "several basebodies (chassis, rear_wheel)",
+        ),
+        (
+            "name = \"rear_wheel\"\nmass",
+            "name = \"front_wheel\"\nmass",
+            "duplicate body name 'front_wheel'",
+        ),
+        ("name = \"rear_strut\"", "name = \"front_strut\"", "duplicate joint name 'front_strut'"),
+    ];
+    for (from, to, expected) in cases {
+        assert!(PAPER.contains(from), "edit does not apply: {from}");
+        let file = dir.write("bad.toml", &PAPER.replacen(from, to, 1));
+        let out = run_vehsim(&["model", "check", "bad.toml"], dir.path(), b"");
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{from} -> {to}: {err}");
+        assert!(out.stdout.is_empty());
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(err.starts_with("vehsim: error: bad.toml: "), "{err}");
+        assert!(err.contains(expected), "{from} -> {to}\n  got: {err}\n  want: {expected}");
+        let _ = file;
+    }
+    // A body that no joint reaches.
+    let detached = PAPER.replacen(
+        "[[joints]]",
+        "[[bodies]]\nname = \"spare_wheel\"\nmass = 20.0\ninertia = 1.0\n\n[[joints]]",
+        1,
+    );
+    dir.write("detached.toml", &detached);
+    let out = run_vehsim(&["model", "check", "detached.toml"], dir.path(), b"");
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        stderr(&out).trim(),
+        "vehsim: error: detached.toml: body 'spare_wheel' is not connected to the basebody 'chassis' (no joint names it as child)"
+    );
+}
+
+#[test]
+fn missing_files_and_usage_errors() {
+    let dir = TempDir::new("cli-usage");
+    let out = run_vehsim(&["model", "check", "nowhere.toml"], dir.path(), b"");
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        stderr(&out).trim(),
+        "vehsim: error: cannot read nowhere.toml: No such file or directory (os error 2)"
+    );
+    let out = run_vehsim(&["model", "chek"], dir.path(), b"");
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr(&out).lines().count(), 1);
+    assert!(stderr(&out).contains("unrecognized subcommand 'chek'"));
+    let out = run_vehsim(&["model", "check"], dir.path(), b"");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("<FILE>"));
+}
