@@ -1,0 +1,364 @@
+//! Allocation-free dense solves for the formulations of vehsim.
+//!
+//! Matrices are column-major `n × n` slices (the storage of nalgebra's
+//! `DMatrix`), factored in place. Which code runs depends on the size, as
+//! measured on this project's machines (`benches/linear_solvers.rs`,
+//! `docs/performance.md`): below [`FAER_FROM`] unknowns the short loops of
+//! this crate win (no dispatch, no blocking, everything in cache); from
+//! there on faer's blocked, vectorized factorizations do.
+//!
+//! - [`SpdSolver`]: symmetric positive definite systems (`Tᵀ M T q̈ = b`,
+//!   the Schur complement `Φ_Q M⁻¹ Φ_Qᵀ λ = c`) by Cholesky `L Lᵀ`;
+//! - [`LuSolver`]: general square systems (the augmented matrix of the
+//!   paper's Eq. 2) by LU with partial pivoting.
+//!
+//! ```
+//! use vehsim_linalg::SpdSolver;
+//!
+//! // [4 2; 2 3] x = [2; 1]  →  x = [0.5, 0]
+//! let mut a = [4.0, 2.0, 2.0, 3.0];
+//! let mut b = [2.0, 1.0];
+//! SpdSolver::new(2).solve_in_place(&mut a, &mut b)?;
+//! assert!((b[0] - 0.5).abs() < 1e-15 && b[1].abs() < 1e-15);
+//! # Ok::<(), vehsim_linalg::SingularMatrix>(())
+//! ```
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::linalg::lu::partial_pivoting as plu;
+use faer::{MatMut, Par};
+
+/// From this many unknowns on, faer factors the system; below, the loops of
+/// this crate do. Measured (`benches/linear_solvers.rs`): at 35 unknowns
+/// the loops take 5.7 µs and faer 7.1 µs, at 67 the loops 25.5 µs and faer
+/// 21.9 µs (Cholesky and solve).
+pub const FAER_FROM: usize = 64;
+
+/// A matrix that cannot be factored: not positive definite (Cholesky) or
+/// singular (LU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the matrix is singular or not positive definite (pivot {pivot})")]
+pub struct SingularMatrix {
+    /// The first pivot that failed.
+    pub pivot: usize,
+}
+
+/// Cholesky `A = L Lᵀ` of a symmetric positive definite column-major
+/// `n × n` matrix, in place: the lower triangle becomes `L` (the strict
+/// upper triangle is not read).
+///
+/// # Errors
+/// At the first pivot that is not positive (or not finite).
+pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), SingularMatrix> {
+    assert_eq!(a.len(), n * n, "matrix storage");
+    // Left-looking by columns ("jki"): column j of L is column j of A minus
+    // l_jk times column k of L for every k < j; the inner loops run down
+    // contiguous columns.
+    for j in 0..n {
+        let (done, rest) = a.split_at_mut(j * n);
+        let column = &mut rest[j..n];
+        for k in 0..j {
+            let lk = &done[k * n + j..k * n + n];
+            let ljk = lk[0];
+            for (c, l) in column.iter_mut().zip(lk) {
+                *c -= l * ljk;
+            }
+        }
+        let d = column[0];
+        if d.is_nan() || d <= 0.0 {
+            return Err(SingularMatrix { pivot: j });
+        }
+        let d = d.sqrt();
+        let inv = 1.0 / d;
+        column[0] = d;
+        for c in &mut column[1..] {
+            *c *= inv;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L Lᵀ x = b` in place, with `L` from [`cholesky_in_place`].
+pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    assert_eq!(b.len(), n, "right-hand side");
+    // L y = b, by columns: once y_k is known, subtract it times column k.
+    for k in 0..n {
+        let column = &l[k * n + k..k * n + n];
+        let yk = b[k] / column[0];
+        b[k] = yk;
+        for (bi, lik) in b[k + 1..].iter_mut().zip(&column[1..]) {
+            *bi -= lik * yk;
+        }
+    }
+    // Lᵀ x = y: row i of Lᵀ is column i of L.
+    for i in (0..n).rev() {
+        let column = &l[i * n + i..i * n + n];
+        let s: f64 = column[1..].iter().zip(&b[i + 1..]).map(|(l, x)| l * x).sum();
+        b[i] = (b[i] - s) / column[0];
+    }
+}
+
+/// LU with partial pivoting `P A = L U` of a column-major `n × n` matrix,
+/// in place (`L` unit lower, below the diagonal; `U` on and above it);
+/// `pivots[k]` is the row swapped with row `k` at step `k`.
+///
+/// # Errors
+/// At the first zero (or non-finite) pivot.
+pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), SingularMatrix> {
+    assert_eq!(a.len(), n * n, "matrix storage");
+    assert_eq!(pivots.len(), n, "pivots");
+    for k in 0..n {
+        let column = &a[k * n..k * n + n];
+        let p = (k..n).fold(k, |p, i| if column[i].abs() > column[p].abs() { i } else { p });
+        pivots[k] = p;
+        let pivot = column[p];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return Err(SingularMatrix { pivot: k });
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(j * n + k, j * n + p);
+            }
+        }
+        let inv = 1.0 / pivot;
+        for x in &mut a[k * n + k + 1..k * n + n] {
+            *x *= inv;
+        }
+        // Right-looking update of the trailing columns, contiguous in i.
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let multipliers = &left[k * n + k + 1..k * n + n];
+        for column in right.chunks_exact_mut(n) {
+            let akj = column[k];
+            if akj != 0.0 {
+                for (x, m) in column[k + 1..].iter_mut().zip(multipliers) {
+                    *x -= m * akj;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves `A x = b` in place with the factors of [`lu_in_place`].
+pub fn lu_solve(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap(k, p);
+    }
+    // L y = P b (unit diagonal), by columns.
+    for k in 0..n {
+        let yk = b[k];
+        for (bi, lik) in b[k + 1..].iter_mut().zip(&lu[k * n + k + 1..k * n + n]) {
+            *bi -= lik * yk;
+        }
+    }
+    // U x = y, by columns from the last.
+    for k in (0..n).rev() {
+        let xk = b[k] / lu[k * n + k];
+        b[k] = xk;
+        for (bi, uik) in b[..k].iter_mut().zip(&lu[k * n..k * n + k]) {
+            *bi -= uik * xk;
+        }
+    }
+}
+
+/// Solves symmetric positive definite systems of one size, allocation-free
+/// after construction: this crate's Cholesky below [`FAER_FROM`] unknowns,
+/// faer's blocked `L Lᵀ` (sequential) from there on.
+pub struct SpdSolver {
+    n: usize,
+    faer: Option<MemBuffer>,
+}
+
+impl SpdSolver {
+    /// A solver for `n × n` systems (faer's scratch space allocated here).
+    pub fn new(n: usize) -> Self {
+        let faer = (n >= FAER_FROM).then(|| {
+            MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+                n,
+                Par::Seq,
+                Default::default(),
+            ))
+        });
+        Self { n, faer }
+    }
+
+    /// The system size.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True for the 0 × 0 system.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Factors the column-major `a` in place and overwrites `b` with the
+    /// solution of `a x = b`.
+    ///
+    /// # Errors
+    /// When `a` is not positive definite.
+    pub fn solve_in_place(&mut self, a: &mut [f64], b: &mut [f64]) -> Result<(), SingularMatrix> {
+        let n = self.n;
+        match &mut self.faer {
+            None => {
+                cholesky_in_place(a, n)?;
+                cholesky_solve(a, n, b);
+            }
+            Some(buffer) => {
+                let stack = MemStack::new(buffer);
+                let mut m = MatMut::from_column_major_slice_mut(a, n, n);
+                llt::factor::cholesky_in_place(
+                    m.as_mut(),
+                    Default::default(),
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .map_err(|e| match e {
+                    llt::factor::LltError::NonPositivePivot { index } => {
+                        SingularMatrix { pivot: index }
+                    }
+                })?;
+                let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+                llt::solve::solve_in_place(m.as_ref(), rhs, Par::Seq, stack);
+            }
+        }
+        if b.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(SingularMatrix { pivot: n }) }
+    }
+}
+
+impl std::fmt::Debug for SpdSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpdSolver").field("n", &self.n).field("faer", &self.faer.is_some()).finish()
+    }
+}
+
+impl Clone for SpdSolver {
+    fn clone(&self) -> Self {
+        Self::new(self.n)
+    }
+}
+
+/// Solves general square systems of one size by LU with partial pivoting,
+/// allocation-free after construction: this crate's loops below
+/// [`FAER_FROM`] unknowns, faer's blocked LU from there on.
+pub struct LuSolver {
+    n: usize,
+    pivots: Vec<usize>,
+    faer: Option<(MemBuffer, Vec<usize>, Vec<usize>)>,
+}
+
+impl LuSolver {
+    /// A solver for `n × n` systems.
+    pub fn new(n: usize) -> Self {
+        let faer = (n >= FAER_FROM).then(|| {
+            let req =
+                plu::factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+                    .or(plu::solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+            (MemBuffer::new(req), vec![0; n], vec![0; n])
+        });
+        Self { n, pivots: vec![0; n], faer }
+    }
+
+    /// Factors the column-major `a` in place and overwrites `b` with the
+    /// solution of `a x = b`.
+    ///
+    /// # Errors
+    /// When `a` is singular.
+    pub fn solve_in_place(&mut self, a: &mut [f64], b: &mut [f64]) -> Result<(), SingularMatrix> {
+        let n = self.n;
+        match &mut self.faer {
+            None => {
+                lu_in_place(a, n, &mut self.pivots)?;
+                lu_solve(a, n, &self.pivots, b);
+            }
+            Some((buffer, perm, perm_inv)) => {
+                let stack = MemStack::new(buffer);
+                let mut m = MatMut::from_column_major_slice_mut(a, n, n);
+                let (_, p) = plu::factor::lu_in_place(
+                    m.as_mut(),
+                    perm,
+                    perm_inv,
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                );
+                let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+                plu::solve::solve_in_place(m.as_ref(), m.as_ref(), p, rhs, Par::Seq, stack);
+            }
+        }
+        if b.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(SingularMatrix { pivot: n }) }
+    }
+}
+
+impl std::fmt::Debug for LuSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LuSolver").field("n", &self.n).field("faer", &self.faer.is_some()).finish()
+    }
+}
+
+impl Clone for LuSolver {
+    fn clone(&self) -> Self {
+        Self::new(self.n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A random SPD matrix `BᵀB + I` and a random general matrix, column-major.
+    fn matrices(n: usize, seed: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let b: Vec<f64> =
+            (0..n * n).map(|k| seed[k % seed.len()] + 0.01 * (k as f64).sin()).collect();
+        let mut spd = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                spd[j * n + i] = (0..n).map(|k| b[i * n + k] * b[j * n + k]).sum::<f64>()
+                    + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        (spd, b)
+    }
+
+    fn residual(a: &[f64], n: usize, x: &[f64], rhs: &[f64]) -> f64 {
+        (0..n)
+            .map(|i| ((0..n).map(|j| a[j * n + i] * x[j]).sum::<f64>() - rhs[i]).abs())
+            .fold(0.0, f64::max)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        #[test]
+        fn solvers_solve_small_and_large(n in prop_oneof![1usize..12, Just(FAER_FROM), Just(FAER_FROM + 7)],
+                                         seed in prop::collection::vec(-1.0..1.0f64, 16)) {
+            let (spd, general) = matrices(n, &seed);
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos()).collect();
+            let (mut a, mut x) = (spd.clone(), rhs.clone());
+            SpdSolver::new(n).solve_in_place(&mut a, &mut x).unwrap();
+            prop_assert!(residual(&spd, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
+            let general: Vec<f64> = general.iter().zip(&spd).map(|(g, s)| g + s).collect();
+            let (mut a, mut x) = (general.clone(), rhs.clone());
+            LuSolver::new(n).solve_in_place(&mut a, &mut x).unwrap();
+            prop_assert!(residual(&general, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
+        }
+    }
+
+    #[test]
+    fn singular_and_indefinite_matrices_are_errors() {
+        let mut a = [1.0, 2.0, 2.0, 1.0]; // eigenvalues 3 and -1
+        assert_eq!(
+            SpdSolver::new(2).solve_in_place(&mut a, &mut [1.0, 1.0]),
+            Err(SingularMatrix { pivot: 1 })
+        );
+        let mut a = [1.0, 2.0, 2.0, 4.0];
+        assert!(LuSolver::new(2).solve_in_place(&mut a, &mut [1.0, 1.0]).is_err());
+        // An indefinite but regular matrix is fine for LU: [0 1; 1 0].
+        let mut a = [0.0, 1.0, 1.0, 0.0];
+        let mut b = [2.0, 3.0];
+        LuSolver::new(2).solve_in_place(&mut a, &mut b).unwrap();
+        assert_eq!(b, [3.0, 2.0]);
+    }
+}
