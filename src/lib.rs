@@ -11,7 +11,9 @@ use std::process::{Command, Output, Stdio};
 /// integration tests of its own.
 ///
 /// # Panics
-/// If the binary has not been built (run `cargo build -p vehsim` first).
+/// If the binary is missing, or older than the `vehsim` library (a
+/// single root-package test target was built without it): run
+/// `cargo build -p vehsim` first.
 pub fn vehsim_binary() -> PathBuf {
     let mut dir = std::env::current_exe().expect("test executable path");
     dir.pop();
@@ -19,11 +21,24 @@ pub fn vehsim_binary() -> PathBuf {
         dir.pop();
     }
     let bin = dir.join(format!("vehsim{}", std::env::consts::EXE_SUFFIX));
-    assert!(
-        bin.exists(),
-        "{} is missing: run `cargo test --workspace` or `cargo build -p vehsim`",
-        bin.display()
-    );
+    let hint = "run the CLI tests with `cargo test --workspace` (or `cargo build -p vehsim` first)";
+    let built = std::fs::metadata(&bin)
+        .and_then(|m| m.modified())
+        .unwrap_or_else(|_| panic!("{} is missing: {hint}", bin.display()));
+    // A binary older than the library it is built from would test stale code.
+    let newest_library = std::fs::read_dir(dir.join("deps"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with("libvehsim-") && name.ends_with(".rlib")
+        })
+        .filter_map(|e| e.metadata().and_then(|m| m.modified()).ok())
+        .max();
+    if let Some(library) = newest_library {
+        assert!(library <= built, "{} is older than the vehsim library: {hint}", bin.display());
+    }
     bin
 }
 

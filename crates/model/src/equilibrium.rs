@@ -8,7 +8,9 @@ use crate::{GeneralizedForces, Model};
 /// Settings of the equilibrium solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EquilibriumOptions {
-    /// Converged when every generalized force is below this, N (N·m for angles).
+    /// Converged when every generalized force is below this, N (N·m for
+    /// angles), or below the rounding floor of the model's forces
+    /// (`16 ε m g` with `m` the total mass) when that is larger.
     pub tolerance: f64,
     /// Newton iterations before giving up.
     pub max_iterations: usize,
@@ -94,7 +96,18 @@ impl Model {
         let mut iterations = 0;
         let (mut plus, mut minus, mut trial) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let m = n - 1; // unknowns: every coordinate but x_B
-        while norm > options.tolerance && iterations < options.max_iterations {
+        // Forces of about the total weight are summed in each residual, so
+        // rounding alone leaves about ε times that: a heavy model cannot
+        // reach an absolute 1e-10 N.
+        let floor = 16.0 * f64::EPSILON * self.total_mass() * self.gravity().acceleration;
+        let tolerance = options.tolerance.max(floor);
+        // Once converged, a few more Newton steps polish the residual down to
+        // the rounding floor; stop as soon as one does not improve it.
+        let mut polish = 0;
+        while (norm > tolerance || polish < 4) && iterations < options.max_iterations {
+            if norm <= tolerance {
+                polish += 1;
+            }
             iterations += 1;
             let mut stiffness = DMatrix::zeros(m, m);
             for c in 0..m {
@@ -120,21 +133,27 @@ impl Model {
                     trial[c + 1] += alpha * step[c];
                 }
                 let t = residual(&trial, &mut plus, &mut forces);
-                if t < norm || alpha < 1e-6 {
+                if t < norm || (alpha < 1e-6 && norm > tolerance) {
                     q.copy_from_slice(&trial);
                     value.copy_from_slice(&plus);
                     norm = t;
                     break;
                 }
+                if alpha < 1e-6 {
+                    break;
+                }
                 alpha *= 0.5;
             }
+            if polish > 0 && norm <= tolerance && alpha < 1e-6 {
+                break; // polished as far as rounding allows
+            }
         }
-        if norm.is_nan() || norm > options.tolerance {
+        if norm.is_nan() || norm > tolerance {
             return Err(EquilibriumError::NotConverged {
                 iterations,
                 residual: norm,
                 coordinate: self.worst(&value),
-                tolerance: options.tolerance,
+                tolerance,
             });
         }
         forces.evaluate(self, &q, &zero, &mut value);

@@ -21,6 +21,9 @@ pub enum Error {
         /// The first mistake in it.
         source: vehsim_model::ModelError,
     },
+    /// A simulation stopped.
+    #[error(transparent)]
+    Simulation(#[from] crate::SimulationError),
     /// Output could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

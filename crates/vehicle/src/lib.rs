@@ -22,12 +22,18 @@
 
 pub mod cli;
 mod error;
+mod method;
 mod models;
+pub mod output;
+mod simulation;
 
 pub use error::Error;
+pub use method::Method;
 pub use models::{PAPER_VEHICLE_TOML, load_model, model_or_default, paper_vehicle};
+pub use simulation::{RunOptions, SimulationError, Trajectory, initial_state, run, simulate};
 pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;
 pub use vehsim_model as model;
 pub use vehsim_topology as topology;
+pub use vehsim_velocity_transform as velocity_transform;

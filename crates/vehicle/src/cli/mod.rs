@@ -4,7 +4,9 @@
 //! given so tests can drive it. Usage errors exit with 2, failures with 1,
 //! each as one line on the error stream; nothing panics on bad input.
 
+mod equilibrium;
 mod model;
+mod simulate;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -27,6 +29,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Simulate a model with one formulation and write the run (CSV or JSON).
+    Simulate(simulate::SimulateArgs),
+    /// Print the static equilibrium a run starts from.
+    Equilibrium(equilibrium::EquilibriumArgs),
     /// Print or check model files.
     Model {
         #[command(subcommand)]
@@ -73,6 +79,8 @@ where
         }
     };
     let result = match cli.command {
+        Command::Simulate(args) => simulate::run(args, out, err),
+        Command::Equilibrium(args) => equilibrium::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
         Command::Model { action: ModelAction::Check { file } } => model::check(&file, out),
     };
@@ -85,6 +93,11 @@ where
             1
         }
     }
+}
+
+/// Parses a `--method` value, listing the methods when it is unknown.
+fn parse_method(s: &str) -> Result<crate::Method, String> {
+    s.parse()
 }
 
 /// Clap's multi-line usage error as one line: the message, any tip, and

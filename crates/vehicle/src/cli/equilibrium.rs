@@ -1,0 +1,79 @@
+//! `vehsim equilibrium`: the static equilibrium a run starts from.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+use vehsim_model::EquilibriumOptions;
+
+use super::CliError;
+use crate::model_or_default;
+
+#[derive(Debug, Args)]
+pub(super) struct EquilibriumArgs {
+    /// The model file (default: the embedded paper vehicle).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    model: &'a str,
+    coordinates: Vec<(&'a str, f64)>,
+    generalized_forces: Vec<(&'a str, f64)>,
+    residual: f64,
+    iterations: usize,
+    tire_forces: Vec<(&'a str, f64)>,
+}
+
+pub(super) fn run(args: EquilibriumArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let model = model_or_default(args.model.as_deref())?;
+    let eq = model
+        .static_equilibrium(model.run().start_x, &EquilibriumOptions::default())
+        .map_err(|e| crate::Error::Simulation(e.into()))?;
+    let names = model.coordinates();
+    let tires: Vec<&str> = model.tires().iter().map(|t| t.name.as_str()).collect();
+    if args.json {
+        let report = Report {
+            model: model.name(),
+            coordinates: names.iter().map(String::as_str).zip(eq.q.iter().copied()).collect(),
+            generalized_forces: names
+                .iter()
+                .map(String::as_str)
+                .zip(eq.forces.iter().copied())
+                .collect(),
+            residual: eq.residual,
+            iterations: eq.iterations,
+            tire_forces: tires.iter().copied().zip(eq.tire_forces.iter().copied()).collect(),
+        };
+        // Objects keyed by name, in the model's order.
+        let mut value = serde_json::to_value(&report).map_err(std::io::Error::other)?;
+        for key in ["coordinates", "generalized_forces", "tire_forces"] {
+            let pairs: Vec<(String, serde_json::Value)> =
+                serde_json::from_value(value[key].take()).map_err(std::io::Error::other)?;
+            value[key] = serde_json::Value::Object(pairs.into_iter().collect());
+        }
+        writeln!(out, "{value}")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "static equilibrium of {} at x_B = {} ({} Newton iterations, largest generalized force {:.2e})",
+        model.name(),
+        eq.q[0],
+        eq.iterations,
+        eq.residual
+    )?;
+    let width = names.iter().map(String::len).max().unwrap_or(0);
+    for (name, (q, f)) in names.iter().zip(eq.q.iter().zip(&eq.forces)) {
+        writeln!(out, "  {name:<width$} = {q:<22}  (Q = {f:.2e})")?;
+    }
+    for (name, f) in tires.iter().zip(&eq.tire_forces) {
+        writeln!(out, "  tire {name}: {f:.3} N")?;
+    }
+    Ok(())
+}

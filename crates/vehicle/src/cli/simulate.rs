@@ -1,0 +1,85 @@
+//! `vehsim simulate`: one run, written as CSV or JSON.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clap::{Args, ValueEnum};
+
+use super::CliError;
+use crate::output::{Format, write_file_atomically, write_trajectory};
+use crate::{Method, RunOptions, model_or_default, simulate};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(super) enum FormatArg {
+    /// Comma-separated values with a header row.
+    Csv,
+    /// A JSON object with the columns and rows.
+    Json,
+}
+
+#[derive(Debug, Args)]
+pub(super) struct SimulateArgs {
+    /// The model file (default: the embedded paper vehicle).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// The formulation of the equations of motion.
+    #[arg(long, value_name = "METHOD", default_value = "velocity-transform", value_parser = super::parse_method)]
+    method: Method,
+    /// Time step, s (default: the model's).
+    #[arg(long, value_name = "S")]
+    dt: Option<f64>,
+    /// End time, s (default: the model's).
+    #[arg(long, value_name = "S")]
+    t_end: Option<f64>,
+    /// Write the run here (default: standard output). The file appears only
+    /// once it is complete.
+    #[arg(long, short, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: FormatArg,
+}
+
+pub(super) fn run(
+    args: SimulateArgs,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<(), CliError> {
+    let model = Arc::new(model_or_default(args.model.as_deref())?);
+    let mut options = RunOptions::from_model(&model);
+    if let Some(dt) = args.dt {
+        options.step = dt;
+    }
+    if let Some(t_end) = args.t_end {
+        options.end_time = t_end;
+    }
+    let trajectory = simulate(&model, args.method, &options).map_err(crate::Error::from)?;
+    let format = match args.format {
+        FormatArg::Csv => Format::Csv,
+        FormatArg::Json => Format::Json,
+    };
+    let destination = match &args.out {
+        Some(path) => {
+            write_file_atomically(path, |w| write_trajectory(&trajectory, format, w))?;
+            format!("; wrote {}", path.display())
+        }
+        None => {
+            write_trajectory(&trajectory, format, out)?;
+            String::new()
+        }
+    };
+    writeln!(
+        err,
+        "{}: {}, {} steps of {} s ({} evaluations) in {:.1} ms{destination} ({} rows x {} columns)",
+        trajectory.method,
+        trajectory.model,
+        trajectory.len() - 1,
+        options.step,
+        trajectory.evaluations,
+        trajectory.wall_time.as_secs_f64() * 1e3,
+        trajectory.len(),
+        trajectory.columns().len(),
+    )?;
+    Ok(())
+}

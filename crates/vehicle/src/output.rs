@@ -1,0 +1,114 @@
+//! Writing results: CSV and JSON, to files that appear only when complete.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::{Error, Trajectory};
+
+/// The output formats of `vehsim simulate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Format {
+    /// Comma-separated values with a header row.
+    #[default]
+    Csv,
+    /// A JSON object with the columns and the rows.
+    Json,
+}
+
+/// Writes a trajectory as CSV: the header row, then one row per step.
+/// Numbers are written with Rust's shortest round-trip formatting, so
+/// reading them back gives the same `f64`s.
+///
+/// # Errors
+/// When the writer fails.
+pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(w, "{}", trajectory.columns().join(","))?;
+    for row in trajectory.rows() {
+        let mut first = true;
+        for value in row {
+            if !first {
+                w.write_all(b",")?;
+            }
+            first = false;
+            write!(w, "{value}")?;
+        }
+        w.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct JsonTrajectory<'a> {
+    model: &'a str,
+    method: &'a str,
+    columns: Vec<String>,
+    rows: Vec<&'a [f64]>,
+}
+
+/// Writes a trajectory as JSON: `{"model", "method", "columns", "rows"}`
+/// with the same columns and rows as the CSV.
+///
+/// # Errors
+/// When the writer fails.
+pub fn write_json(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
+    let doc = JsonTrajectory {
+        model: &trajectory.model,
+        method: trajectory.method,
+        columns: trajectory.columns(),
+        rows: trajectory.rows().collect(),
+    };
+    serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)?;
+    w.write_all(b"\n")
+}
+
+/// Writes a trajectory in `format`.
+///
+/// # Errors
+/// When the writer fails.
+pub fn write_trajectory(
+    trajectory: &Trajectory,
+    format: Format,
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
+    match format {
+        Format::Csv => write_csv(trajectory, w),
+        Format::Json => write_json(trajectory, w),
+    }
+}
+
+/// Writes a file through a temporary file in the same folder, renamed into
+/// place only when `write` has succeeded and the data is on disk: a failed
+/// or interrupted write leaves no partial file and never replaces an
+/// earlier good one.
+///
+/// # Errors
+/// [`Error::Write`] naming `path`.
+pub fn write_file_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    let fail = |source| Error::Write { path: path.to_owned(), source };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| {
+        fail(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))
+    })?;
+    let temp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let file = File::create(&temp)?;
+        let mut out = BufWriter::new(file);
+        write(&mut out)?;
+        let file = out.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&temp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    result.map_err(fail)
+}

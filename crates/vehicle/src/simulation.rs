@@ -1,0 +1,230 @@
+//! The simulation driver: initial state, time stepping, recording.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use vehsim_integrate::{IntegratorKind, Rk4};
+use vehsim_model::{
+    DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, Model,
+};
+use vehsim_velocity_transform::VelocityTransform;
+
+use crate::Method;
+
+/// How to run: the step, the duration and the integrator (by default the
+/// model's run settings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Fixed time step, s.
+    pub step: f64,
+    /// Duration, s.
+    pub end_time: f64,
+    /// The integrator.
+    pub integrator: IntegratorKind,
+}
+
+impl RunOptions {
+    /// The model's own run settings.
+    pub fn from_model(model: &Model) -> Self {
+        let r = model.run();
+        Self { step: r.step, end_time: r.end_time, integrator: r.integrator }
+    }
+
+    /// The number of steps, `round(end_time / step)`.
+    pub fn steps(&self) -> usize {
+        (self.end_time / self.step).round() as usize
+    }
+}
+
+/// Why a simulation stopped without a result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// No initial state: the static equilibrium was not found.
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+    /// The equations of motion could not be evaluated at some time.
+    #[error("{method} stopped at t = {time} s: {source}")]
+    Dynamics {
+        /// The method.
+        method: &'static str,
+        /// When.
+        time: f64,
+        /// Why.
+        source: DynamicsError,
+    },
+    /// The run settings are unusable.
+    #[error("{0}")]
+    Settings(String),
+}
+
+/// A recorded run: one row per step, `t = 0` included.
+///
+/// Columns: `t`, each generalized coordinate by name, each `NAME_dot`, each
+/// `NAME_ddot` (the accelerations at that row's state), then the method's
+/// diagnostics (e.g. constraint violations).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// The method that produced it.
+    pub method: &'static str,
+    /// The model's name.
+    pub model: String,
+    /// The generalized coordinates' names.
+    pub coordinates: Vec<String>,
+    /// Extra columns after the contract columns.
+    pub diagnostics: Vec<String>,
+    /// The equilibrium the run started from.
+    pub equilibrium: Equilibrium,
+    /// Evaluations of the equations of motion.
+    pub evaluations: usize,
+    /// Wall time of the run (initial state and time stepping), no I/O.
+    pub wall_time: Duration,
+    width: usize,
+    data: Vec<f64>,
+}
+
+impl Trajectory {
+    /// The column names, in order.
+    pub fn columns(&self) -> Vec<String> {
+        let mut c = Vec::with_capacity(self.width);
+        c.push("t".to_owned());
+        c.extend(self.coordinates.iter().cloned());
+        c.extend(self.coordinates.iter().map(|n| format!("{n}_dot")));
+        c.extend(self.coordinates.iter().map(|n| format!("{n}_ddot")));
+        c.extend(self.diagnostics.iter().cloned());
+        c
+    }
+
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.data.len() / self.width
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// Row `k`: the values of every column.
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.data[k * self.width..(k + 1) * self.width]
+    }
+
+    /// Every row, in order.
+    pub fn rows(&self) -> impl Iterator<Item = &[f64]> {
+        self.data.chunks_exact(self.width)
+    }
+
+    /// The index of the column called `name`.
+    pub fn column_index(&self, name: &str) -> Option<usize> {
+        self.columns().iter().position(|c| c == name)
+    }
+
+    /// The values of the column called `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.column_index(name)?;
+        Some(self.rows().map(|r| r[k]).collect())
+    }
+}
+
+/// Simulates `model` with `method`: the model's run from its static
+/// equilibrium at `start_x` with every body moving forward at `speed`.
+///
+/// # Errors
+/// When the equilibrium is not found or the run stops (see [`SimulationError`]).
+pub fn simulate(
+    model: &Arc<Model>,
+    method: Method,
+    options: &RunOptions,
+) -> Result<Trajectory, SimulationError> {
+    match method {
+        Method::VelocityTransform => run(&mut VelocityTransform::new(Arc::clone(model)), options),
+    }
+}
+
+/// The initial generalized state of a model's run: the static equilibrium
+/// at `start_x`, then `ẋ_B = speed` and every other rate zero.
+///
+/// # Errors
+/// When the equilibrium is not found.
+pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), EquilibriumError> {
+    let eq = model.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())?;
+    let mut v = vec![0.0; model.dof()];
+    v[0] = model.run().speed;
+    Ok((eq, v))
+}
+
+/// Runs any formulation (monomorphized: no dynamic dispatch per evaluation).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn run<F: Formulation>(
+    formulation: &mut F,
+    options: &RunOptions,
+) -> Result<Trajectory, SimulationError> {
+    if !(options.step > 0.0 && options.step.is_finite() && options.end_time.is_finite()) {
+        return Err(SimulationError::Settings(format!(
+            "the step ({} s) must be positive and the end time ({} s) finite",
+            options.step, options.end_time
+        )));
+    }
+    let (equilibrium, v0) = initial_state(formulation.model())?;
+    let steps = options.steps();
+    let n = formulation.model().dof();
+    let method = formulation.name();
+    let diagnostics: Vec<String> =
+        formulation.diagnostic_names().iter().map(|s| (*s).to_owned()).collect();
+    let width = 1 + 3 * n + diagnostics.len();
+    let mut data = Vec::with_capacity((steps + 1) * width);
+    let fail = |time: f64| move |source| SimulationError::Dynamics { method, time, source };
+
+    let started = Instant::now();
+    let dim = formulation.dimension();
+    let mut x = vec![0.0; dim];
+    formulation.initial_state(&equilibrium.q, &v0, &mut x).map_err(fail(0.0))?;
+    let mut rk4 = match options.integrator {
+        IntegratorKind::Rk4 => Rk4::new(dim),
+    };
+    let mut row = vec![0.0; width];
+    let mut start = vec![0.0; dim];
+    let h = options.step;
+    for k in 0..steps {
+        let t = k as f64 * h;
+        start.copy_from_slice(&x);
+        rk4.step(formulation, t, &mut x, h).map_err(fail(t))?;
+        // k1 of the step is the derivative at the row's state.
+        write_row(formulation, t, &start, rk4.start_derivative(), &mut row);
+        data.extend_from_slice(&row);
+    }
+    // The last row's accelerations need one more evaluation.
+    let t_end = steps as f64 * h;
+    let mut dx = vec![0.0; dim];
+    formulation.derivative(t_end, &x, &mut dx).map_err(fail(t_end))?;
+    write_row(formulation, t_end, &x, &dx, &mut row);
+    data.extend_from_slice(&row);
+    let wall_time = started.elapsed();
+
+    Ok(Trajectory {
+        method,
+        model: formulation.model().name().to_owned(),
+        coordinates: formulation.model().coordinates().to_vec(),
+        diagnostics,
+        equilibrium,
+        evaluations: 4 * steps + 1,
+        wall_time,
+        width,
+        data,
+    })
+}
+
+/// Writes one output row: `t`, then `q, q̇, q̈` read out of the state `x`
+/// and its derivative `dx`, then the diagnostics of `x`.
+fn write_row<F: Formulation>(f: &mut F, t: f64, x: &[f64], dx: &[f64], row: &mut [f64]) {
+    let n = f.model().dof();
+    row[0] = t;
+    let (q, rest) = row[1..].split_at_mut(n);
+    let (v, rest) = rest.split_at_mut(n);
+    let (a, diagnostics) = rest.split_at_mut(n);
+    f.generalized(x, q, v);
+    f.generalized_acceleration(x, dx, a);
+    f.diagnostics(x, diagnostics);
+}
