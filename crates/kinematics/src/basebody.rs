@@ -93,6 +93,22 @@ impl Basebody {
         }
     }
 
+    /// The rate of the basebody's coordinates for its velocities `v`:
+    /// `ẋ = v` for a planar basebody; position rate `v` and quaternion rate
+    /// `½ (0, ω) ⊗ q` (global `ω`) for a spatial one.
+    pub fn coordinate_rate(self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        match self {
+            Self::Planar => out[..3].copy_from_slice(&v[..3]),
+            Self::Spatial => {
+                out[..3].copy_from_slice(&v[..3]);
+                let rate = Quaternion::new(0.0, v[3], v[4], v[5])
+                    * Quaternion::new(q[3], q[4], q[5], q[6])
+                    * 0.5;
+                out[3..7].copy_from_slice(&[rate.w, rate.i, rate.j, rate.k]);
+            }
+        }
+    }
+
     /// The coordinates of the basebody at rest at the origin, unrotated.
     pub fn origin_coordinates(self) -> &'static [f64] {
         match self {

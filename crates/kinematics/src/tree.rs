@@ -171,6 +171,19 @@ impl KinematicTree {
         self.basebody.nv() + i - 1
     }
 
+    /// The rate of the generalized positions, `q̇`, for the velocities `v`
+    /// (length [`nq`](Self::nq)): the joint rates themselves, and the
+    /// basebody's by [`Basebody::coordinate_rate`].
+    ///
+    /// # Panics
+    /// If a slice has the wrong length.
+    pub fn configuration_rate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
+        assert_eq!(out.len(), self.nq(), "position rates");
+        let (bq, bv) = (self.basebody.nq(), self.basebody.nv());
+        self.basebody.coordinate_rate(&q[..bq], &v[..bv], &mut out[..bq]);
+        out[bq..].copy_from_slice(&v[bv..]);
+    }
+
     /// Advances the generalized positions `q` by the velocities `v` held
     /// constant for `dt`: joint variables linearly, the basebody by
     /// [`Basebody::integrate`].

@@ -125,3 +125,18 @@ fn random_trees_reach_depth_six() {
         .unwrap();
     assert!(deepest >= 6, "deepest random tree has depth {deepest}");
 }
+
+proptest! {
+    /// `q̇` from [`KinematicTree::configuration_rate`] is the time derivative
+    /// of the configuration advanced at constant velocity.
+    #[test]
+    fn configuration_rate_is_the_derivative_of_integration((tree, q, v) in tree_and_state(MAX_BODIES)) {
+        let h = 1e-6;
+        let (mut qp, mut qm, mut rate) = (vec![0.0; tree.nq()], vec![0.0; tree.nq()], vec![0.0; tree.nq()]);
+        tree.integrate_configuration(&q, &v, h, &mut qp);
+        tree.integrate_configuration(&q, &v, -h, &mut qm);
+        tree.configuration_rate(&q, &v, &mut rate);
+        let fd: Vec<f64> = qp.iter().zip(&qm).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+        close(&rate, &fd, 1e-7)?;
+    }
+}

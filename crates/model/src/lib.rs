@@ -65,6 +65,7 @@ mod error;
 mod formulation;
 mod generalized;
 mod model;
+pub mod relative;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 

@@ -89,7 +89,8 @@ impl RunSettings {
 /// variable per body in that order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
-    description: ModelDescription,
+    name: String,
+    description: Option<ModelDescription>,
     tree: KinematicTree,
     bodies: Vec<Body>,
     springs: Vec<JointSpring>,
@@ -286,6 +287,7 @@ impl Model {
         let run = run_settings(d)?;
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
+            name: description.name.clone(),
             tree,
             bodies,
             springs,
@@ -295,18 +297,116 @@ impl Model {
             gravity,
             coordinates,
             run,
-            description,
+            description: Some(description),
         })
     }
 
-    /// The description the model was built from (for writing it back out).
-    pub fn description(&self) -> &ModelDescription {
-        &self.description
+    /// A model assembled in Rust from a kinematic tree, planar or spatial
+    /// (a spatial basebody, 3-D joint axes): one [`Body`] per tree body (in
+    /// body order), springs and dampers on the joints, gravity, a flat road,
+    /// no tires. Its coordinates are `x_B, y_B, theta_B` (planar basebody)
+    /// or `x_B, y_B, z_B, qw_B, qx_B, qy_B, qz_B` (spatial), then `q_1, q_2, ...`.
+    ///
+    /// Model files describe planar vehicles; this is how the formulations
+    /// are used, and tested, on spatial trees.
+    ///
+    /// # Errors
+    /// A body count that does not match the tree, a mass that is not
+    /// positive, an inertia tensor that is not symmetric positive definite,
+    /// a force element on a body without a joint, or a bad force law.
+    pub fn from_tree(
+        name: impl Into<String>,
+        tree: KinematicTree,
+        bodies: Vec<Body>,
+        springs: Vec<JointSpring>,
+        dampers: Vec<JointDamper>,
+        gravity: Gravity,
+    ) -> Result<Self, ModelError> {
+        let n = tree.len();
+        if bodies.len() != n {
+            return Err(ModelError::field(
+                "model",
+                "bodies",
+                format!("one per tree body ({n})"),
+                bodies.len(),
+            ));
+        }
+        for b in &bodies {
+            let location = format!("body '{}'", b.name);
+            positive(&location, "mass", b.mass)?;
+            let scale = b.inertia.abs().max();
+            let symmetric = (b.inertia - b.inertia.transpose()).abs().max() <= 1e-12 * scale;
+            if !symmetric || b.inertia.cholesky().is_none() {
+                return Err(ModelError::field(
+                    location,
+                    "inertia",
+                    "a symmetric positive definite tensor",
+                    format!("{:?}", b.inertia.as_slice()),
+                ));
+            }
+        }
+        let elements = springs
+            .iter()
+            .map(|s| (s.body, "spring"))
+            .chain(dampers.iter().map(|d| (d.body, "damper")));
+        for (body, what) in elements {
+            if body == 0 || body >= n {
+                return Err(ModelError::field(
+                    "model",
+                    what,
+                    format!("on a joint's body (1..{n})"),
+                    body,
+                ));
+            }
+        }
+        for s in &springs {
+            s.law
+                .validate()
+                .map_err(|e| ModelError::field("spring", e.field, e.expected, e.value))?;
+        }
+        for d in &dampers {
+            d.law
+                .validate()
+                .map_err(|e| ModelError::field("damper", e.field, e.expected, e.value))?;
+        }
+        gravity.validate().map_err(|e| ModelError::field("model", e.field, e.expected, e.value))?;
+        let mut coordinates: Vec<String> = match tree.basebody() {
+            Basebody::Planar => BASEBODY_COORDINATES.iter().map(|s| (*s).to_owned()).collect(),
+            Basebody::Spatial => {
+                ["x_B", "y_B", "z_B", "qw_B", "qx_B", "qy_B", "qz_B"].map(String::from).to_vec()
+            }
+        };
+        coordinates.extend((1..n).map(|i| format!("q_{i}")));
+        Ok(Self {
+            name: name.into(),
+            description: None,
+            tree,
+            bodies,
+            springs,
+            dampers,
+            tires: Vec::new(),
+            road: RoadProfile::Flat,
+            gravity,
+            coordinates,
+            run: RunSettings {
+                speed: 0.0,
+                start_x: 0.0,
+                step: 1e-3,
+                end_time: 1.0,
+                integrator: IntegratorKind::Rk4,
+            },
+        })
+    }
+
+    /// The description the model was built from (for writing it back out);
+    /// `None` for a model assembled with [`Model::from_tree`].
+    pub fn description(&self) -> Option<&ModelDescription> {
+        self.description.as_ref()
     }
 
     /// The model's name.
     pub fn name(&self) -> &str {
-        &self.description.name
+        &self.name
     }
 
     /// The kinematic tree.
@@ -349,14 +449,20 @@ impl Model {
         self.gravity
     }
 
-    /// The names of the generalized coordinates, in order.
+    /// The names of the generalized positions, in order.
     pub fn coordinates(&self) -> &[String] {
         &self.coordinates
     }
 
-    /// The number of degrees of freedom.
+    /// The number of degrees of freedom (generalized velocities).
     pub fn dof(&self) -> usize {
         self.tree.nv()
+    }
+
+    /// The number of generalized positions (the degrees of freedom, plus one
+    /// for a spatial basebody's quaternion).
+    pub fn nq(&self) -> usize {
+        self.tree.nq()
     }
 
     /// The run settings.

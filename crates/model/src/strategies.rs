@@ -5,13 +5,16 @@
 
 use std::path::Path;
 
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
+use vehsim_forces::{AsymmetricDamper, BilinearSpring, Gravity};
 use vehsim_integrate::IntegratorKind;
-use vehsim_kinematics::strategies::parents;
+use vehsim_kinematics::strategies::{parents, spatial_tree};
 
 use crate::{
-    BodyDescription, DamperDescription, JointDescription, JointKindDescription, Model,
-    ModelDescription, RoadDescription, RunDescription, SpringDescription, TireDescription,
+    Body, BodyDescription, DamperDescription, JointDamper, JointDescription, JointKindDescription,
+    JointSpring, Model, ModelDescription, RoadDescription, RunDescription, SpringDescription,
+    TireDescription,
 };
 
 #[derive(Debug, Clone)]
@@ -159,6 +162,83 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
 /// velocities (basebody within ±2 m and any angle, joints within ±1).
 pub fn model_and_state(max_bodies: usize) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
     planar_model(max_bodies).prop_flat_map(|m| {
+        let s = vehsim_kinematics::strategies::state(m.tree());
+        (Just(m), s).prop_map(|(m, (q, v))| (m, q, v))
+    })
+}
+
+/// A random spatial model: a [`spatial_tree`] (3-D joint axes by random
+/// tree-DH placements, on a planar or a spatial basebody) with random
+/// masses, physically possible inertia tensors in random orientations, and
+/// random springs and dampers on its joints; gravity, no tires.
+pub fn spatial_model(max_bodies: usize) -> impl Strategy<Value = Model> {
+    spatial_tree(max_bodies).prop_flat_map(|tree| {
+        let n = tree.len();
+        let body = (
+            1.0..100.0f64,
+            [0.05..2.0f64, 0.05..2.0f64, 0.05..2.0f64],
+            [-3.2..3.2f64, -3.2..3.2f64, -3.2..3.2f64],
+        );
+        let spring = prop::option::of((1e2..1e4f64, -0.5..0.5f64));
+        let damper = prop::option::of((0.0..100.0f64, 0.0..200.0f64));
+        (Just(tree), prop::collection::vec(body, n), prop::collection::vec((spring, damper), n - 1))
+            .prop_map(|(tree, bodies, elements)| {
+                let bodies = bodies
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (mass, [x, y, z], axis_angle))| {
+                        // Principal moments of a distribution of point masses
+                        // (always satisfying the triangle inequality), rotated.
+                        let principal =
+                            Matrix3::from_diagonal(&Vector3::new(y + z, x + z, x + y)) * *mass;
+                        let r =
+                            Rotation3::from_scaled_axis(Vector3::from(*axis_angle)).into_inner();
+                        Body {
+                            name: format!("b{i}"),
+                            mass: *mass,
+                            inertia: r * principal * r.transpose(),
+                        }
+                    })
+                    .collect();
+                let mut springs = Vec::new();
+                let mut dampers = Vec::new();
+                for (k, (spring, damper)) in elements.iter().enumerate() {
+                    if let Some((stiffness, free_length)) = spring {
+                        springs.push(JointSpring {
+                            body: k + 1,
+                            law: BilinearSpring {
+                                stiffness: *stiffness,
+                                free_length: *free_length,
+                                knee: None,
+                                stiffness_ratio: 1.0,
+                            },
+                        });
+                    }
+                    if let Some((rebound, compression)) = damper {
+                        dampers.push(JointDamper {
+                            body: k + 1,
+                            law: AsymmetricDamper { rebound: *rebound, compression: *compression },
+                        });
+                    }
+                }
+                Model::from_tree(
+                    "random-spatial",
+                    tree,
+                    bodies,
+                    springs,
+                    dampers,
+                    Gravity::STANDARD,
+                )
+                .expect("random spatial models are valid by construction")
+            })
+    })
+}
+
+/// A random spatial model and a random state of it.
+pub fn spatial_model_and_state(
+    max_bodies: usize,
+) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
+    spatial_model(max_bodies).prop_flat_map(|m| {
         let s = vehsim_kinematics::strategies::state(m.tree());
         (Just(m), s).prop_map(|(m, (q, v))| (m, q, v))
     })

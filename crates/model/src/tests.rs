@@ -104,7 +104,7 @@ fn base_model_builds_with_default_names() {
 #[test]
 fn description_round_trips_through_toml() {
     let m = load(BASE).unwrap();
-    let text = m.description().to_toml().unwrap();
+    let text = m.description().unwrap().to_toml().unwrap();
     let back = load(&text).unwrap();
     assert_eq!(back, m);
 }

@@ -1,0 +1,54 @@
+//! The state `[q, q̇]` shared by the relative-coordinate formulations
+//! (velocity transformation, recursive formula, superelement): the pieces of
+//! their [`Formulation`](crate::Formulation) implementations that are the
+//! same for all of them.
+
+use crate::{DynamicsError, Model};
+
+/// The state length: positions then velocities (`nq + nv`).
+pub fn dimension(model: &Model) -> usize {
+    model.nq() + model.dof()
+}
+
+/// `(q, q̇)` of a state.
+pub fn split<'a>(model: &Model, state: &'a [f64]) -> (&'a [f64], &'a [f64]) {
+    state.split_at(model.nq())
+}
+
+/// Completes a state derivative whose accelerations (`rate[nq..]`) the
+/// formulation has written: checks them and writes `q̇(q, v)` in front.
+///
+/// # Errors
+/// [`DynamicsError::NonFinite`] when an acceleration is NaN or infinite.
+pub fn complete_derivative(
+    model: &Model,
+    state: &[f64],
+    rate: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let (q, v) = split(model, state);
+    let (dq, dv) = rate.split_at_mut(model.nq());
+    if !dv.iter().all(|a| a.is_finite()) {
+        return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
+    }
+    model.tree().configuration_rate(q, v, dq);
+    Ok(())
+}
+
+/// The state of positions `q` and velocities `v`.
+pub fn initial_state(model: &Model, q: &[f64], v: &[f64], state: &mut [f64]) {
+    let (sq, sv) = state.split_at_mut(model.nq());
+    sq.copy_from_slice(q);
+    sv.copy_from_slice(v);
+}
+
+/// Positions and velocities out of a state.
+pub fn generalized(model: &Model, state: &[f64], q: &mut [f64], v: &mut [f64]) {
+    let (sq, sv) = split(model, state);
+    q.copy_from_slice(sq);
+    v.copy_from_slice(sv);
+}
+
+/// Accelerations out of a state derivative.
+pub fn generalized_acceleration(model: &Model, rate: &[f64], a: &mut [f64]) {
+    a.copy_from_slice(&rate[model.nq()..]);
+}
