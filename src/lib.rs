@@ -11,8 +11,8 @@ use std::process::{Command, Output, Stdio};
 /// integration tests of its own.
 ///
 /// # Panics
-/// If the binary is missing, or older than the `vehsim` library (a
-/// single root-package test target was built without it): run
+/// If the binary is missing, or older than a source file under `crates/`
+/// (a single root-package test target was built without it): run
 /// `cargo build -p vehsim` first.
 pub fn vehsim_binary() -> PathBuf {
     let mut dir = std::env::current_exe().expect("test executable path");
@@ -25,21 +25,32 @@ pub fn vehsim_binary() -> PathBuf {
     let built = std::fs::metadata(&bin)
         .and_then(|m| m.modified())
         .unwrap_or_else(|_| panic!("{} is missing: {hint}", bin.display()));
-    // A binary older than the library it is built from would test stale code.
-    let newest_library = std::fs::read_dir(dir.join("deps"))
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.starts_with("libvehsim-") && name.ends_with(".rlib")
-        })
-        .filter_map(|e| e.metadata().and_then(|m| m.modified()).ok())
-        .max();
-    if let Some(library) = newest_library {
-        assert!(library <= built, "{} is older than the vehsim library: {hint}", bin.display());
+    // A binary older than any of the sources it is built from would test
+    // stale code (a single root-package test target does not rebuild it).
+    let sources = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates");
+    if let Some((newest, path)) = newest_file(&sources) {
+        assert!(newest <= built, "{} is older than {}: {hint}", bin.display(), path.display());
     }
     bin
+}
+
+/// The most recently modified file under `dir`, recursively.
+fn newest_file(dir: &Path) -> Option<(std::time::SystemTime, PathBuf)> {
+    let mut newest: Option<(std::time::SystemTime, PathBuf)> = None;
+    for entry in std::fs::read_dir(dir).ok()?.flatten() {
+        let path = entry.path();
+        let candidate = if path.is_dir() {
+            newest_file(&path)
+        } else {
+            entry.metadata().and_then(|m| m.modified()).ok().map(|t| (t, path))
+        };
+        if let Some(c) = candidate
+            && newest.as_ref().is_none_or(|n| c.0 > n.0)
+        {
+            newest = Some(c);
+        }
+    }
+    newest
 }
 
 /// Runs `vehsim ARGS` in `dir` with `stdin` on its standard input.
@@ -98,4 +109,118 @@ pub fn stdout(o: &Output) -> String {
 /// The process's standard error as text.
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Generated models for the scaling benchmarks.
+pub mod scaling {
+    use std::path::Path;
+
+    use vehsim::model::{
+        BodyDescription, DamperDescription, JointDescription, JointKindDescription, Model,
+        ModelDescription, RoadDescription, RunDescription, SpringDescription,
+    };
+
+    /// The two tree shapes of the scaling benchmark.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Shape {
+        /// Body `k` hangs from body `k - 1`: one chain of depth `n`.
+        Chain,
+        /// Body `k` hangs from body `(k - 1) / 2`: a binary tree of depth `log₂ n`.
+        Tree,
+    }
+
+    impl Shape {
+        /// `chain` or `tree`.
+        pub fn name(self) -> &'static str {
+            match self {
+                Shape::Chain => "chain",
+                Shape::Tree => "tree",
+            }
+        }
+    }
+
+    /// A basebody carrying `n` links of `shape`, alternating revolute and
+    /// translational joints, each with a spring and a damper, under gravity.
+    pub fn model(shape: Shape, n: usize) -> Model {
+        let body = |k: usize| format!("b{k}");
+        let mut d = ModelDescription {
+            name: format!("{}-{n}", shape.name()),
+            description: String::new(),
+            gravity: 9.81,
+            bodies: vec![BodyDescription {
+                name: body(0),
+                basebody: true,
+                mass: 500.0,
+                inertia: 400.0,
+                mass_centre: None,
+            }],
+            joints: Vec::new(),
+            springs: Vec::new(),
+            dampers: Vec::new(),
+            tires: Vec::new(),
+            road: RoadDescription::Flat {},
+            run: RunDescription {
+                speed: 0.0,
+                start_x: 0.0,
+                step: 1e-3,
+                end_time: 1.0,
+                integrator: Default::default(),
+            },
+        };
+        let mut points = vec![[0.0f64, 0.0f64]];
+        for k in 1..=n {
+            let parent = match shape {
+                Shape::Chain => k - 1,
+                Shape::Tree => (k - 1) / 2,
+            };
+            let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let point = [points[parent][0] + 0.3 * side, points[parent][1] - 0.25];
+            points.push(point);
+            let revolute = k % 2 == 1;
+            d.bodies.push(BodyDescription {
+                name: body(k),
+                basebody: false,
+                mass: 10.0 + k as f64 % 7.0,
+                inertia: 0.5,
+                mass_centre: Some(vec![point[0] + 0.1, point[1] - 0.05]),
+            });
+            let joint = format!("j{k}");
+            d.joints.push(JointDescription {
+                name: joint.clone(),
+                kind: if revolute {
+                    JointKindDescription::Revolute
+                } else {
+                    JointKindDescription::Translational
+                },
+                parent: body(parent),
+                child: body(k),
+                point: point.to_vec(),
+                axis: (!revolute).then(|| vec![0.6, -0.8]),
+                coordinate: None,
+            });
+            d.springs.push(SpringDescription {
+                name: None,
+                joint: joint.clone(),
+                stiffness: 1e4,
+                free_length: 0.0,
+                knee: Some(0.2),
+                stiffness_ratio: Some(3.0),
+            });
+            d.dampers.push(DamperDescription {
+                name: None,
+                joint,
+                rebound: 50.0,
+                compression: 80.0,
+            });
+        }
+        Model::new(d, Path::new(".")).expect("generated scaling models are valid")
+    }
+
+    /// A state away from rest: every coordinate and rate non-zero.
+    pub fn state(model: &Model) -> Vec<f64> {
+        let n = model.dof();
+        (0..2 * n)
+            .map(|k| 0.1 * ((k as f64) * 0.7).sin() + if k == n { 4.0 } else { 0.0 })
+            .collect()
+    }
 }

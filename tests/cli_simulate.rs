@@ -50,7 +50,7 @@ fn simulate_to_stdout_json_and_overrides() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(doc["method"], "velocity-transform");
+    assert_eq!(doc["method"], "recursive", "the default method");
     assert_eq!(doc["model"], "paper-vehicle");
     assert_eq!(doc["columns"][0], "t");
     assert_eq!(doc["columns"][15], "d_3_ddot");
@@ -63,6 +63,28 @@ fn simulate_to_stdout_json_and_overrides() {
     let json_row: Vec<f64> =
         doc["rows"][0].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     assert_eq!(values, json_row);
+}
+
+#[test]
+fn every_method_can_be_chosen_and_unknown_ones_are_usage_errors() {
+    let dir = TempDir::new("cli-methods");
+    for method in ["recursive", "velocity-transform"] {
+        let out = run_vehsim(&["simulate", "--method", method, "--t-end", "0.01"], dir.path(), b"");
+        assert!(out.status.success(), "{method}: {}", stderr(&out));
+        assert!(
+            stderr(&out).starts_with(&format!("{method}: paper-vehicle, 10 steps")),
+            "{}",
+            stderr(&out)
+        );
+    }
+    let out = run_vehsim(&["simulate", "--method", "lagrange"], dir.path(), b"");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out)
+            .contains("unknown method 'lagrange' (expected one of: velocity-transform, recursive)"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

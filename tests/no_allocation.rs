@@ -6,26 +6,38 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use vehsim::integrate::Rk4;
 use vehsim::model::Formulation;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread (tests run on threads of their own).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn bump() {
+    // `try_with`: the allocator also runs while thread-locals are torn down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        bump();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        bump();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -41,11 +53,18 @@ fn allocations_in_steps<F: Formulation>(mut f: F) -> usize {
     f.initial_state(&eq.q, &v, &mut x).unwrap();
     let mut rk4 = Rk4::new(x.len());
     rk4.step(&mut f, 0.0, &mut x, 1e-3).unwrap(); // warm up
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = count();
     for k in 1..1500 {
         rk4.step(&mut f, k as f64 * 1e-3, &mut x, 1e-3).unwrap();
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    count() - before
+}
+
+#[test]
+fn recursive_evaluations_allocate_nothing() {
+    let model = Arc::new(vehsim::paper_vehicle());
+    let n = allocations_in_steps(vehsim::recursive::Recursive::new(model));
+    assert_eq!(n, 0, "{n} allocations in 1499 RK4 steps");
 }
 
 #[test]
@@ -53,4 +72,13 @@ fn velocity_transform_evaluations_allocate_nothing() {
     let model = Arc::new(vehsim::paper_vehicle());
     let n = allocations_in_steps(vehsim::velocity_transform::VelocityTransform::new(model));
     assert_eq!(n, 0, "{n} allocations in 1499 RK4 steps");
+}
+
+/// The counter sees allocations (so a zero above means something).
+#[test]
+fn the_counter_counts() {
+    let before = count();
+    let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
+    assert!(count() > before);
+    drop(v);
 }

@@ -116,7 +116,7 @@ fn the_response_matches_the_reference_figure() {
 /// The paper vehicle with its dampers and tire damping removed, on a flat
 /// road.
 fn undamped_paper_vehicle() -> Model {
-    let mut d = vehsim::paper_vehicle().description().clone();
+    let mut d = vehsim::paper_vehicle().description().unwrap().clone();
     d.dampers.clear();
     for t in &mut d.tires {
         t.damping = 0.0;
@@ -155,6 +155,25 @@ fn energy_is_conserved_without_damping() {
     assert!(worst < 1e-7, "energy drift {worst:e}");
     // It really moved: the chassis is away from equilibrium and moving.
     assert!(x[5..].iter().skip(1).any(|v| v.abs() > 1e-3), "rates {:?}", &x[5..]);
+}
+
+/// The recursive formula and the velocity transformation are exact
+/// rewrites of the same equations: their runs agree to round-off.
+#[test]
+fn recursive_and_velocity_transform_agree_over_the_whole_run() {
+    let rec = paper_run(Method::Recursive);
+    let vt = paper_run(Method::VelocityTransform);
+    assert_eq!(rec.columns(), vt.columns());
+    let largest = |name: &str| {
+        let (a, b) = (rec.column(name).unwrap(), vt.column(name).unwrap());
+        a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    };
+    assert!(largest("y_B") < 1e-9, "y_B differs by {:e} m", largest("y_B"));
+    assert!(largest("y_B_dot") < 1e-8, "y_B_dot differs by {:e}", largest("y_B_dot"));
+    assert!(largest("y_B_ddot") < 1e-6, "y_B_ddot differs by {:e}", largest("y_B_ddot"));
+    for name in ["theta_B", "d_2", "d_3"] {
+        assert!(largest(name) < 1e-9, "{name} differs by {:e}", largest(name));
+    }
 }
 
 /// The CSV round-trips exactly: every number parses back to the same f64.

@@ -35,5 +35,6 @@ pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;
 pub use vehsim_model as model;
+pub use vehsim_recursive as recursive;
 pub use vehsim_topology as topology;
 pub use vehsim_velocity_transform as velocity_transform;

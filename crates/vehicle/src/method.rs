@@ -8,16 +8,20 @@ use std::str::FromStr;
 pub enum Method {
     /// Velocity transformation, `(TᵀMT) q̈ = Tᵀ(f − MṪq̇)` (section 2.3, Eq. 14).
     VelocityTransform,
+    /// The recursive formula: O(n) forward dynamics of the basebody and its
+    /// trees (section 3). The default.
+    Recursive,
 }
 
 impl Method {
     /// Every method, in the order of the paper's Table 1.
-    pub const ALL: [Method; 1] = [Method::VelocityTransform];
+    pub const ALL: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
 
     /// The method's name on the command line and in outputs.
     pub const fn name(self) -> &'static str {
         match self {
             Self::VelocityTransform => "velocity-transform",
+            Self::Recursive => "recursive",
         }
     }
 }

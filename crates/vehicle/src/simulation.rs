@@ -7,6 +7,7 @@ use vehsim_integrate::{IntegratorKind, Rk4};
 use vehsim_model::{
     DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, Model,
 };
+use vehsim_recursive::Recursive;
 use vehsim_velocity_transform::VelocityTransform;
 
 use crate::Method;
@@ -138,6 +139,7 @@ pub fn simulate(
 ) -> Result<Trajectory, SimulationError> {
     match method {
         Method::VelocityTransform => run(&mut VelocityTransform::new(Arc::clone(model)), options),
+        Method::Recursive => run(&mut Recursive::new(Arc::clone(model)), options),
     }
 }
 
@@ -166,6 +168,12 @@ pub fn run<F: Formulation>(
             "the step ({} s) must be positive and the end time ({} s) finite",
             options.step, options.end_time
         )));
+    }
+    if formulation.model().nq() != formulation.model().dof() {
+        return Err(SimulationError::Settings(
+            "the driver simulates planar-basebody models; a spatial basebody (quaternion coordinates) is not supported yet"
+                .into(),
+        ));
     }
     let (equilibrium, v0) = initial_state(formulation.model())?;
     let steps = options.steps();

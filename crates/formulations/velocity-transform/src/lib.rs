@@ -61,7 +61,7 @@ use nalgebra::{DMatrix, DVector, Matrix3};
 use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::{BodyAcceleration, CartesianLayout, KinematicState};
 use vehsim_linalg::SpdSolver;
-use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model};
+use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
 
 /// The velocity transformation formulation of a [`Model`], with its
 /// workspace: every buffer of Eq. (14) allocated once.
@@ -119,6 +119,23 @@ impl VelocityTransform {
         let zero = vec![0.0; self.model.dof()];
         self.assemble(q, &zero);
         self.mass_matrix.clone()
+    }
+
+    /// Forward dynamics: the generalized accelerations at `(q, q̇)` under the
+    /// model's applied forces, by Eq. (14), written into `qdd`.
+    ///
+    /// # Errors
+    /// When `Tᵀ M T` is singular.
+    pub fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.assemble(q, v);
+        self.solve()?;
+        qdd.copy_from_slice(self.rhs.as_slice());
+        Ok(())
     }
 
     /// Evaluates the kinematics, forces and both sides of Eq. (14).
@@ -202,21 +219,14 @@ impl OdeSystem for VelocityTransform {
     type Error = DynamicsError;
 
     fn dimension(&self) -> usize {
-        2 * self.model.dof()
+        relative::dimension(&self.model)
     }
 
     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        let n = self.model.dof();
-        let (q, v) = x.split_at(n);
-        self.assemble(q, v);
-        self.solve()?;
-        dx[..n].copy_from_slice(v);
-        dx[n..].copy_from_slice(self.rhs.as_slice());
-        if dx[n..].iter().all(|a| a.is_finite()) {
-            Ok(())
-        } else {
-            Err(DynamicsError::NonFinite { what: "generalized acceleration" })
-        }
+        let nq = self.model.nq();
+        let (q, v) = x.split_at(nq);
+        self.forward_dynamics(q, v, &mut dx[nq..])?;
+        relative::complete_derivative(&self.model, x, dx)
     }
 }
 
@@ -235,19 +245,15 @@ impl Formulation for VelocityTransform {
         v: &[f64],
         state: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let n = self.model.dof();
-        state[..n].copy_from_slice(q);
-        state[n..].copy_from_slice(v);
+        relative::initial_state(&self.model, q, v, state);
         Ok(())
     }
 
     fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]) {
-        let n = self.model.dof();
-        q.copy_from_slice(&state[..n]);
-        v.copy_from_slice(&state[n..]);
+        relative::generalized(&self.model, state, q, v);
     }
 
     fn generalized_acceleration(&mut self, _state: &[f64], derivative: &[f64], a: &mut [f64]) {
-        a.copy_from_slice(&derivative[self.model.dof()..]);
+        relative::generalized_acceleration(&self.model, derivative, a);
     }
 }

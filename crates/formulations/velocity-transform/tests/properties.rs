@@ -12,7 +12,7 @@ use vehsim_velocity_transform::VelocityTransform;
 
 /// The same model with every force element removed: gravity alone.
 fn gravity_only(model: &Model) -> Model {
-    let mut d = model.description().clone();
+    let mut d = model.description().expect("built from a description").clone();
     d.springs.clear();
     d.dampers.clear();
     d.tires.clear();

@@ -11,8 +11,9 @@ use crate::{load_model, paper_vehicle};
 /// Prints the default model's description as TOML (it parses back to the
 /// same model).
 pub(super) fn print_default(out: &mut dyn Write) -> Result<(), CliError> {
-    let text = paper_vehicle()
-        .description()
+    let model = paper_vehicle();
+    let description = model.description().expect("the paper vehicle is read from its TOML");
+    let text = description
         .to_toml()
         .map_err(|e| CliError::Output(std::io::Error::other(e.to_string())))?;
     out.write_all(text.as_bytes())?;

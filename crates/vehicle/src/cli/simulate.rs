@@ -24,7 +24,7 @@ pub(super) struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
     /// The formulation of the equations of motion.
-    #[arg(long, value_name = "METHOD", default_value = "velocity-transform", value_parser = super::parse_method)]
+    #[arg(long, value_name = "METHOD", default_value = "recursive", value_parser = super::parse_method)]
     method: Method,
     /// Time step, s (default: the model's).
     #[arg(long, value_name = "S")]

@@ -1,0 +1,50 @@
+//! One evaluation of the equations of motion against model size: chains
+//! and binary trees of n = 2, 4, ..., 128 links on a moving basebody, the
+//! recursive formula against the velocity transformation.
+//!
+//! `cargo bench --bench scaling`; `cargo run --release --example bench_report`
+//! turns the results into the table of `docs/performance.md` (time per
+//! evaluation, log-log slopes, where the recursive formula starts to win).
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use vehsim::integrate::OdeSystem;
+use vehsim::recursive::Recursive;
+use vehsim::velocity_transform::VelocityTransform;
+use vehsim_suite::scaling::{Shape, model, state};
+
+/// Link counts of the benchmark.
+const SIZES: [usize; 7] = [2, 4, 8, 16, 32, 64, 128];
+
+fn evaluate<F: OdeSystem>(f: &mut F, x: &[f64], dx: &mut [f64])
+where
+    F::Error: std::fmt::Debug,
+{
+    f.derivative(0.0, black_box(x), dx).expect("evaluation");
+    black_box(&dx);
+}
+
+fn scaling(c: &mut Criterion) {
+    for shape in [Shape::Chain, Shape::Tree] {
+        let mut group = c.benchmark_group(format!("scaling_{}", shape.name()));
+        for n in SIZES {
+            let m = Arc::new(model(shape, n));
+            let x = state(&m);
+            let mut dx = vec![0.0; x.len()];
+            let mut rec = Recursive::new(Arc::clone(&m));
+            group.bench_with_input(BenchmarkId::new("recursive", n), &n, |b, _| {
+                b.iter(|| evaluate(&mut rec, &x, &mut dx))
+            });
+            let mut vt = VelocityTransform::new(Arc::clone(&m));
+            group.bench_with_input(BenchmarkId::new("velocity-transform", n), &n, |b, _| {
+                b.iter(|| evaluate(&mut vt, &x, &mut dx))
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, scaling);
+criterion_main!(benches);
