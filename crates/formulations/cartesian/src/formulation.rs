@@ -1,0 +1,438 @@
+//! The Cartesian formulation: state, equations of motion, stabilization.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+use vehsim_integrate::OdeSystem;
+use vehsim_kinematics::{JointKind, rot_z};
+use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Formulation, Model};
+
+use crate::constraints::{JointConstraint, Planar};
+use crate::kkt::{Blocks, Kkt, KktSolver};
+
+/// How the constraint drift of the index-3 DAE is controlled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stabilization {
+    /// Baumgarte (the paper's choice, after Nikravesh 1988): the
+    /// acceleration constraint becomes `Φ̈ + 2α Φ̇ + β² Φ = 0`.
+    Baumgarte {
+        /// α, 1/s.
+        alpha: f64,
+        /// β, 1/s.
+        beta: f64,
+    },
+    /// Coordinate projection after every step: positions onto `Φ = 0` by
+    /// Newton (mass-weighted least change), then velocities onto
+    /// `Φ_Q Q̇ = 0`.
+    Projection {
+        /// Newton stops below this `|Φ|`, m (rad).
+        tolerance: f64,
+    },
+}
+
+impl Stabilization {
+    /// Baumgarte with α = β = 10 s⁻¹.
+    pub const BAUMGARTE: Stabilization = Stabilization::Baumgarte { alpha: 10.0, beta: 10.0 };
+    /// Projection to 1e-12.
+    pub const PROJECTION: Stabilization = Stabilization::Projection { tolerance: 1e-12 };
+}
+
+impl Default for Stabilization {
+    fn default() -> Self {
+        Self::PROJECTION
+    }
+}
+
+/// Settings of the Cartesian formulation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CartesianOptions {
+    /// Constraint stabilization.
+    pub stabilization: Stabilization,
+    /// How Eq. (2) is solved.
+    pub solver: KktSolver,
+    /// Evaluations fail when `|Φ|` or `|Φ_Q Q̇|` exceeds this (0: never).
+    pub violation_limit: f64,
+}
+
+/// The reaction a joint exerts on its child body: the constraint force
+/// `Φ_Qᵀ λ` on the child's coordinates, at its mass centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointReaction {
+    /// Force on the child, N (global X, Y).
+    pub force: Vector2<f64>,
+    /// Moment on the child about its mass centre, N·m.
+    pub moment: f64,
+}
+
+/// The bodies' absolute coordinates as the force elements see them.
+struct Motions<'a> {
+    q: &'a [f64],
+    qd: &'a [f64],
+    rotations: &'a [Matrix3<f64>],
+    heights: &'a [f64],
+}
+
+impl BodyMotions for Motions<'_> {
+    fn rotation(&self, body: usize) -> &Matrix3<f64> {
+        &self.rotations[body]
+    }
+    fn mass_centre(&self, body: usize) -> Vector3<f64> {
+        Vector3::new(self.q[3 * body], self.q[3 * body + 1], self.heights[body])
+    }
+    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
+        Vector3::new(self.qd[3 * body], self.qd[3 * body + 1], 0.0)
+    }
+    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.qd[3 * body + 2])
+    }
+}
+
+/// The Cartesian formulation of a planar [`Model`] (the paper's section
+/// 2.1): every body has its own `(x, y, θ)`, every joint contributes two
+/// constraints, and the mixed system of Eq. (2) gives the accelerations
+/// and the Lagrange multipliers at each evaluation. The state is `[Q, Q̇]`.
+#[derive(Debug, Clone)]
+pub struct Cartesian {
+    model: Arc<Model>,
+    options: CartesianOptions,
+    joints: Vec<JointConstraint>,
+    /// Each body's reference orientation and mass-centre height.
+    reference: Vec<Matrix3<f64>>,
+    heights: Vec<f64>,
+    blocks: Blocks,
+    kkt: Kkt,
+    applied: AppliedForces,
+    rotations: Vec<Matrix3<f64>>,
+    joint_q: Vec<f64>,
+    joint_qd: Vec<f64>,
+    body_rhs: Vec<Vector3<f64>>,
+    joint_rhs: Vec<Vector2<f64>>,
+    /// `Φ` of each joint at the last [`constraints`](Self::constraints).
+    phi: Vec<Vector2<f64>>,
+    violation: (f64, f64),
+}
+
+/// Why a model cannot be put in Cartesian form.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NotPlanar;
+
+impl std::fmt::Display for NotPlanar {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the Cartesian formulation needs a planar model (x, y, θ per body)")
+    }
+}
+
+impl std::error::Error for NotPlanar {}
+
+impl Cartesian {
+    /// The formulation of a planar model.
+    ///
+    /// # Errors
+    /// [`NotPlanar`] for a model whose motion leaves the X-Y plane.
+    pub fn new(model: impl Into<Arc<Model>>, options: CartesianOptions) -> Result<Self, NotPlanar> {
+        let model = model.into();
+        let tree = model.tree();
+        if !tree.is_planar() {
+            return Err(NotPlanar);
+        }
+        let n = tree.len();
+        let frames = tree.reference_frames();
+        let centre = |i: usize| frames[i].transform_point(tree.mass_centre(i));
+        let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
+        let joints = (1..n)
+            .map(|i| {
+                let p = tree.topology().parent(i).expect("non-basebody body");
+                let origin = frames[i].origin;
+                JointConstraint {
+                    kind: tree.joint(i).kind,
+                    parent: p,
+                    child: i,
+                    on_parent: planar(origin - centre(p)),
+                    on_child: planar(origin - centre(i)),
+                    axis: planar(frames[i].z_axis()),
+                }
+            })
+            .collect();
+        let blocks = Blocks {
+            parent: (0..n).map(|i| tree.topology().parent(i).unwrap_or(0)).collect(),
+            mass: model
+                .bodies()
+                .iter()
+                .enumerate()
+                .map(|(i, b)| {
+                    let w = frames[i].rotation;
+                    Vector3::new(b.mass, b.mass, (w * b.inertia * w.transpose())[(2, 2)])
+                })
+                .collect(),
+            d_parent: vec![Default::default(); n],
+            d_child: vec![Default::default(); n],
+        };
+        Ok(Self {
+            options,
+            joints,
+            reference: frames.iter().map(|f| f.rotation).collect(),
+            heights: (0..n).map(|i| centre(i).z).collect(),
+            blocks,
+            kkt: Kkt::new(options.solver, n),
+            applied: model.new_applied_forces(),
+            rotations: vec![Matrix3::identity(); n],
+            joint_q: vec![0.0; n - 1],
+            joint_qd: vec![0.0; n - 1],
+            body_rhs: vec![Vector3::zeros(); n],
+            joint_rhs: vec![Vector2::zeros(); n],
+            phi: vec![Vector2::zeros(); n],
+            violation: (0.0, 0.0),
+            model,
+        })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &CartesianOptions {
+        &self.options
+    }
+
+    fn bodies(&self) -> usize {
+        self.blocks.mass.len()
+    }
+
+    /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
+    /// `|Φ|` and `|Φ_Q Q̇|`.
+    fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
+        let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
+        for j in &self.joints {
+            let (p, c) = (Planar::at(q, qd, j.parent), Planar::at(q, qd, j.child));
+            let rows = j.rows(&p, &c);
+            self.blocks.d_parent[j.child] = rows.d_parent;
+            self.blocks.d_child[j.child] = rows.d_child;
+            let gamma = match self.options.stabilization {
+                Stabilization::Baumgarte { alpha, beta } => {
+                    rows.gamma - rows.phi_dot * (2.0 * alpha) - rows.phi * (beta * beta)
+                }
+                Stabilization::Projection { .. } => rows.gamma,
+            };
+            self.joint_rhs[j.child] = gamma;
+            self.phi[j.child] = rows.phi;
+            let value = j.value(&p, &c);
+            self.joint_q[j.child - 1] = value.q;
+            self.joint_qd[j.child - 1] = value.qd;
+            phi = phi.max(rows.phi.amax());
+            phi_dot = phi_dot.max(rows.phi_dot.amax());
+        }
+        (phi, phi_dot)
+    }
+
+    /// The accelerations `Q̈` at `(Q, Q̇)`, written into `qdd` (3 per body);
+    /// the multipliers stay in the workspace for [`reactions`](Self::reactions).
+    ///
+    /// # Errors
+    /// A singular system, or a violation above the options' limit.
+    pub fn accelerations(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.violation = self.constraints(q, qd);
+        let limit = self.options.violation_limit;
+        if limit > 0.0 && self.violation.0.max(self.violation.1) > limit {
+            return Err(DynamicsError::ConstraintViolation {
+                violation: self.violation.0.max(self.violation.1),
+                tolerance: limit,
+            });
+        }
+        for i in 0..self.bodies() {
+            self.rotations[i] = rot_z(q[3 * i + 2]) * self.reference[i];
+        }
+        let motions = Motions { q, qd, rotations: &self.rotations, heights: &self.heights };
+        self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
+        for (i, w) in self.applied.bodies.iter().enumerate() {
+            self.body_rhs[i] = Vector3::new(w.force.x, w.force.y, w.moment.z);
+        }
+        for j in &self.joints {
+            let (p, c) = (Planar::at(q, qd, j.parent), Planar::at(q, qd, j.child));
+            let (on_parent, on_child) = j.forces(&p, &c, self.applied.joints[j.child - 1]);
+            self.body_rhs[j.parent] += on_parent;
+            self.body_rhs[j.child] += on_child;
+        }
+        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+            return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
+        }
+        for (i, a) in self.body_rhs.iter().enumerate() {
+            qdd[3 * i..3 * i + 3].copy_from_slice(a.as_slice());
+        }
+        Ok(())
+    }
+
+    /// The reaction of every joint on its child body at the last
+    /// evaluation (index `i - 1` for body `i`): `Φ_Qᵀ λ` restricted to the
+    /// child, with `λ = -μ` of Eq. (2).
+    pub fn reactions(&self) -> Vec<JointReaction> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let lambda = -self.joint_rhs[j.child];
+                let f = self.blocks.d_child[j.child].transpose() * lambda;
+                JointReaction { force: Vector2::new(f.x, f.y), moment: f.z }
+            })
+            .collect()
+    }
+
+    /// The largest `|Φ|` and `|Φ_Q Q̇|` at the last evaluation.
+    pub fn violation(&self) -> (f64, f64) {
+        self.violation
+    }
+
+    /// Projects positions onto `Φ = 0` and velocities onto `Φ_Q Q̇ = 0`,
+    /// mass-weighted, with the same solver as Eq. (2).
+    ///
+    /// # Errors
+    /// When Newton does not reach `tolerance` in 20 iterations.
+    pub fn project(&mut self, x: &mut [f64], tolerance: f64) -> Result<(), DynamicsError> {
+        let n3 = 3 * self.bodies();
+        let mut residual = f64::INFINITY;
+        for _ in 0..20 {
+            let (q, qd) = x.split_at(n3);
+            residual = self.constraints(q, qd).0;
+            if residual <= tolerance {
+                break;
+            }
+            // [M Φᵀ; Φ 0] [ΔQ; μ] = [0; -Φ]
+            self.body_rhs.iter_mut().for_each(|b| *b = Vector3::zeros());
+            for (rhs, phi) in self.joint_rhs.iter_mut().zip(&self.phi) {
+                *rhs = -phi;
+            }
+            if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+                return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
+            }
+            for (i, d) in self.body_rhs.iter().enumerate() {
+                for k in 0..3 {
+                    x[3 * i + k] += d[k];
+                }
+            }
+        }
+        if residual.is_nan() || residual > tolerance {
+            return Err(DynamicsError::Projection { residual });
+        }
+        // [M Φᵀ; Φ 0] [Q̇'; μ] = [M Q̇; 0]
+        let (q, qd) = x.split_at(n3);
+        self.constraints(q, qd);
+        for (i, m) in self.blocks.mass.iter().enumerate() {
+            self.body_rhs[i] = m.component_mul(&Vector3::from_column_slice(&qd[3 * i..3 * i + 3]));
+        }
+        self.joint_rhs.iter_mut().for_each(|j| *j = Vector2::zeros());
+        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+            return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
+        }
+        for (i, v) in self.body_rhs.iter().enumerate() {
+            x[n3 + 3 * i..n3 + 3 * i + 3].copy_from_slice(v.as_slice());
+        }
+        Ok(())
+    }
+}
+
+impl OdeSystem for Cartesian {
+    type Error = DynamicsError;
+
+    fn dimension(&self) -> usize {
+        6 * self.bodies()
+    }
+
+    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+        let n3 = 3 * self.bodies();
+        let (q, qd) = x.split_at(n3);
+        self.accelerations(q, qd, &mut dx[n3..])?;
+        dx[..n3].copy_from_slice(qd);
+        if dx[n3..].iter().all(|a| a.is_finite()) {
+            Ok(())
+        } else {
+            Err(DynamicsError::NonFinite { what: "Cartesian acceleration" })
+        }
+    }
+
+    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
+        match self.options.stabilization {
+            Stabilization::Projection { tolerance } => Cartesian::project(self, x, tolerance),
+            Stabilization::Baumgarte { .. } => Ok(()),
+        }
+    }
+}
+
+impl Formulation for Cartesian {
+    fn name(&self) -> &'static str {
+        "cartesian"
+    }
+
+    fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// `Q, Q̇` from the generalized state by the kinematics layer: consistent
+    /// with the constraints to round-off.
+    fn initial_state(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        state: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let tree = self.model.tree();
+        let mut k = tree.new_state();
+        tree.update(&mut k, q, v);
+        let n3 = 3 * self.bodies();
+        for i in 0..self.bodies() {
+            let b = k.body(i);
+            // Angles accumulate down the tree (no wrapping into (-π, π]):
+            // θ_i = θ_parent + φ_i for a revolute joint, θ_parent otherwise.
+            let theta = match i {
+                0 => q[2],
+                _ => {
+                    let parent = state[3 * self.blocks.parent[i] + 2];
+                    match tree.joint(i).kind {
+                        JointKind::Revolute => parent + q[tree.q_index(i)],
+                        JointKind::Translational => parent,
+                    }
+                }
+            };
+            let c = b.mass_centre();
+            let cv = b.mass_centre_velocity();
+            state[3 * i..3 * i + 3].copy_from_slice(&[c.x, c.y, theta]);
+            state[n3 + 3 * i..n3 + 3 * i + 3].copy_from_slice(&[cv.x, cv.y, b.angular_velocity.z]);
+        }
+        Ok(())
+    }
+
+    fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]) {
+        let n3 = 3 * self.bodies();
+        let (sq, sqd) = state.split_at(n3);
+        q[..3].copy_from_slice(&sq[..3]);
+        v[..3].copy_from_slice(&sqd[..3]);
+        for j in &self.joints {
+            let value = j.value(&Planar::at(sq, sqd, j.parent), &Planar::at(sq, sqd, j.child));
+            q[2 + j.child] = value.q;
+            v[2 + j.child] = value.qd;
+        }
+    }
+
+    fn generalized_acceleration(&mut self, state: &[f64], derivative: &[f64], a: &mut [f64]) {
+        let n3 = 3 * self.bodies();
+        let (sq, sqd) = state.split_at(n3);
+        let qdd = &derivative[n3..];
+        a[..3].copy_from_slice(&qdd[..3]);
+        let acc = |i: usize| Vector3::new(qdd[3 * i], qdd[3 * i + 1], qdd[3 * i + 2]);
+        for j in &self.joints {
+            let (p, c) = (Planar::at(sq, sqd, j.parent), Planar::at(sq, sqd, j.child));
+            a[2 + j.child] = j.acceleration(&p, &c, &acc(j.parent), &acc(j.child));
+        }
+    }
+
+    fn diagnostic_names(&self) -> &[&'static str] {
+        &["constraint_violation", "constraint_velocity_violation"]
+    }
+
+    fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
+        let n3 = 3 * self.bodies();
+        let (q, qd) = state.split_at(n3);
+        let (phi, phi_dot) = self.constraints(q, qd);
+        out[0] = phi;
+        out[1] = phi_dot;
+    }
+}
