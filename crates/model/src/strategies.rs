@@ -58,7 +58,22 @@ fn random_body() -> impl Strategy<Value = RandomBody> {
 /// A random planar model of up to `max_bodies` bodies, every one with its
 /// own random inertia and force elements; the road is flat or one bump.
 pub fn planar_model(max_bodies: usize) -> impl Strategy<Value = Model> {
-    parents(max_bodies).prop_flat_map(|parents| {
+    planar_model_shaped(parents(max_bodies))
+}
+
+/// A random planar vehicle of the superelement catalogue's shape: up to
+/// `max_suspensions` bodies, each on its own revolute or translational joint
+/// at the chassis.
+pub fn suspension_model(max_suspensions: usize) -> impl Strategy<Value = Model> {
+    planar_model_shaped((1..=max_suspensions).prop_map(|n| vec![0; n]))
+}
+
+/// Random planar models whose tree shape (`parents[k]` of body `k + 1`)
+/// comes from `shape`.
+pub fn planar_model_shaped(
+    shape: impl Strategy<Value = Vec<usize>>,
+) -> impl Strategy<Value = Model> {
+    shape.prop_flat_map(|parents| {
         let n = parents.len();
         (
             prop::collection::vec(random_body(), n),
@@ -161,7 +176,14 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
 /// A random model and a random state of it: generalized positions and
 /// velocities (basebody within ±2 m and any angle, joints within ±1).
 pub fn model_and_state(max_bodies: usize) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
-    planar_model(max_bodies).prop_flat_map(|m| {
+    with_state(planar_model(max_bodies))
+}
+
+/// Models from `models`, each with a random state.
+pub fn with_state(
+    models: impl Strategy<Value = Model>,
+) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
+    models.prop_flat_map(|m| {
         let s = vehsim_kinematics::strategies::state(m.tree());
         (Just(m), s).prop_map(|(m, (q, v))| (m, q, v))
     })
@@ -238,8 +260,5 @@ pub fn spatial_model(max_bodies: usize) -> impl Strategy<Value = Model> {
 pub fn spatial_model_and_state(
     max_bodies: usize,
 ) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
-    spatial_model(max_bodies).prop_flat_map(|m| {
-        let s = vehsim_kinematics::strategies::state(m.tree());
-        (Just(m), s).prop_map(|(m, (q, v))| (m, q, v))
-    })
+    with_state(spatial_model(max_bodies))
 }
