@@ -68,7 +68,7 @@ fn simulate_to_stdout_json_and_overrides() {
 #[test]
 fn every_method_can_be_chosen_and_unknown_ones_are_usage_errors() {
     let dir = TempDir::new("cli-methods");
-    for method in ["recursive", "velocity-transform"] {
+    for method in ["cartesian", "velocity-transform", "superelement", "recursive"] {
         let out = run_vehsim(&["simulate", "--method", method, "--t-end", "0.01"], dir.path(), b"");
         assert!(out.status.success(), "{method}: {}", stderr(&out));
         assert!(
@@ -79,12 +79,17 @@ fn every_method_can_be_chosen_and_unknown_ones_are_usage_errors() {
     }
     let out = run_vehsim(&["simulate", "--method", "lagrange"], dir.path(), b"");
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out)
-            .contains("unknown method 'lagrange' (expected one of: velocity-transform, recursive)"),
-        "{}",
-        stderr(&out)
+    assert_eq!(
+        stderr(&out).trim(),
+        "vehsim: error: invalid value 'lagrange' for '--method <METHOD>' \
+         [possible values: cartesian, velocity-transform, superelement, recursive]; see 'vehsim --help'"
     );
+    // --help lists every method.
+    let help = run_vehsim(&["simulate", "--help"], dir.path(), b"");
+    let text = stdout(&help);
+    for method in ["cartesian", "velocity-transform", "superelement", "recursive"] {
+        assert!(text.contains(&format!("- {method}:")), "{method} missing from --help:\n{text}");
+    }
 }
 
 #[test]
@@ -104,4 +109,50 @@ fn equilibrium_text_and_json() {
     assert!((front - 9180.8).abs() < 0.1, "{front}");
     let keys: Vec<&String> = doc["coordinates"].as_object().unwrap().keys().collect();
     assert_eq!(keys, ["x_B", "y_B", "theta_B", "d_2", "d_3"]);
+}
+
+#[test]
+fn cartesian_options_and_their_conflicts() {
+    let dir = TempDir::new("cli-cartesian");
+    let out = run_vehsim(
+        &[
+            "simulate",
+            "--method",
+            "cartesian",
+            "--stabilization",
+            "baumgarte",
+            "--baumgarte-alpha",
+            "5",
+            "--t-end",
+            "0.05",
+        ],
+        dir.path(),
+        b"",
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = stderr(&out);
+    assert!(summary.contains("max constraint_violation"), "{summary}");
+    let header = stdout(&out).lines().next().unwrap().to_owned();
+    assert!(
+        header.ends_with(",d_3_ddot,constraint_violation,constraint_velocity_violation"),
+        "{header}"
+    );
+    let out = run_vehsim(
+        &["simulate", "--method", "cartesian", "--baumgarte-alpha", "5"],
+        dir.path(),
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        stderr(&out).trim(),
+        "vehsim: error: --baumgarte-alpha and --baumgarte-beta need --stabilization baumgarte; see 'vehsim --help'"
+    );
+    for method in ["superelement", "cartesian"] {
+        let out = run_vehsim(
+            &["simulate", "--method", method, "--solver", "dense", "--t-end", "0.01"],
+            dir.path(),
+            b"",
+        );
+        assert!(out.status.success(), "{method}: {}", stderr(&out));
+    }
 }

@@ -29,12 +29,20 @@ mod simulation;
 
 pub use error::Error;
 pub use method::Method;
-pub use models::{PAPER_VEHICLE_TOML, load_model, model_or_default, paper_vehicle};
-pub use simulation::{RunOptions, SimulationError, Trajectory, initial_state, run, simulate};
+pub use models::{
+    PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, paper_vehicle,
+    trailing_arm_vehicle,
+};
+pub use simulation::{
+    FormulationOptions, RunOptions, SimulationError, Solver, Trajectory, initial_state, run,
+    simulate,
+};
+pub use vehsim_cartesian as cartesian;
 pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;
 pub use vehsim_model as model;
 pub use vehsim_recursive as recursive;
+pub use vehsim_superelement as superelement;
 pub use vehsim_topology as topology;
 pub use vehsim_velocity_transform as velocity_transform;

@@ -6,6 +6,12 @@ use std::str::FromStr;
 /// One of the paper's four formulations of the equations of motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Method {
+    /// Cartesian coordinates with Lagrange multipliers: the DAE of Eq. (2)
+    /// with constraint stabilization (section 2.1).
+    Cartesian,
+    /// Suspension superelements: closed-form equations of the chassis and a
+    /// catalogue of suspension types (section 2.2).
+    Superelement,
     /// Velocity transformation, `(TᵀMT) q̈ = Tᵀ(f − MṪq̇)` (section 2.3, Eq. 14).
     VelocityTransform,
     /// The recursive formula: O(n) forward dynamics of the basebody and its
@@ -15,12 +21,15 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the paper's Table 1.
-    pub const ALL: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
+    pub const ALL: [Method; 4] =
+        [Method::Cartesian, Method::VelocityTransform, Method::Superelement, Method::Recursive];
 
     /// The method's name on the command line and in outputs.
     pub const fn name(self) -> &'static str {
         match self {
+            Self::Cartesian => "cartesian",
             Self::VelocityTransform => "velocity-transform",
+            Self::Superelement => "superelement",
             Self::Recursive => "recursive",
         }
     }

@@ -10,10 +10,20 @@ use crate::Error;
 /// the text of `models/paper-vehicle.toml`, embedded in the binary.
 pub const PAPER_VEHICLE_TOML: &str = include_str!("../models/paper-vehicle.toml");
 
+/// The paper's chassis on two trailing-arm suspensions: the text of
+/// `models/trailing-arm.toml`.
+pub const TRAILING_ARM_TOML: &str = include_str!("../models/trailing-arm.toml");
+
 /// The paper's vehicle: the default model of every command.
 pub fn paper_vehicle() -> Model {
     Model::from_toml(PAPER_VEHICLE_TOML, Path::new("."))
         .expect("the embedded paper vehicle is a valid model (checked by the test suite)")
+}
+
+/// The paper's chassis on two trailing arms (`models/trailing-arm.toml`).
+pub fn trailing_arm_vehicle() -> Model {
+    Model::from_toml(TRAILING_ARM_TOML, Path::new("."))
+        .expect("the embedded trailing-arm vehicle is a valid model (checked by the test suite)")
 }
 
 /// Reads and validates a model file (`-` reads standard input). Road

@@ -3,17 +3,40 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::{IntegratorKind, Rk4};
 use vehsim_model::{
     DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, Model,
 };
 use vehsim_recursive::Recursive;
+use vehsim_superelement::Superelement;
 use vehsim_velocity_transform::VelocityTransform;
 
 use crate::Method;
 
+/// How a formulation solves its linear systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// The best way the formulation's structure allows (the default): the
+    /// Cartesian method's block LDLᵀ over the tree of bodies and joints.
+    #[default]
+    Structured,
+    /// The paper's way: one dense factorization (the Cartesian method's
+    /// whole augmented matrix by LU).
+    Dense,
+}
+
+/// Settings that only some formulations read.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FormulationOptions {
+    /// Dense or structure-exploiting linear solves.
+    pub solver: Solver,
+    /// The Cartesian method's constraint stabilization.
+    pub stabilization: Stabilization,
+}
+
 /// How to run: the step, the duration and the integrator (by default the
-/// model's run settings).
+/// model's run settings), and the formulation's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
     /// Fixed time step, s.
@@ -22,13 +45,32 @@ pub struct RunOptions {
     pub end_time: f64,
     /// The integrator.
     pub integrator: IntegratorKind,
+    /// The formulation's settings.
+    pub formulation: FormulationOptions,
 }
 
 impl RunOptions {
     /// The model's own run settings.
     pub fn from_model(model: &Model) -> Self {
         let r = model.run();
-        Self { step: r.step, end_time: r.end_time, integrator: r.integrator }
+        Self {
+            step: r.step,
+            end_time: r.end_time,
+            integrator: r.integrator,
+            formulation: FormulationOptions::default(),
+        }
+    }
+
+    /// The Cartesian formulation's options.
+    pub fn cartesian(&self) -> CartesianOptions {
+        CartesianOptions {
+            stabilization: self.formulation.stabilization,
+            solver: match self.formulation.solver {
+                Solver::Structured => KktSolver::Tree,
+                Solver::Dense => KktSolver::Dense,
+            },
+            violation_limit: 0.0,
+        }
     }
 
     /// The number of steps, `round(end_time / step)`.
@@ -105,6 +147,18 @@ impl Trajectory {
         self.data.is_empty()
     }
 
+    /// The largest value of each diagnostic column over the run, by name.
+    pub fn diagnostic_maxima(&self) -> Vec<(&str, f64)> {
+        let first = 1 + 3 * self.coordinates.len();
+        self.diagnostics
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                (name.as_str(), self.rows().map(|r| r[first + k].abs()).fold(0.0, f64::max))
+            })
+            .collect()
+    }
+
     /// Row `k`: the values of every column.
     pub fn row(&self, k: usize) -> &[f64] {
         &self.data[k * self.width..(k + 1) * self.width]
@@ -138,7 +192,17 @@ pub fn simulate(
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
     match method {
+        Method::Cartesian => {
+            let mut f = Cartesian::new(Arc::clone(model), options.cartesian())
+                .map_err(|e| SimulationError::Settings(e.to_string()))?;
+            run(&mut f, options)
+        }
         Method::VelocityTransform => run(&mut VelocityTransform::new(Arc::clone(model)), options),
+        Method::Superelement => {
+            let mut f = Superelement::new(Arc::clone(model))
+                .map_err(|e| SimulationError::Settings(e.to_string()))?;
+            run(&mut f, options)
+        }
         Method::Recursive => run(&mut Recursive::new(Arc::clone(model)), options),
     }
 }

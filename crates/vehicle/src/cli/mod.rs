@@ -6,6 +6,7 @@
 
 mod equilibrium;
 mod model;
+mod options;
 mod simulate;
 
 use std::ffi::OsString;
@@ -86,6 +87,10 @@ where
     };
     match result {
         Ok(()) => 0,
+        Err(CliError::Usage(message)) => {
+            let _ = writeln!(err, "vehsim: error: {message}; see 'vehsim --help'");
+            2
+        }
         // A closed pipe (`vehsim ... | head`) is not a failure.
         Err(CliError::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
         Err(e) => {
@@ -93,11 +98,6 @@ where
             1
         }
     }
-}
-
-/// Parses a `--method` value, listing the methods when it is unknown.
-fn parse_method(s: &str) -> Result<crate::Method, String> {
-    s.parse()
 }
 
 /// Clap's multi-line usage error as one line: the message, any tip, and
@@ -131,4 +131,6 @@ enum CliError {
     Vehsim(#[from] Error),
     #[error("cannot write output: {0}")]
     Output(#[from] std::io::Error),
+    #[error("{0}")]
+    Usage(String),
 }

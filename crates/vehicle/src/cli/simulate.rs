@@ -7,8 +7,9 @@ use std::sync::Arc;
 use clap::{Args, ValueEnum};
 
 use super::CliError;
+use super::options::{FormulationArgs, MethodArg};
 use crate::output::{Format, write_file_atomically, write_trajectory};
-use crate::{Method, RunOptions, model_or_default, simulate};
+use crate::{RunOptions, model_or_default, simulate};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(super) enum FormatArg {
@@ -24,8 +25,8 @@ pub(super) struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
     /// The formulation of the equations of motion.
-    #[arg(long, value_name = "METHOD", default_value = "recursive", value_parser = super::parse_method)]
-    method: Method,
+    #[arg(long, value_enum, default_value = "recursive")]
+    method: MethodArg,
     /// Time step, s (default: the model's).
     #[arg(long, value_name = "S")]
     dt: Option<f64>,
@@ -39,6 +40,8 @@ pub(super) struct SimulateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: FormatArg,
+    #[command(flatten)]
+    formulation: FormulationArgs,
 }
 
 pub(super) fn run(
@@ -54,7 +57,8 @@ pub(super) fn run(
     if let Some(t_end) = args.t_end {
         options.end_time = t_end;
     }
-    let trajectory = simulate(&model, args.method, &options).map_err(crate::Error::from)?;
+    options.formulation = args.formulation.options().map_err(CliError::Usage)?;
+    let trajectory = simulate(&model, args.method.into(), &options).map_err(crate::Error::from)?;
     let format = match args.format {
         FormatArg::Csv => Format::Csv,
         FormatArg::Json => Format::Json,
@@ -69,9 +73,14 @@ pub(super) fn run(
             String::new()
         }
     };
+    let diagnostics: String = trajectory
+        .diagnostic_maxima()
+        .iter()
+        .map(|(name, max)| format!(", max {name} {max:.2e}"))
+        .collect();
     writeln!(
         err,
-        "{}: {}, {} steps of {} s ({} evaluations) in {:.1} ms{destination} ({} rows x {} columns)",
+        "{}: {}, {} steps of {} s ({} evaluations) in {:.1} ms{diagnostics}{destination} ({} rows x {} columns)",
         trajectory.method,
         trajectory.model,
         trajectory.len() - 1,
