@@ -67,6 +67,7 @@
 mod basebody;
 mod error;
 mod joint;
+pub mod planar;
 mod state;
 #[cfg(feature = "proptest")]
 pub mod strategies;

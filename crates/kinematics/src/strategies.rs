@@ -51,7 +51,8 @@ pub fn planar_tree(max_bodies: usize) -> impl Strategy<Value = KinematicTree> {
         let n = parents.len();
         let joint = (kind(), vector(1.0), -3.2..3.2f64).prop_map(|(kind, point, angle)| {
             let axis = match kind {
-                JointKind::Revolute => Vector3::z(),
+                // Revolute axes along +Z or -Z.
+                JointKind::Revolute => Vector3::z() * angle.signum(),
                 JointKind::Translational => Vector3::new(angle.cos(), angle.sin(), 0.0),
             };
             ReferenceJoint { kind, point, axis }

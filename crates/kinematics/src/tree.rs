@@ -179,6 +179,10 @@ impl KinematicTree {
     /// If a slice has the wrong length.
     pub fn configuration_rate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), self.nq(), "position rates");
+        if self.basebody == Basebody::Planar {
+            out.copy_from_slice(v);
+            return;
+        }
         let (bq, bv) = (self.basebody.nq(), self.basebody.nv());
         self.basebody.coordinate_rate(&q[..bq], &v[..bv], &mut out[..bq]);
         out[bq..].copy_from_slice(&v[bv..]);

@@ -140,3 +140,40 @@ proptest! {
         close(&rate, &fd, 1e-7)?;
     }
 }
+
+proptest! {
+    /// The planar special case computes what the 3-D recursions compute:
+    /// `T`, the Cartesian velocities, `Ṫ q̇` and the mass centres.
+    #[test]
+    fn planar_recursions_equal_the_3d_ones(
+        (tree, q, v) in vehsim_kinematics::strategies::planar_tree(MAX_BODIES)
+            .prop_flat_map(|t| { let s = state(&t); (Just(t), s).prop_map(|(t, (q, v))| (t, q, v)) })
+    ) {
+        use vehsim_kinematics::planar::{PlanarBody, PlanarTree};
+        let planar = PlanarTree::new(&tree).expect("planar");
+        let mut ps = vec![PlanarBody::default(); tree.len()];
+        planar.update(&mut ps, &q, &v);
+        let mut s = tree.new_state();
+        tree.update(&mut s, &q, &v);
+        let layout = CartesianLayout::Planar;
+        let t3 = transform(&tree, &q, layout);
+        let mut t2 = DMatrix::zeros(tree.cartesian_len(layout), tree.nv());
+        planar.velocity_transform(&ps, &mut t2);
+        close(t2.as_slice(), t3.as_slice(), 1e-12)?;
+        let mut qdot = vec![0.0; tree.cartesian_len(layout)];
+        tree.cartesian_velocities(&s, layout, &mut qdot);
+        let planar_qdot: Vec<f64> = ps.iter().flat_map(|b| { let v = b.mass_centre_velocity(); [v.x, v.y, b.omega] }).collect();
+        close(&planar_qdot, &qdot, 1e-12)?;
+        let mut scratch = vec![BodyAcceleration::zero(); tree.len()];
+        let mut tdqd = vec![0.0; tree.cartesian_len(layout)];
+        tree.velocity_product_acceleration(&s, layout, &mut scratch, &mut tdqd);
+        let mut pa = vec![nalgebra::Vector3::zeros(); tree.len()];
+        planar.velocity_product_accelerations(&ps, &mut pa);
+        let planar_tdqd: Vec<f64> = pa.iter().flat_map(|a| [a.x, a.y, a.z]).collect();
+        close(&planar_tdqd, &tdqd, 1e-12)?;
+        for (i, b) in ps.iter().enumerate() {
+            let c = s.body(i).mass_centre();
+            close(&[b.mass_centre().x, b.mass_centre().y], &[c.x, c.y], 1e-12)?;
+        }
+    }
+}

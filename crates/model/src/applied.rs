@@ -2,7 +2,7 @@
 //! bodies, springs and dampers along the joints. Shared by every
 //! formulation, so each evaluates the same force laws the same way.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use vehsim_forces::Road;
 use vehsim_kinematics::KinematicState;
 
@@ -14,8 +14,10 @@ use crate::Model;
 /// The relative-coordinate formulations pass their [`KinematicState`]; the
 /// Cartesian one its bodies' absolute coordinates.
 pub trait BodyMotions {
-    /// `W_i`: body frame to global.
-    fn rotation(&self, body: usize) -> &Matrix3<f64>;
+    /// A vector in body `body`'s frame, in global components: `W_i v`.
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64>;
+    /// A global vector in body `body`'s frame: `W_iᵀ v`.
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64>;
     /// The mass centre's position.
     fn mass_centre(&self, body: usize) -> Vector3<f64>;
     /// The mass centre's velocity.
@@ -26,8 +28,12 @@ pub trait BodyMotions {
 
 impl BodyMotions for KinematicState {
     #[inline]
-    fn rotation(&self, body: usize) -> &Matrix3<f64> {
-        &self.body(body).rotation
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.body(body).rotation * v
+    }
+    #[inline]
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.body(body).rotation.tr_mul(v)
     }
     #[inline]
     fn mass_centre(&self, body: usize) -> Vector3<f64> {
@@ -102,20 +108,30 @@ impl Model {
         }
         for (k, tire) in self.tires().iter().enumerate() {
             let b = tire.body;
-            let arm = motions.rotation(b) * tire.offset;
-            let centre = motions.mass_centre(b) + arm;
-            let velocity =
-                motions.mass_centre_velocity(b) + motions.angular_velocity(b).cross(&arm);
+            let (mut centre, mut velocity) =
+                (motions.mass_centre(b), motions.mass_centre_velocity(b));
+            // A wheel centre away from the mass centre moves with the body's
+            // rotation and its force has a moment; at the mass centre (the
+            // paper's wheels) neither.
+            let arm = if tire.at_mass_centre {
+                Vector3::zeros()
+            } else {
+                let arm = motions.to_global(b, &tire.offset);
+                centre += arm;
+                velocity += motions.angular_velocity(b).cross(&arm);
+                arm
+            };
             let f = tire.law.vertical_force(
                 self.road(),
                 [centre.x, centre.y],
                 [velocity.x, velocity.y],
             );
             out.tires[k] = f;
-            let force = Vector3::new(0.0, f, 0.0);
             let w = &mut out.bodies[b];
-            w.force += force;
-            w.moment += arm.cross(&force);
+            w.force.y += f;
+            if !tire.at_mass_centre {
+                w.moment += arm.cross(&Vector3::new(0.0, f, 0.0));
+            }
         }
         out.joints.fill(0.0);
         for s in self.springs() {
@@ -129,7 +145,8 @@ impl Model {
     /// The road height under every tire at a state (for output).
     pub fn road_under_tires<M: BodyMotions + ?Sized>(&self, motions: &M, out: &mut [f64]) {
         for (o, tire) in out.iter_mut().zip(self.tires()) {
-            let centre = motions.mass_centre(tire.body) + motions.rotation(tire.body) * tire.offset;
+            let centre =
+                motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset);
             *o = self.road().height(centre.x);
         }
     }

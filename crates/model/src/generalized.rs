@@ -94,17 +94,16 @@ impl Model {
         let mut potential = 0.0;
         for (i, body) in self.bodies().iter().enumerate() {
             let v = motions.mass_centre_velocity(i);
-            let w = motions.angular_velocity(i);
-            let r = motions.rotation(i);
-            let inertia = r * body.inertia * r.transpose();
-            kinetic += 0.5 * body.mass * v.norm_squared() + 0.5 * w.dot(&(inertia * w));
+            let w = motions.to_body(i, &motions.angular_velocity(i));
+            kinetic += 0.5 * body.mass * v.norm_squared() + 0.5 * w.dot(&(body.inertia * w));
             potential += g.potential_energy(body.mass, motions.mass_centre(i).y);
         }
         for s in self.springs() {
             potential += s.law.potential_energy(joint_positions[s.body - 1] - s.law.free_length);
         }
         for tire in self.tires() {
-            let centre = motions.mass_centre(tire.body) + motions.rotation(tire.body) * tire.offset;
+            let centre =
+                motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset);
             let pen = tire.law.radius - (centre.y - self.road().height(centre.x));
             potential += tire.law.potential_energy(pen);
         }

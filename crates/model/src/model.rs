@@ -54,6 +54,8 @@ pub struct Tire {
     pub body: BodyIndex,
     /// The wheel centre relative to the body's mass centre, body frame.
     pub offset: Vector3<f64>,
+    /// Whether the wheel centre is the mass centre (`offset` zero).
+    pub at_mass_centre: bool,
     /// The force law.
     pub law: PointFollowerTire,
 }
@@ -280,7 +282,8 @@ impl Model {
                 None => Vector3::zeros(),
             };
             let name = t.name.clone().unwrap_or_else(|| format!("tires[{k}]"));
-            tires.push(Tire { name, body, offset, law });
+            let at_mass_centre = offset.norm() < 1e-12;
+            tires.push(Tire { name, body, offset, at_mass_centre, law });
         }
 
         let road = road(&d.road, dir)?;

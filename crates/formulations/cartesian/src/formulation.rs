@@ -73,8 +73,11 @@ struct Motions<'a> {
 }
 
 impl BodyMotions for Motions<'_> {
-    fn rotation(&self, body: usize) -> &Matrix3<f64> {
-        &self.rotations[body]
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.rotations[body] * v
+    }
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.rotations[body].tr_mul(v)
     }
     fn mass_centre(&self, body: usize) -> Vector3<f64> {
         Vector3::new(self.q[3 * body], self.q[3 * body + 1], self.heights[body])

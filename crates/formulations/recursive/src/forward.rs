@@ -1,26 +1,24 @@
 //! Forward dynamics in O(n): the articulated-body form of the paper's
 //! recursive formula (section 3.6 and Fig. 8). See `docs/recursive.md` for
 //! the derivation.
+//!
+//! Planar models run on the planar kinematics and planar algebra
+//! (3-component motions); anything else on the 3-D ones. Both feed the
+//! same passes ([`crate::passes`]).
 
 use std::sync::Arc;
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector2, Vector3, Vector6};
 use vehsim_integrate::OdeSystem;
+use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{Basebody, BodyAcceleration, BodyKinematics, JointKind, KinematicState};
-use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, Wrench, relative};
+use vehsim_model::{
+    AppliedForces, BodyMotions, DynamicsError, Formulation, Model, Wrench, relative,
+};
 
+use crate::algebra::{Planar, Spatial};
+use crate::passes::Passes;
 use crate::spatial::{Inertia, Pair};
-
-/// What the inward pass keeps of each joint for the outward one.
-#[derive(Debug, Clone, Copy)]
-struct JointTerms {
-    /// `U_i = I_i^A S_i`.
-    u: Pair,
-    /// `1 / D_i`, `D_i = S_iᵀ U_i`.
-    d_inv: f64,
-    /// `u_i = τ_i - S_iᵀ p_i^A`.
-    effort: f64,
-}
 
 /// The recursive formula of a [`Model`]: forward dynamics of a moving
 /// basebody carrying trees of links, in O(n) operations, with its workspace.
@@ -37,13 +35,28 @@ struct JointTerms {
 #[derive(Debug, Clone)]
 pub struct Recursive {
     pub(crate) model: Arc<Model>,
-    pub(crate) kinematics: KinematicState,
     pub(crate) applied: AppliedForces,
-    inertia: Vec<Inertia>,
-    /// Bias forces `p^A` (forward) or joint wrenches `(f_k, n_k)` (inverse).
-    pub(crate) bias: Vec<Pair>,
-    joints: Vec<JointTerms>,
+    engine: Engine,
+    /// 3-D workspace of the inverse dynamics (and of the spatial engine).
+    pub(crate) kinematics: KinematicState,
+    pub(crate) wrench: Vec<Pair>,
     pub(crate) acceleration: Vec<BodyAcceleration>,
+}
+
+#[derive(Debug, Clone)]
+enum Engine {
+    Planar(PlanarEngine),
+    Spatial(Box<Passes<Spatial>>),
+}
+
+#[derive(Debug, Clone)]
+struct PlanarEngine {
+    tree: PlanarTree,
+    state: Vec<PlanarBody>,
+    reference: Vec<Matrix3<f64>>,
+    /// Each body's moment of inertia about its mass centre, about Z.
+    inertia: Vec<f64>,
+    passes: Passes<Planar>,
 }
 
 impl Recursive {
@@ -52,23 +65,38 @@ impl Recursive {
         let model = model.into();
         let tree = model.tree();
         let n = tree.len();
+        let parent: Vec<usize> = (0..n).map(|i| tree.topology().parent(i).unwrap_or(0)).collect();
+        let engine = match PlanarTree::new(tree) {
+            Some(planar) => {
+                let frames = tree.reference_frames();
+                let inertia = model
+                    .bodies()
+                    .iter()
+                    .zip(&frames)
+                    .map(|(b, f)| (f.rotation * b.inertia * f.rotation.transpose())[(2, 2)])
+                    .collect();
+                Engine::Planar(PlanarEngine {
+                    tree: planar,
+                    state: vec![PlanarBody::default(); n],
+                    reference: frames.iter().map(|f| f.rotation).collect(),
+                    inertia,
+                    passes: Passes::new(&parent, Matrix3::zeros(), Vector2::zeros()),
+                })
+            }
+            None => {
+                let zero =
+                    Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
+                Engine::Spatial(Box::new(Passes::new(&parent, zero, Vector3::zeros())))
+            }
+        };
         Self {
-            kinematics: tree.new_state(),
             applied: model.new_applied_forces(),
-            inertia: vec![
-                Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
-                n
-            ],
-            bias: vec![Pair::zero(); n],
-            joints: vec![JointTerms { u: Pair::zero(), d_inv: 0.0, effort: 0.0 }; n],
+            engine,
+            kinematics: tree.new_state(),
+            wrench: vec![Pair::zero(); n],
             acceleration: vec![BodyAcceleration::zero(); n],
             model,
         }
-    }
-
-    /// The kinematic state of the last evaluation.
-    pub fn kinematics(&self) -> &KinematicState {
-        &self.kinematics
     }
 
     /// Forward dynamics: the generalized accelerations at `(q, q̇)` under the
@@ -82,84 +110,143 @@ impl Recursive {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let model = &*self.model;
-        let tree = model.tree();
-        let base = tree.basebody();
-        tree.update(&mut self.kinematics, q, v);
-        model.applied_forces(&self.kinematics, &q[base.nq()..], &v[base.nv()..], &mut self.applied);
-
-        // Each body's rigid inertia and bias force about its origin:
-        // velocity products minus the applied wrench (moved from the mass centre).
-        let rest = BodyAcceleration::zero();
-        for (i, body) in model.bodies().iter().enumerate() {
-            let k = self.kinematics.body(i);
-            let inertia_c = k.rotation * body.inertia * k.rotation.transpose();
-            self.inertia[i] = Inertia::rigid(body.mass, &k.mass_centre_offset, &inertia_c);
-            self.bias[i] = net_wrench(body.mass, &inertia_c, k, &rest, &self.applied.bodies[i]);
+        match &mut self.engine {
+            Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
+            Engine::Spatial(passes) => spatial_forward_dynamics(
+                &self.model,
+                &mut self.kinematics,
+                &mut self.applied,
+                passes,
+                q,
+                v,
+                qdd,
+            ),
         }
+    }
+}
 
-        // Inward: articulated inertias and bias forces, leaves first.
-        for i in (1..tree.len()).rev() {
-            let k = self.kinematics.body(i);
-            let ia = &self.inertia[i];
-            let pa = self.bias[i];
-            let axis = k.axis;
-            let (u, s_p) = match tree.joint(i).kind {
-                JointKind::Translational => (
-                    Pair { linear: ia.m * axis, angular: ia.h.tr_mul(&axis) },
-                    axis.dot(&pa.linear),
-                ),
-                JointKind::Revolute => {
-                    (Pair { linear: ia.h * axis, angular: ia.j * axis }, axis.dot(&pa.angular))
-                }
-            };
-            let d = match tree.joint(i).kind {
-                JointKind::Translational => axis.dot(&u.linear),
-                JointKind::Revolute => axis.dot(&u.angular),
-            };
-            if d.is_nan() || d <= 0.0 {
-                return Err(DynamicsError::Singular { matrix: "articulated inertia of a joint" });
+/// A planar state as the force elements see it.
+/// Body frames are the joints' DH frames: `W_i = A(θ_i) W_i^ref`, with
+/// `W_i^ref` the reference orientation.
+struct PlanarMotions<'a> {
+    state: &'a [PlanarBody],
+    reference: &'a [Matrix3<f64>],
+}
+
+impl BodyMotions for PlanarMotions<'_> {
+    #[inline]
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        let (b, u) = (&self.state[body], self.reference[body] * v);
+        Vector3::new(b.cos * u.x - b.sin * u.y, b.sin * u.x + b.cos * u.y, u.z)
+    }
+    #[inline]
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        let b = &self.state[body];
+        let u = Vector3::new(b.cos * v.x + b.sin * v.y, -b.sin * v.x + b.cos * v.y, v.z);
+        self.reference[body].tr_mul(&u)
+    }
+    #[inline]
+    fn mass_centre(&self, body: usize) -> Vector3<f64> {
+        let c = self.state[body].mass_centre();
+        Vector3::new(c.x, c.y, 0.0)
+    }
+    #[inline]
+    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
+        let v = self.state[body].mass_centre_velocity();
+        Vector3::new(v.x, v.y, 0.0)
+    }
+    #[inline]
+    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.state[body].omega)
+    }
+}
+
+impl PlanarEngine {
+    fn forward_dynamics(
+        &mut self,
+        model: &Model,
+        applied: &mut AppliedForces,
+        q: &[f64],
+        v: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.tree.update(&mut self.state, q, v);
+        let motions = PlanarMotions { state: &self.state, reference: &self.reference };
+        model.applied_forces(&motions, &q[3..], &v[3..], applied);
+        let links = &mut self.passes.links;
+        for (i, ((link, body), b)) in
+            links.iter_mut().zip(model.bodies()).zip(&self.state).enumerate()
+        {
+            let rho = b.mass_centre_offset;
+            link.inertia = Planar::rigid(body.mass, self.inertia[i], &rho);
+            // Velocity products (-m ω² ρ, no moment about the origin) minus
+            // the applied wrench taken about the origin.
+            let w = &applied.bodies[i];
+            let f = Vector2::new(w.force.x, w.force.y);
+            let centripetal = -rho * (body.mass * b.omega * b.omega);
+            link.bias = Vector3::new(
+                centripetal.x - f.x,
+                centripetal.y - f.y,
+                -(w.moment.z + cross(&rho, &f)),
+            );
+            if i > 0 {
+                link.motion = match self.tree.kind(i) {
+                    JointKind::Translational => Vector3::new(b.axis.x, b.axis.y, 0.0),
+                    JointKind::Revolute => Vector3::new(0.0, 0.0, self.tree.sign(i)),
+                };
+                link.velocity_product = Vector3::new(b.bias.x, b.bias.y, 0.0);
+                link.offset = b.from_parent;
+                link.tau = applied.joints[i - 1];
             }
-            let d_inv = 1.0 / d;
-            let effort = self.applied.joints[i - 1] - s_p;
-            self.joints[i] = JointTerms { u, d_inv, effort };
-            // p^a = p^A + I^A c + U (u - Uᵀ c) / D, then I^a = I^A - U Uᵀ / D.
-            let c = Pair { linear: k.bias_linear, angular: k.bias_angular };
-            let mut passed = pa;
-            passed += ia.apply(&c);
-            passed += u * ((effort - u.dot(&c)) * d_inv);
-            let mut articulated = *ia;
-            articulated.remove(&u, d_inv);
-            let p = tree.topology().parent(i).expect("non-basebody body");
-            let r = k.from_parent;
-            self.bias[p] += passed.force_to_parent(&r);
-            self.inertia[p].add_shifted(&articulated, &r);
         }
-
-        // The basebody, with the trees' articulated inertias.
-        let a0 = solve_basebody(base, &self.inertia[0], &self.bias[0], &mut qdd[..base.nv()])?;
-        self.acceleration[0] = a0;
-
-        // Outward: accelerations and joint accelerations.
-        for i in 1..tree.len() {
-            let k = self.kinematics.body(i);
-            let p = tree.topology().parent(i).expect("non-basebody body");
-            let ap = self.acceleration[p];
-            let mut a = Pair {
-                linear: ap.linear + ap.angular.cross(&k.from_parent) + k.bias_linear,
-                angular: ap.angular + k.bias_angular,
-            };
-            let jt = &self.joints[i];
-            let qdd_i = (jt.effort - jt.u.dot(&a)) * jt.d_inv;
-            match tree.joint(i).kind {
-                JointKind::Translational => a.linear += k.axis * qdd_i,
-                JointKind::Revolute => a.angular += k.axis * qdd_i,
-            }
-            self.acceleration[i] = BodyAcceleration { linear: a.linear, angular: a.angular };
-            qdd[tree.v_index(i)] = qdd_i;
-        }
+        self.passes.inward()?;
+        // The basebody: all three planar freedoms, I^A a = -p^A.
+        let base = &mut self.passes.links[0];
+        let a0 = solve_spd3(&base.inertia, &-base.bias)
+            .ok_or(DynamicsError::Singular { matrix: "articulated inertia of the basebody" })?;
+        base.acceleration = a0;
+        qdd[..3].copy_from_slice(a0.as_slice());
+        self.passes.outward(&mut qdd[3..]);
         Ok(())
     }
+}
+
+/// The 3-D engine: any tree, planar or spatial basebody.
+#[allow(clippy::too_many_arguments)]
+fn spatial_forward_dynamics(
+    model: &Model,
+    kinematics: &mut KinematicState,
+    applied: &mut AppliedForces,
+    p: &mut Passes<Spatial>,
+    q: &[f64],
+    v: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let tree = model.tree();
+    let base = tree.basebody();
+    tree.update(kinematics, q, v);
+    model.applied_forces(&*kinematics, &q[base.nq()..], &v[base.nv()..], applied);
+    let rest = BodyAcceleration::zero();
+    for (i, (link, body)) in p.links.iter_mut().zip(model.bodies()).enumerate() {
+        let k = kinematics.body(i);
+        let inertia_c = k.rotation * body.inertia * k.rotation.transpose();
+        link.inertia = Inertia::rigid(body.mass, &k.mass_centre_offset, &inertia_c);
+        link.bias = net_wrench(body.mass, &inertia_c, k, &rest, &applied.bodies[i]);
+        if i > 0 {
+            link.motion = match tree.joint(i).kind {
+                JointKind::Translational => Pair { linear: k.axis, angular: Vector3::zeros() },
+                JointKind::Revolute => Pair { linear: Vector3::zeros(), angular: k.axis },
+            };
+            link.velocity_product = Pair { linear: k.bias_linear, angular: k.bias_angular };
+            link.offset = k.from_parent;
+            link.tau = applied.joints[i - 1];
+        }
+    }
+    p.inward()?;
+    let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
+    p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
+    p.outward(&mut qdd[base.nv()..]);
+    Ok(())
 }
 
 /// The wrench about body `k`'s origin that the rest of the system must
@@ -181,6 +268,34 @@ pub(crate) fn net_wrench(
     Pair { linear: f, angular: n }
 }
 
+/// Solves the 3 × 3 symmetric positive definite `k x = b` by `L D Lᵀ`
+/// without square roots (`None` when a pivot is not positive): the planar
+/// basebody's equation, in a few dozen operations.
+#[inline]
+fn solve_spd3(k: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let d0 = k[(0, 0)];
+    if d0.is_nan() || d0 <= 0.0 {
+        return None;
+    }
+    let l10 = k[(1, 0)] / d0;
+    let l20 = k[(2, 0)] / d0;
+    let d1 = k[(1, 1)] - l10 * k[(1, 0)];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let l21 = (k[(2, 1)] - l20 * k[(1, 0)]) / d1;
+    let d2 = k[(2, 2)] - l20 * k[(2, 0)] - l21 * l21 * d1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let y1 = b.y - l10 * b.x;
+    let y2 = b.z - l20 * b.x - l21 * y1;
+    let x2 = y2 / d2;
+    let x1 = y1 / d1 - l21 * x2;
+    let x0 = b.x / d0 - l10 * x1 - l20 * x2;
+    Some(Vector3::new(x0, x1, x2))
+}
+
 /// Solves the basebody's equation `(S_Bᵀ I^A S_B) q̈_B = -S_Bᵀ p^A` and
 /// returns its acceleration; the trees' reactions are inside `I^A`, `p^A`.
 fn solve_basebody(
@@ -194,16 +309,11 @@ fn solve_basebody(
         Basebody::Planar => {
             // Rows and columns (x, y, θ): linear x, y and angular z.
             let (m, h, j) = (&inertia.m, &inertia.h, &inertia.j);
+            #[rustfmt::skip]
             let k = Matrix3::new(
-                m[(0, 0)],
-                m[(0, 1)],
-                h[(0, 2)],
-                m[(1, 0)],
-                m[(1, 1)],
-                h[(1, 2)],
-                h[(0, 2)],
-                h[(1, 2)],
-                j[(2, 2)],
+                m[(0, 0)], m[(0, 1)], h[(0, 2)],
+                m[(1, 0)], m[(1, 1)], h[(1, 2)],
+                h[(0, 2)], h[(1, 2)], j[(2, 2)],
             );
             let rhs = -Vector3::new(bias.linear.x, bias.linear.y, bias.angular.z);
             let x = k.cholesky().ok_or(singular)?.solve(&rhs);
@@ -219,14 +329,8 @@ fn solve_basebody(
             k.fixed_view_mut::<3, 3>(0, 3).copy_from(&inertia.h);
             k.fixed_view_mut::<3, 3>(3, 0).copy_from(&inertia.h.transpose());
             k.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia.j);
-            let rhs = -Vector6::new(
-                bias.linear.x,
-                bias.linear.y,
-                bias.linear.z,
-                bias.angular.x,
-                bias.angular.y,
-                bias.angular.z,
-            );
+            let rhs =
+                -Vector6::from_iterator(bias.linear.iter().chain(bias.angular.iter()).copied());
             let x = k.cholesky().ok_or(singular)?.solve(&rhs);
             qdd.copy_from_slice(x.as_slice());
             Ok(BodyAcceleration {

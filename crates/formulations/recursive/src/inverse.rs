@@ -36,7 +36,7 @@ impl Recursive {
         for (i, body) in model.bodies().iter().enumerate() {
             let k = self.kinematics.body(i);
             let inertia_c = k.rotation * body.inertia * k.rotation.transpose();
-            self.bias[i] = net_wrench(
+            self.wrench[i] = net_wrench(
                 body.mass,
                 &inertia_c,
                 k,
@@ -47,16 +47,16 @@ impl Recursive {
         // Eq. (34), leaves first.
         for i in (1..tree.len()).rev() {
             let k = self.kinematics.body(i);
-            let f = self.bias[i];
+            let f = self.wrench[i];
             out[tree.v_index(i)] = match tree.joint(i).kind {
                 JointKind::Translational => k.axis.dot(&f.linear),
                 JointKind::Revolute => k.axis.dot(&f.angular),
             };
             let p = tree.topology().parent(i).expect("non-basebody body");
-            self.bias[p] += f.force_to_parent(&k.from_parent);
+            self.wrench[p] += f.force_to_parent(&k.from_parent);
         }
         // Eq. (35): what is left on the basebody, along its freedoms.
-        let f = self.bias[0];
+        let f = self.wrench[0];
         match base {
             Basebody::Planar => out[..3].copy_from_slice(&[f.linear.x, f.linear.y, f.angular.z]),
             Basebody::Spatial => {

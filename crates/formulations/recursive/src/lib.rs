@@ -51,9 +51,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod algebra;
 mod forward;
 mod inverse;
+mod passes;
 mod spatial;
 
+pub use algebra::{Algebra, Planar, Spatial};
 pub use forward::Recursive;
 pub use spatial::{Inertia, Pair};

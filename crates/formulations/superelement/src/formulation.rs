@@ -59,8 +59,11 @@ struct Motions<'a> {
 }
 
 impl BodyMotions for Motions<'_> {
-    fn rotation(&self, body: usize) -> &Matrix3<f64> {
-        &self.rotation[body]
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation[body] * v
+    }
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation[body].tr_mul(v)
     }
     fn mass_centre(&self, body: usize) -> Vector3<f64> {
         self.centre[body]

@@ -1,0 +1,275 @@
+//! The planar special case of the outward recursions, for speed.
+//!
+//! A planar tree ([`KinematicTree::is_planar`]) moves in the X-Y plane:
+//! orientations are angles, positions and velocities 2-vectors, angular
+//! velocities scalars. [`PlanarTree`] holds its geometry in the plane and
+//! runs Eqs. (28)-(30) with a fraction of the 3-D work (no rotation
+//! matrices, one `sin_cos` per revolute joint and one for the basebody).
+//! Property tests check it against the 3-D recursions of
+//! [`KinematicTree`] on random planar trees.
+//!
+//! In planar terms, for body `i` on joint `i` from parent `p`:
+//!
+//! ```text
+//! θ_i = θ_p + (1 - ε) σ_i q_i                  (σ_i = ±1: the revolute axis is ±Z)
+//! r_i = r_p + A(θ_p) (s_i + ε u_i q_i),   U_i = A(θ_p) u_i
+//! ω_i = ω_p + (1 - ε) σ_i q̇_i
+//! V_i = V_p + ω_p e_z × r_{p,i} + ε U_i q̇_i
+//! c_i = -ω_p² r_{p,i} + 2 ε ω_p e_z × U_i q̇_i   (the origin's velocity-product acceleration)
+//! ```
+
+use nalgebra::{DMatrix, Vector2, Vector3};
+
+use crate::{Basebody, CartesianLayout, JointKind, KinematicTree};
+
+/// `e_z × v`.
+#[inline]
+pub fn perp(v: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+/// The z component of `a × b`.
+#[inline]
+pub fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// `A(θ) v` with `(cos θ, sin θ)` given.
+#[inline]
+pub fn rotate(cos: f64, sin: f64, v: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(cos * v.x - sin * v.y, sin * v.x + cos * v.y)
+}
+
+/// A planar kinematic tree: each body's joint in the plane, in its
+/// parent's reference axes (the model's axes, every body having angle 0 at
+/// the reference configuration).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanarTree {
+    parent: Vec<usize>,
+    kind: Vec<JointKind>,
+    /// +1 or -1: the revolute axis along +Z or -Z.
+    sign: Vec<f64>,
+    /// `s_i`: the joint origin from the parent's origin.
+    attachment: Vec<Vector2<f64>>,
+    /// `u_i`: the translational axis (unit).
+    axis: Vec<Vector2<f64>>,
+    /// `ρ_i`: the mass centre from the body's origin.
+    mass_centre: Vec<Vector2<f64>>,
+}
+
+/// Pose and motion of one body of a planar tree.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanarBody {
+    /// `θ_i`, from the body's reference orientation.
+    pub angle: f64,
+    /// `cos θ_i`.
+    pub cos: f64,
+    /// `sin θ_i`.
+    pub sin: f64,
+    /// `r_i`.
+    pub origin: Vector2<f64>,
+    /// `U_i` (translational joints; zero otherwise).
+    pub axis: Vector2<f64>,
+    /// `r_{p,i}`.
+    pub from_parent: Vector2<f64>,
+    /// `A(θ_i) ρ_i`: from the origin to the mass centre.
+    pub mass_centre_offset: Vector2<f64>,
+    /// `ω_i`.
+    pub omega: f64,
+    /// `V_i`.
+    pub velocity: Vector2<f64>,
+    /// The origin's velocity-product acceleration `c_i` (relative to the
+    /// parent's motion).
+    pub bias: Vector2<f64>,
+    /// `q̇_i`.
+    pub joint_rate: f64,
+}
+
+impl PlanarBody {
+    /// The mass centre.
+    pub fn mass_centre(&self) -> Vector2<f64> {
+        self.origin + self.mass_centre_offset
+    }
+
+    /// The mass centre's velocity.
+    pub fn mass_centre_velocity(&self) -> Vector2<f64> {
+        self.velocity + perp(&self.mass_centre_offset) * self.omega
+    }
+}
+
+impl PlanarTree {
+    /// The planar form of `tree`, or `None` when it is not planar.
+    pub fn new(tree: &KinematicTree) -> Option<Self> {
+        if !tree.is_planar() {
+            return None;
+        }
+        let frames = tree.reference_frames();
+        let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
+        let n = tree.len();
+        let mut t = Self {
+            parent: vec![0; n],
+            kind: vec![JointKind::Revolute; n],
+            sign: vec![1.0; n],
+            attachment: vec![Vector2::zeros(); n],
+            axis: vec![Vector2::zeros(); n],
+            mass_centre: vec![Vector2::zeros(); n],
+        };
+        for i in 0..n {
+            let f = &frames[i];
+            t.mass_centre[i] = planar(f.rotation * tree.mass_centre(i));
+            if i == 0 {
+                continue;
+            }
+            let p = tree.topology().parent(i).expect("non-basebody body");
+            t.parent[i] = p;
+            t.kind[i] = tree.joint(i).kind;
+            t.attachment[i] = planar(f.origin - frames[p].origin);
+            let z = f.z_axis();
+            match t.kind[i] {
+                JointKind::Revolute => t.sign[i] = z.z.signum(),
+                JointKind::Translational => t.axis[i] = planar(z),
+            }
+        }
+        Some(t)
+    }
+
+    /// The number of bodies.
+    pub fn len(&self) -> usize {
+        self.parent.len()
+    }
+
+    /// Always false: a tree has at least its basebody.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The parent of body `i` (`i >= 1`).
+    pub fn parent(&self, i: usize) -> usize {
+        self.parent[i]
+    }
+
+    /// The joint kind of body `i` (`i >= 1`).
+    pub fn kind(&self, i: usize) -> JointKind {
+        self.kind[i]
+    }
+
+    /// `σ_i`: +1 when the revolute axis of body `i` is +Z, -1 when it is -Z.
+    pub fn sign(&self, i: usize) -> f64 {
+        self.sign[i]
+    }
+
+    /// Poses, velocities and velocity-product accelerations of every body
+    /// from `q = [x_B, y_B, θ_B, q_1, ...]` and `q̇` (Eqs. 28-30 in the plane).
+    pub fn update(&self, state: &mut [PlanarBody], q: &[f64], v: &[f64]) {
+        let (sin, cos) = q[2].sin_cos();
+        state[0] = PlanarBody {
+            angle: q[2],
+            cos,
+            sin,
+            origin: Vector2::new(q[0], q[1]),
+            axis: Vector2::zeros(),
+            from_parent: Vector2::zeros(),
+            mass_centre_offset: rotate(cos, sin, &self.mass_centre[0]),
+            omega: v[2],
+            velocity: Vector2::new(v[0], v[1]),
+            bias: Vector2::zeros(),
+            joint_rate: 0.0,
+        };
+        for i in 1..self.len() {
+            let p = state[self.parent[i]];
+            let (qi, qd) = (q[2 + i], v[2 + i]);
+            let mut b = PlanarBody { joint_rate: qd, ..PlanarBody::default() };
+            match self.kind[i] {
+                JointKind::Revolute => {
+                    b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]);
+                    b.angle = p.angle + self.sign[i] * qi;
+                    (b.sin, b.cos) = b.angle.sin_cos();
+                    b.omega = p.omega + self.sign[i] * qd;
+                    b.velocity = p.velocity + perp(&b.from_parent) * p.omega;
+                    b.bias = -b.from_parent * (p.omega * p.omega);
+                }
+                JointKind::Translational => {
+                    b.axis = rotate(p.cos, p.sin, &self.axis[i]);
+                    b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]) + b.axis * qi;
+                    (b.angle, b.cos, b.sin) = (p.angle, p.cos, p.sin);
+                    b.omega = p.omega;
+                    b.velocity = p.velocity + perp(&b.from_parent) * p.omega + b.axis * qd;
+                    b.bias =
+                        -b.from_parent * (p.omega * p.omega) + perp(&b.axis) * (2.0 * p.omega * qd);
+                }
+            }
+            b.origin = p.origin + b.from_parent;
+            b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre[i]);
+            state[i] = b;
+        }
+    }
+
+    /// The column of `T` for joint `j` in row block `i` (mass centre of
+    /// body `i`, `j` on its path): `(U_j, 0)` or `σ_j (e_z × (c_i - r_j), 1)`.
+    #[inline]
+    pub fn joint_column(&self, state: &[PlanarBody], i: usize, j: usize) -> Vector3<f64> {
+        match self.kind[j] {
+            JointKind::Translational => Vector3::new(state[j].axis.x, state[j].axis.y, 0.0),
+            JointKind::Revolute => {
+                let arm = perp(&(state[i].mass_centre() - state[j].origin)) * self.sign[j];
+                Vector3::new(arm.x, arm.y, self.sign[j])
+            }
+        }
+    }
+
+    /// The column of `T` for basebody coordinate `k` (x, y, θ) in row block `i`.
+    #[inline]
+    pub fn base_column(&self, state: &[PlanarBody], i: usize, k: usize) -> Vector3<f64> {
+        match k {
+            0 => Vector3::new(1.0, 0.0, 0.0),
+            1 => Vector3::new(0.0, 1.0, 0.0),
+            _ => {
+                let arm = perp(&(state[i].mass_centre() - state[0].origin));
+                Vector3::new(arm.x, arm.y, 1.0)
+            }
+        }
+    }
+
+    /// The dense `T` (3 rows per body), as [`KinematicTree::velocity_transform`]
+    /// with [`CartesianLayout::Planar`].
+    pub fn velocity_transform(&self, state: &[PlanarBody], t: &mut DMatrix<f64>) {
+        t.fill(0.0);
+        for i in 0..self.len() {
+            for k in 0..3 {
+                t.fixed_view_mut::<3, 1>(3 * i, k).copy_from(&self.base_column(state, i, k));
+            }
+            let mut j = i;
+            while j != 0 {
+                t.fixed_view_mut::<3, 1>(3 * i, 2 + j).copy_from(&self.joint_column(state, i, j));
+                j = self.parent[j];
+            }
+        }
+    }
+
+    /// Each body's Cartesian acceleration at zero generalized acceleration:
+    /// `Ṫ q̇` of Eq. (11) per body, `(ẍ_c, ÿ_c, θ̈)` of its mass centre.
+    pub fn velocity_product_accelerations(&self, state: &[PlanarBody], out: &mut [Vector3<f64>]) {
+        // Origins first (linear part; angular accelerations stay zero in the plane).
+        out[0] = Vector3::zeros();
+        for i in 1..self.len() {
+            let p = out[self.parent[i]];
+            let b = &state[i];
+            out[i] = Vector3::new(p.x + b.bias.x, p.y + b.bias.y, 0.0);
+        }
+        for (a, b) in out.iter_mut().zip(state) {
+            let centripetal = -b.mass_centre_offset * (b.omega * b.omega);
+            a.x += centripetal.x;
+            a.y += centripetal.y;
+        }
+    }
+
+    /// The layout these quantities are in.
+    pub fn layout(&self) -> CartesianLayout {
+        CartesianLayout::Planar
+    }
+
+    /// The basebody kind (always planar).
+    pub fn basebody(&self) -> Basebody {
+        Basebody::Planar
+    }
+}

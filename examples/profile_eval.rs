@@ -1,0 +1,50 @@
+//! Evaluations of one formulation's equations of motion on the paper
+//! vehicle, for profilers: `cargo build --release --example profile_eval`,
+//! then `valgrind --tool=callgrind target/release/examples/profile_eval recursive`.
+
+use std::sync::Arc;
+
+use vehsim::model::Formulation;
+use vehsim::{Method, RunOptions};
+
+fn evaluate<F: Formulation>(mut f: F, count: usize) -> f64 {
+    let model = vehsim::paper_vehicle();
+    let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
+    let mut x = vec![0.0; f.dimension()];
+    f.initial_state(&eq.q, &v, &mut x).expect("initial state");
+    x[1] += 0.01; // away from equilibrium
+    let mut dx = vec![0.0; x.len()];
+    let mut sum = 0.0;
+    for _ in 0..count {
+        f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
+        sum += dx[dx.len() - 1];
+    }
+    sum
+}
+
+fn main() {
+    let method: Method =
+        std::env::args().nth(1).unwrap_or_else(|| "recursive".into()).parse().expect("method");
+    let count: usize = std::env::args().nth(2).map_or(16_000, |s| s.parse().expect("count"));
+    let model = Arc::new(vehsim::paper_vehicle());
+    let options = RunOptions::from_model(&model);
+    let started = std::time::Instant::now();
+    let sum = match method {
+        Method::Recursive => evaluate(vehsim::recursive::Recursive::new(model), count),
+        Method::VelocityTransform => {
+            evaluate(vehsim::velocity_transform::VelocityTransform::new(model), count)
+        }
+        Method::Superelement => {
+            evaluate(vehsim::superelement::Superelement::new(model).unwrap(), count)
+        }
+        Method::Cartesian => {
+            evaluate(vehsim::cartesian::Cartesian::new(model, options.cartesian()).unwrap(), count)
+        }
+    };
+    let elapsed = started.elapsed();
+    println!(
+        "{method}: {count} evaluations in {:.2} ms ({:.0} ns each), checksum {sum:e}",
+        elapsed.as_secs_f64() * 1e3,
+        elapsed.as_secs_f64() * 1e9 / count as f64
+    );
+}
