@@ -45,8 +45,8 @@ pub struct Recursive {
 
 #[derive(Debug, Clone)]
 enum Engine {
-    Planar(PlanarEngine),
-    Spatial(Box<Passes<Spatial>>),
+    Planar(Box<PlanarEngine>),
+    Spatial(Passes<Spatial>),
 }
 
 #[derive(Debug, Clone)]
@@ -75,18 +75,18 @@ impl Recursive {
                     .zip(&frames)
                     .map(|(b, f)| (f.rotation * b.inertia * f.rotation.transpose())[(2, 2)])
                     .collect();
-                Engine::Planar(PlanarEngine {
+                Engine::Planar(Box::new(PlanarEngine {
                     tree: planar,
                     state: vec![PlanarBody::default(); n],
                     reference: frames.iter().map(|f| f.rotation).collect(),
                     inertia,
                     passes: Passes::new(&parent, Matrix3::zeros(), Vector2::zeros()),
-                })
+                }))
             }
             None => {
                 let zero =
                     Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
-                Engine::Spatial(Box::new(Passes::new(&parent, zero, Vector3::zeros())))
+                Engine::Spatial(Passes::new(&parent, zero, Vector3::zeros()))
             }
         };
         Self {
