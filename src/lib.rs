@@ -224,3 +224,5 @@ pub mod scaling {
             .collect()
     }
 }
+
+pub mod hand_coded;

@@ -150,7 +150,7 @@ impl Joint {
 
 /// The rotation by `angle` about Z.
 pub fn rot_z(angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
+    let (s, c) = crate::angle::sin_cos(angle);
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 

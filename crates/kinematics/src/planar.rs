@@ -18,7 +18,7 @@
 //! c_i = -ω_p² r_{p,i} + 2 ε ω_p e_z × U_i q̇_i   (the origin's velocity-product acceleration)
 //! ```
 
-use nalgebra::{DMatrix, Vector2, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
 use crate::{Basebody, CartesianLayout, JointKind, KinematicTree};
 
@@ -38,6 +38,22 @@ pub fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
 #[inline]
 pub fn rotate(cos: f64, sin: f64, v: &Vector2<f64>) -> Vector2<f64> {
     Vector2::new(cos * v.x - sin * v.y, sin * v.x + cos * v.y)
+}
+
+/// A vector of a planar body's frame in global components: the frame is
+/// the body's reference orientation `W_ref` turned by its planar angle,
+/// `A(θ) W_ref` (`cos θ`, `sin θ` given).
+#[inline]
+pub fn to_global(cos: f64, sin: f64, reference: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = reference * v;
+    Vector3::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y, u.z)
+}
+
+/// The inverse of [`to_global`]: a global vector in the body's frame.
+#[inline]
+pub fn to_body(cos: f64, sin: f64, reference: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(cos * v.x + sin * v.y, -sin * v.x + cos * v.y, v.z);
+    reference.tr_mul(&u)
 }
 
 /// A planar kinematic tree: each body's joint in the plane, in its
@@ -159,10 +175,22 @@ impl PlanarTree {
     }
 
     /// Poses, velocities and velocity-product accelerations of every body
-    /// from `q = [x_B, y_B, θ_B, q_1, ...]` and `q̇` (Eqs. 28-30 in the plane).
+    /// from `q = [x_B, y_B, θ_B, q_1, ...]` and `q̇` (Eqs. 28-30 in the plane):
+    /// [`update_basebody`](Self::update_basebody), then
+    /// [`update_body`](Self::update_body) outward.
     pub fn update(&self, state: &mut [PlanarBody], q: &[f64], v: &[f64]) {
-        let (sin, cos) = q[2].sin_cos();
-        state[0] = PlanarBody {
+        self.update_basebody(&mut state[0], q, v);
+        for i in 1..self.len() {
+            let (head, tail) = state.split_at_mut(i);
+            self.update_body(i, &head[self.parent[i]], q[2 + i], v[2 + i], &mut tail[0]);
+        }
+    }
+
+    /// The basebody's pose and motion from `q`, `q̇` (its three coordinates first).
+    #[inline]
+    pub fn update_basebody(&self, b: &mut PlanarBody, q: &[f64], v: &[f64]) {
+        let (sin, cos) = crate::angle::sin_cos(q[2]);
+        *b = PlanarBody {
             angle: q[2],
             cos,
             sin,
@@ -175,33 +203,35 @@ impl PlanarTree {
             bias: Vector2::zeros(),
             joint_rate: 0.0,
         };
-        for i in 1..self.len() {
-            let p = state[self.parent[i]];
-            let (qi, qd) = (q[2 + i], v[2 + i]);
-            let mut b = PlanarBody { joint_rate: qd, ..PlanarBody::default() };
-            match self.kind[i] {
-                JointKind::Revolute => {
-                    b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]);
-                    b.angle = p.angle + self.sign[i] * qi;
-                    (b.sin, b.cos) = b.angle.sin_cos();
-                    b.omega = p.omega + self.sign[i] * qd;
-                    b.velocity = p.velocity + perp(&b.from_parent) * p.omega;
-                    b.bias = -b.from_parent * (p.omega * p.omega);
-                }
-                JointKind::Translational => {
-                    b.axis = rotate(p.cos, p.sin, &self.axis[i]);
-                    b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]) + b.axis * qi;
-                    (b.angle, b.cos, b.sin) = (p.angle, p.cos, p.sin);
-                    b.omega = p.omega;
-                    b.velocity = p.velocity + perp(&b.from_parent) * p.omega + b.axis * qd;
-                    b.bias =
-                        -b.from_parent * (p.omega * p.omega) + perp(&b.axis) * (2.0 * p.omega * qd);
-                }
+    }
+
+    /// Body `i`'s pose, motion and velocity-product acceleration from its
+    /// parent's and its joint variable `q` and rate `qd`.
+    #[inline]
+    pub fn update_body(&self, i: usize, p: &PlanarBody, q: f64, qd: f64, b: &mut PlanarBody) {
+        b.joint_rate = qd;
+        match self.kind[i] {
+            JointKind::Revolute => {
+                b.axis = Vector2::zeros();
+                b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]);
+                b.angle = p.angle + self.sign[i] * q;
+                (b.sin, b.cos) = crate::angle::sin_cos(b.angle);
+                b.omega = p.omega + self.sign[i] * qd;
+                b.velocity = p.velocity + perp(&b.from_parent) * p.omega;
+                b.bias = -b.from_parent * (p.omega * p.omega);
             }
-            b.origin = p.origin + b.from_parent;
-            b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre[i]);
-            state[i] = b;
+            JointKind::Translational => {
+                b.axis = rotate(p.cos, p.sin, &self.axis[i]);
+                b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]) + b.axis * q;
+                (b.angle, b.cos, b.sin) = (p.angle, p.cos, p.sin);
+                b.omega = p.omega;
+                b.velocity = p.velocity + perp(&b.from_parent) * p.omega + b.axis * qd;
+                b.bias =
+                    -b.from_parent * (p.omega * p.omega) + perp(&b.axis) * (2.0 * p.omega * qd);
+            }
         }
+        b.origin = p.origin + b.from_parent;
+        b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre[i]);
     }
 
     /// The column of `T` for joint `j` in row block `i` (mass centre of

@@ -227,6 +227,99 @@ impl SpdSolver {
     }
 }
 
+/// The `Lᵀ D L` factorization of a symmetric positive definite matrix with
+/// *branch-induced sparsity* (Featherstone 2005): the joint-space mass
+/// matrix of a tree, whose entry `(i, j)` is zero unless one of the two
+/// coordinates is an ancestor of the other in the tree of coordinates
+/// (`parent[k] < k`). Factoring from the leaves creates no fill, so only
+/// those entries are touched: O(n d²) for depth `d`, against O(n³) dense.
+///
+/// The matrix is column-major `n × n`; only its lower triangle's entries
+/// `(k, i)` with `i` an ancestor of (or equal to) `k` are read and written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BranchFactor {
+    parent: Vec<usize>,
+}
+
+/// No parent, in [`BranchFactor`]'s parent array.
+const ROOT: usize = usize::MAX;
+
+impl BranchFactor {
+    /// The factorization for coordinates whose parents are `parent`
+    /// (`None` for a root; every parent smaller than its child).
+    ///
+    /// # Panics
+    /// If a parent is not smaller than its child.
+    pub fn new(parent: &[Option<usize>]) -> Self {
+        for (k, p) in parent.iter().enumerate() {
+            assert!(p.is_none_or(|p| p < k), "coordinate {k}: parent {p:?} is not before it");
+        }
+        Self { parent: parent.iter().map(|p| p.unwrap_or(ROOT)).collect() }
+    }
+
+    /// The system size.
+    pub fn len(&self) -> usize {
+        self.parent.len()
+    }
+
+    /// True for the empty system.
+    pub fn is_empty(&self) -> bool {
+        self.parent.is_empty()
+    }
+
+    /// Factors `h = Lᵀ D L` in place: `D` on the diagonal, the unit lower
+    /// `L`'s entries `(k, i)` below it (Featherstone's LTDL).
+    ///
+    /// # Errors
+    /// At the first pivot that is not positive.
+    pub fn factor(&self, h: &mut [f64]) -> Result<(), SingularMatrix> {
+        let n = self.parent.len();
+        assert_eq!(h.len(), n * n, "matrix storage");
+        for k in (0..n).rev() {
+            let d = h[k * n + k];
+            if d.is_nan() || d <= 0.0 {
+                return Err(SingularMatrix { pivot: k });
+            }
+            let mut i = self.parent[k];
+            while i != ROOT {
+                let a = h[i * n + k] / d;
+                let mut j = i;
+                while j != ROOT {
+                    h[j * n + i] -= a * h[j * n + k];
+                    j = self.parent[j];
+                }
+                h[i * n + k] = a;
+                i = self.parent[i];
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `h x = b` in place with the factors of [`factor`](Self::factor).
+    pub fn solve(&self, h: &[f64], b: &mut [f64]) {
+        let n = self.parent.len();
+        // Lᵀ y = b, leaves first.
+        for i in (0..n).rev() {
+            let mut j = self.parent[i];
+            while j != ROOT {
+                b[j] -= h[j * n + i] * b[i];
+                j = self.parent[j];
+            }
+        }
+        for i in 0..n {
+            b[i] /= h[i * n + i];
+        }
+        // L x = z, roots first.
+        for i in 0..n {
+            let mut j = self.parent[i];
+            while j != ROOT {
+                b[i] -= h[j * n + i] * b[j];
+                j = self.parent[j];
+            }
+        }
+    }
+}
+
 impl std::fmt::Debug for SpdSolver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SpdSolver").field("n", &self.n).field("faer", &self.faer.is_some()).finish()
@@ -343,6 +436,57 @@ mod tests {
             let (mut a, mut x) = (general.clone(), rhs.clone());
             LuSolver::new(n).solve_in_place(&mut a, &mut x).unwrap();
             prop_assert!(residual(&general, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
+        }
+    }
+
+    /// A random SPD matrix with branch-induced sparsity: `Σ Jᵀ J` over the
+    /// paths of a random tree, plus the identity.
+    fn branch_matrix(parent: &[Option<usize>], seed: &[f64]) -> Vec<f64> {
+        let n = parent.len();
+        let mut h = vec![0.0; n * n];
+        for leaf in 0..n {
+            let mut path = vec![leaf];
+            while let Some(p) = parent[*path.last().unwrap()] {
+                path.push(p);
+            }
+            for &a in &path {
+                for &b in &path {
+                    h[b * n + a] += seed[(a * 7 + b * 3 + leaf) % seed.len()]
+                        * seed[(b * 7 + a * 3 + leaf) % seed.len()]
+                        + 0.1;
+                }
+            }
+        }
+        for i in 0..n {
+            for j in 0..i {
+                let v = 0.5 * (h[j * n + i] + h[i * n + j]);
+                h[j * n + i] = v;
+                h[i * n + j] = v;
+            }
+            h[i * n + i] += n as f64;
+        }
+        h
+    }
+
+    proptest! {
+        #[test]
+        fn branch_factor_solves_tree_sparse_systems(
+            picks in prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 1..30),
+            seed in prop::collection::vec(-1.0..1.0f64, 16),
+        ) {
+            let parent: Vec<Option<usize>> = picks
+                .iter()
+                .enumerate()
+                .map(|(k, (i, root))| if k == 0 || *root { None } else { Some(i.index(k)) })
+                .collect();
+            let n = parent.len();
+            let h = branch_matrix(&parent, &seed);
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+            let f = BranchFactor::new(&parent);
+            let (mut a, mut x) = (h.clone(), rhs.clone());
+            f.factor(&mut a).unwrap();
+            f.solve(&a, &mut x);
+            prop_assert!(residual(&h, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
         }
     }
 

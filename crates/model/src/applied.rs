@@ -2,9 +2,10 @@
 //! bodies, springs and dampers along the joints. Shared by every
 //! formulation, so each evaluates the same force laws the same way.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use vehsim_forces::Road;
 use vehsim_kinematics::KinematicState;
+use vehsim_kinematics::planar::{self, PlanarBody};
 
 use crate::Model;
 
@@ -49,6 +50,44 @@ impl BodyMotions for KinematicState {
     }
 }
 
+/// A planar kinematic state ([`vehsim_kinematics::planar`]) as the force
+/// elements see it: body frames are `A(θ_i) W_i^ref`, with `reference`
+/// holding each body's reference orientation `W_i^ref`.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanarBodies<'a> {
+    /// The bodies' planar poses and motions.
+    pub state: &'a [PlanarBody],
+    /// Each body's reference orientation.
+    pub reference: &'a [Matrix3<f64>],
+}
+
+impl BodyMotions for PlanarBodies<'_> {
+    #[inline]
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        let b = &self.state[body];
+        planar::to_global(b.cos, b.sin, &self.reference[body], v)
+    }
+    #[inline]
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        let b = &self.state[body];
+        planar::to_body(b.cos, b.sin, &self.reference[body], v)
+    }
+    #[inline]
+    fn mass_centre(&self, body: usize) -> Vector3<f64> {
+        let c = self.state[body].mass_centre();
+        Vector3::new(c.x, c.y, 0.0)
+    }
+    #[inline]
+    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
+        let v = self.state[body].mass_centre_velocity();
+        Vector3::new(v.x, v.y, 0.0)
+    }
+    #[inline]
+    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.state[body].omega)
+    }
+}
+
 /// A force and a moment about the mass centre, global components.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wrench {
@@ -87,13 +126,11 @@ impl Model {
         }
     }
 
-    /// Evaluates every force element at a state.
+    /// Evaluates every force element at a state: [`loads_on_body`](Self::loads_on_body)
+    /// for every body.
     ///
     /// `joint_positions[i - 1]` and `joint_rates[i - 1]` are the variable and
-    /// rate of the joint of body `i`. Gravity acts at each mass centre; a
-    /// tire pushes its wheel centre up with the force of the spec's point
-    /// follower (moment about the mass centre included when the wheel centre
-    /// is elsewhere); springs and dampers give `τ = -F_s(q - L0) - F_d(q̇)`.
+    /// rate of the joint of body `i`.
     pub fn applied_forces<M: BodyMotions + ?Sized>(
         &self,
         motions: &M,
@@ -101,24 +138,53 @@ impl Model {
         joint_rates: &[f64],
         out: &mut AppliedForces,
     ) {
-        let g = self.gravity();
-        for (w, body) in out.bodies.iter_mut().zip(self.bodies()) {
-            w.force = Vector3::from(g.force(body.mass));
-            w.moment = Vector3::zeros();
+        let (w, _) = self.loads_on_body(0, motions, 0.0, 0.0, &mut out.tires);
+        out.bodies[0] = w;
+        for (i, ((q, qd), (body, tau))) in joint_positions
+            .iter()
+            .zip(joint_rates)
+            .zip(out.bodies[1..].iter_mut().zip(out.joints.iter_mut()))
+            .enumerate()
+        {
+            (*body, *tau) = self.loads_on_body(i + 1, motions, *q, *qd, &mut out.tires);
         }
-        for (k, tire) in self.tires().iter().enumerate() {
-            let b = tire.body;
+    }
+
+    /// The applied loads on body `i` at a state: its wrench at the mass
+    /// centre (weight, and its tires: the spec's point follower pushing the
+    /// wheel centre up, with a moment when the wheel centre is not the mass
+    /// centre) and the generalized force of the springs and dampers on its
+    /// joint, `τ = -F_s(q - L0) - F_d(q̇)` (`q`, `q̇`: the joint's variable and
+    /// rate; ignored for the basebody). Each tire's force goes to
+    /// `tire_forces[k]` (`k` in the model's tire order).
+    ///
+    /// Only body `i`'s motion is read, so a formulation can evaluate the
+    /// loads body by body as its outward pass reaches them.
+    #[inline]
+    pub fn loads_on_body<M: BodyMotions + ?Sized>(
+        &self,
+        i: usize,
+        motions: &M,
+        q: f64,
+        qd: f64,
+        tire_forces: &mut [f64],
+    ) -> (Wrench, f64) {
+        let loads = &self.loads()[i];
+        let mut w =
+            Wrench { force: Vector3::new(0.0, -loads.weight, 0.0), moment: Vector3::zeros() };
+        for &k in &loads.tires {
+            let tire = &self.tires()[k];
             let (mut centre, mut velocity) =
-                (motions.mass_centre(b), motions.mass_centre_velocity(b));
+                (motions.mass_centre(i), motions.mass_centre_velocity(i));
             // A wheel centre away from the mass centre moves with the body's
             // rotation and its force has a moment; at the mass centre (the
             // paper's wheels) neither.
             let arm = if tire.at_mass_centre {
                 Vector3::zeros()
             } else {
-                let arm = motions.to_global(b, &tire.offset);
+                let arm = motions.to_global(i, &tire.offset);
                 centre += arm;
-                velocity += motions.angular_velocity(b).cross(&arm);
+                velocity += motions.angular_velocity(i).cross(&arm);
                 arm
             };
             let f = tire.law.vertical_force(
@@ -126,20 +192,20 @@ impl Model {
                 [centre.x, centre.y],
                 [velocity.x, velocity.y],
             );
-            out.tires[k] = f;
-            let w = &mut out.bodies[b];
+            tire_forces[k] = f;
             w.force.y += f;
             if !tire.at_mass_centre {
                 w.moment += arm.cross(&Vector3::new(0.0, f, 0.0));
             }
         }
-        out.joints.fill(0.0);
-        for s in self.springs() {
-            out.joints[s.body - 1] -= s.law.force_at(joint_positions[s.body - 1]);
+        let mut tau = 0.0;
+        for &s in &loads.springs {
+            tau -= self.springs()[s].law.force_at(q);
         }
-        for d in self.dampers() {
-            out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
+        for &d in &loads.dampers {
+            tau -= self.dampers()[d].law.force(qd);
         }
+        (w, tau)
     }
 
     /// The road height under every tire at a state (for output).

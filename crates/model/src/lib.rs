@@ -69,7 +69,7 @@ pub mod relative;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
-pub use applied::{AppliedForces, BodyMotions, Wrench};
+pub use applied::{AppliedForces, BodyMotions, PlanarBodies, Wrench};
 pub use description::{
     BodyDescription, DamperDescription, JointDescription, JointKindDescription, ModelDescription,
     RoadDescription, RunDescription, SpringDescription, TireDescription,
@@ -79,7 +79,8 @@ pub use error::ModelError;
 pub use formulation::{DynamicsError, Formulation};
 pub use generalized::{Energy, GeneralizedForces};
 pub use model::{
-    BASEBODY_COORDINATES, Body, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings, Tire,
+    BASEBODY_COORDINATES, Body, BodyLoads, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings,
+    Tire,
 };
 
 #[cfg(test)]

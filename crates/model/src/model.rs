@@ -60,6 +60,43 @@ pub struct Tire {
     pub law: PointFollowerTire,
 }
 
+/// The force elements acting on one body, grouped once when the model is
+/// built so that an evaluation visits each body's loads directly.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BodyLoads {
+    /// The weight `m g`, N.
+    pub weight: f64,
+    /// The tires on the body (indices into [`Model::tires`]).
+    pub tires: Vec<usize>,
+    /// The springs on the body's joint (indices into [`Model::springs`]).
+    pub springs: Vec<usize>,
+    /// The dampers on the body's joint (indices into [`Model::dampers`]).
+    pub dampers: Vec<usize>,
+}
+
+fn group_loads(
+    bodies: &[Body],
+    tires: &[Tire],
+    springs: &[JointSpring],
+    dampers: &[JointDamper],
+    gravity: Gravity,
+) -> Vec<BodyLoads> {
+    let mut loads: Vec<BodyLoads> = bodies
+        .iter()
+        .map(|b| BodyLoads { weight: b.mass * gravity.acceleration, ..BodyLoads::default() })
+        .collect();
+    for (k, t) in tires.iter().enumerate() {
+        loads[t.body].tires.push(k);
+    }
+    for (k, s) in springs.iter().enumerate() {
+        loads[s.body].springs.push(k);
+    }
+    for (k, d) in dampers.iter().enumerate() {
+        loads[d.body].dampers.push(k);
+    }
+    loads
+}
+
 /// How the model is run: the initial state, the step and the duration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSettings {
@@ -92,12 +129,16 @@ impl RunSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     name: String,
+    /// Generalized positions and velocities (cached: read every evaluation).
+    nq: usize,
+    nv: usize,
     description: Option<ModelDescription>,
     tree: KinematicTree,
     bodies: Vec<Body>,
     springs: Vec<JointSpring>,
     dampers: Vec<JointDamper>,
     tires: Vec<Tire>,
+    loads: Vec<BodyLoads>,
     road: RoadProfile,
     gravity: Gravity,
     coordinates: Vec<String>,
@@ -212,7 +253,7 @@ impl Model {
         let topology = tree.topology();
         let frames = tree.reference_frames();
 
-        let bodies = (0..n)
+        let bodies: Vec<Body> = (0..n)
             .map(|i| {
                 let bd = &d.bodies[topology.declared_body_index(i)];
                 Body {
@@ -291,6 +332,9 @@ impl Model {
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
             name: description.name.clone(),
+            nq: tree.nq(),
+            nv: tree.nv(),
+            loads: group_loads(&bodies, &tires, &springs, &dampers, gravity),
             tree,
             bodies,
             springs,
@@ -383,6 +427,9 @@ impl Model {
         Ok(Self {
             name: name.into(),
             description: None,
+            nq: tree.nq(),
+            nv: tree.nv(),
+            loads: group_loads(&bodies, &[], &springs, &dampers, gravity),
             tree,
             bodies,
             springs,
@@ -442,6 +489,11 @@ impl Model {
         &self.tires
     }
 
+    /// The force elements of each body, in body order.
+    pub fn loads(&self) -> &[BodyLoads] {
+        &self.loads
+    }
+
     /// The road.
     pub fn road(&self) -> &RoadProfile {
         &self.road
@@ -459,13 +511,13 @@ impl Model {
 
     /// The number of degrees of freedom (generalized velocities).
     pub fn dof(&self) -> usize {
-        self.tree.nv()
+        self.nv
     }
 
     /// The number of generalized positions (the degrees of freedom, plus one
     /// for a spatial basebody's quaternion).
     pub fn nq(&self) -> usize {
-        self.tree.nq()
+        self.nq
     }
 
     /// The run settings.

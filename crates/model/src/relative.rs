@@ -25,12 +25,17 @@ pub fn complete_derivative(
     state: &[f64],
     rate: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    let (q, v) = split(model, state);
-    let (dq, dv) = rate.split_at_mut(model.nq());
+    let nq = model.nq();
+    let (q, v) = state.split_at(nq);
+    let (dq, dv) = rate.split_at_mut(nq);
     if !dv.iter().all(|a| a.is_finite()) {
         return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
     }
-    model.tree().configuration_rate(q, v, dq);
+    if nq == v.len() {
+        dq.copy_from_slice(v); // planar basebody: q̇ is the velocity vector
+    } else {
+        model.tree().configuration_rate(q, v, dq);
+    }
     Ok(())
 }
 

@@ -10,7 +10,7 @@ use vehsim_model::{
 };
 use vehsim_recursive::Recursive;
 use vehsim_superelement::Superelement;
-use vehsim_velocity_transform::VelocityTransform;
+use vehsim_velocity_transform::{Solver as VtSolver, VelocityTransform};
 
 use crate::Method;
 
@@ -18,11 +18,13 @@ use crate::Method;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Solver {
     /// The best way the formulation's structure allows (the default): the
-    /// Cartesian method's block LDLᵀ over the tree of bodies and joints.
+    /// Cartesian method's block LDLᵀ over the tree of bodies and joints, the
+    /// velocity transformation's path-pattern `TᵀMT` and branch-sparse LᵀDL.
     #[default]
     Structured,
     /// The paper's way: one dense factorization (the Cartesian method's
-    /// whole augmented matrix by LU).
+    /// whole augmented matrix by LU, the velocity transformation's dense
+    /// `T`, `TᵀMT` and Cholesky).
     Dense,
 }
 
@@ -197,7 +199,13 @@ pub fn simulate(
                 .map_err(|e| SimulationError::Settings(e.to_string()))?;
             run(&mut f, options)
         }
-        Method::VelocityTransform => run(&mut VelocityTransform::new(Arc::clone(model)), options),
+        Method::VelocityTransform => {
+            let solver = match options.formulation.solver {
+                Solver::Structured => VtSolver::Structured,
+                Solver::Dense => VtSolver::Dense,
+            };
+            run(&mut VelocityTransform::with_solver(Arc::clone(model), solver), options)
+        }
         Method::Superelement => {
             let mut f = Superelement::new(Arc::clone(model))
                 .map_err(|e| SimulationError::Settings(e.to_string()))?;

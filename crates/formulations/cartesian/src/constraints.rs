@@ -16,18 +16,13 @@ pub(crate) fn perp(v: &Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v.y, v.x)
 }
 
-/// `A(θ) v`.
-#[inline]
-pub(crate) fn rotate(theta: f64, v: &Vector2<f64>) -> Vector2<f64> {
-    let (s, c) = theta.sin_cos();
-    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
-}
-
-/// One body's absolute coordinates and their rates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One body's absolute coordinates and their rates, with `cos θ`, `sin θ`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Planar {
     pub(crate) r: Vector2<f64>,
     pub(crate) theta: f64,
+    pub(crate) cos: f64,
+    pub(crate) sin: f64,
     pub(crate) v: Vector2<f64>,
     pub(crate) omega: f64,
 }
@@ -35,12 +30,21 @@ pub(crate) struct Planar {
 impl Planar {
     pub(crate) fn at(q: &[f64], qd: &[f64], body: usize) -> Self {
         let k = 3 * body;
+        let (sin, cos) = vehsim_kinematics::angle::sin_cos(q[k + 2]);
         Self {
             r: Vector2::new(q[k], q[k + 1]),
             theta: q[k + 2],
+            cos,
+            sin,
             v: Vector2::new(qd[k], qd[k + 1]),
             omega: qd[k + 2],
         }
+    }
+
+    /// `A(θ) v`.
+    #[inline]
+    pub(crate) fn rotate(&self, v: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.cos * v.x - self.sin * v.y, self.sin * v.x + self.cos * v.y)
     }
 }
 
@@ -92,11 +96,11 @@ struct Geometry {
 
 impl JointConstraint {
     fn geometry(&self, p: &Planar, c: &Planar) -> Geometry {
-        let arm_p = rotate(p.theta, &self.on_parent);
-        let arm_c = rotate(c.theta, &self.on_child);
+        let arm_p = p.rotate(&self.on_parent);
+        let arm_c = c.rotate(&self.on_child);
         let w = c.r + arm_c - p.r - arm_p;
         let w_dot = c.v + perp(&arm_c) * c.omega - p.v - perp(&arm_p) * p.omega;
-        let u = rotate(p.theta, &self.axis);
+        let u = p.rotate(&self.axis);
         Geometry { arm_p, arm_c, w, w_dot, u, u_dot: perp(&u) * p.omega }
     }
 

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_integrate::OdeSystem;
-use vehsim_kinematics::{JointKind, rot_z};
+use vehsim_kinematics::{JointKind, planar};
 use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Formulation, Model};
 
 use crate::constraints::{JointConstraint, Planar};
@@ -21,11 +21,12 @@ pub enum Stabilization {
         /// β, 1/s.
         beta: f64,
     },
-    /// Coordinate projection after every step: positions onto `Φ = 0` by
-    /// Newton (mass-weighted least change), then velocities onto
-    /// `Φ_Q Q̇ = 0`.
+    /// Coordinate projection after every step in which the constraints
+    /// drift beyond `tolerance`: positions onto `Φ = 0` by Newton
+    /// (mass-weighted least change), then velocities onto `Φ_Q Q̇ = 0`.
     Projection {
-        /// Newton stops below this `|Φ|`, m (rad).
+        /// Positions (velocities) are projected when `|Φ|` (`|Φ_Q Q̇|`)
+        /// exceeds it, and Newton stops below it.
         tolerance: f64,
     },
 }
@@ -33,8 +34,8 @@ pub enum Stabilization {
 impl Stabilization {
     /// Baumgarte with α = β = 10 s⁻¹.
     pub const BAUMGARTE: Stabilization = Stabilization::Baumgarte { alpha: 10.0, beta: 10.0 };
-    /// Projection to 1e-12.
-    pub const PROJECTION: Stabilization = Stabilization::Projection { tolerance: 1e-12 };
+    /// Projection whenever `|Φ|` or `|Φ_Q Q̇|` exceeds 1e-10.
+    pub const PROJECTION: Stabilization = Stabilization::Projection { tolerance: 1e-10 };
 }
 
 impl Default for Stabilization {
@@ -64,29 +65,33 @@ pub struct JointReaction {
     pub moment: f64,
 }
 
-/// The bodies' absolute coordinates as the force elements see them.
+/// The bodies' absolute coordinates as the force elements see them; body
+/// frames are `A(θ_i) W_i^ref`.
 struct Motions<'a> {
-    q: &'a [f64],
-    qd: &'a [f64],
-    rotations: &'a [Matrix3<f64>],
+    bodies: &'a [Planar],
+    reference: &'a [Matrix3<f64>],
     heights: &'a [f64],
 }
 
 impl BodyMotions for Motions<'_> {
     fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        self.rotations[body] * v
+        let b = &self.bodies[body];
+        planar::to_global(b.cos, b.sin, &self.reference[body], v)
     }
     fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        self.rotations[body].tr_mul(v)
+        let b = &self.bodies[body];
+        planar::to_body(b.cos, b.sin, &self.reference[body], v)
     }
     fn mass_centre(&self, body: usize) -> Vector3<f64> {
-        Vector3::new(self.q[3 * body], self.q[3 * body + 1], self.heights[body])
+        let b = &self.bodies[body];
+        Vector3::new(b.r.x, b.r.y, self.heights[body])
     }
     fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
-        Vector3::new(self.qd[3 * body], self.qd[3 * body + 1], 0.0)
+        let b = &self.bodies[body];
+        Vector3::new(b.v.x, b.v.y, 0.0)
     }
     fn angular_velocity(&self, body: usize) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.qd[3 * body + 2])
+        Vector3::new(0.0, 0.0, self.bodies[body].omega)
     }
 }
 
@@ -105,7 +110,8 @@ pub struct Cartesian {
     blocks: Blocks,
     kkt: Kkt,
     applied: AppliedForces,
-    rotations: Vec<Matrix3<f64>>,
+    /// Each body's coordinates at the last evaluation.
+    states: Vec<Planar>,
     joint_q: Vec<f64>,
     joint_qd: Vec<f64>,
     body_rhs: Vec<Vector3<f64>>,
@@ -178,7 +184,7 @@ impl Cartesian {
             blocks,
             kkt: Kkt::new(options.solver, n),
             applied: model.new_applied_forces(),
-            rotations: vec![Matrix3::identity(); n],
+            states: vec![Planar::default(); n],
             joint_q: vec![0.0; n - 1],
             joint_qd: vec![0.0; n - 1],
             body_rhs: vec![Vector3::zeros(); n],
@@ -201,10 +207,13 @@ impl Cartesian {
     /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
     /// `|Φ|` and `|Φ_Q Q̇|`.
     fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
+        for (i, s) in self.states.iter_mut().enumerate() {
+            *s = Planar::at(q, qd, i);
+        }
         let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
         for j in &self.joints {
-            let (p, c) = (Planar::at(q, qd, j.parent), Planar::at(q, qd, j.child));
-            let rows = j.rows(&p, &c);
+            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
+            let rows = j.rows(p, c);
             self.blocks.d_parent[j.child] = rows.d_parent;
             self.blocks.d_child[j.child] = rows.d_child;
             let gamma = match self.options.stabilization {
@@ -215,7 +224,7 @@ impl Cartesian {
             };
             self.joint_rhs[j.child] = gamma;
             self.phi[j.child] = rows.phi;
-            let value = j.value(&p, &c);
+            let value = j.value(p, c);
             self.joint_q[j.child - 1] = value.q;
             self.joint_qd[j.child - 1] = value.qd;
             phi = phi.max(rows.phi.amax());
@@ -243,17 +252,15 @@ impl Cartesian {
                 tolerance: limit,
             });
         }
-        for i in 0..self.bodies() {
-            self.rotations[i] = rot_z(q[3 * i + 2]) * self.reference[i];
-        }
-        let motions = Motions { q, qd, rotations: &self.rotations, heights: &self.heights };
+        let motions =
+            Motions { bodies: &self.states, reference: &self.reference, heights: &self.heights };
         self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
         for (i, w) in self.applied.bodies.iter().enumerate() {
             self.body_rhs[i] = Vector3::new(w.force.x, w.force.y, w.moment.z);
         }
         for j in &self.joints {
-            let (p, c) = (Planar::at(q, qd, j.parent), Planar::at(q, qd, j.child));
-            let (on_parent, on_child) = j.forces(&p, &c, self.applied.joints[j.child - 1]);
+            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
+            let (on_parent, on_child) = j.forces(p, c, self.applied.joints[j.child - 1]);
             self.body_rhs[j.parent] += on_parent;
             self.body_rhs[j.child] += on_child;
         }
@@ -293,9 +300,10 @@ impl Cartesian {
     pub fn project(&mut self, x: &mut [f64], tolerance: f64) -> Result<(), DynamicsError> {
         let n3 = 3 * self.bodies();
         let mut residual = f64::INFINITY;
+        let mut velocity_residual = 0.0;
         for _ in 0..20 {
             let (q, qd) = x.split_at(n3);
-            residual = self.constraints(q, qd).0;
+            (residual, velocity_residual) = self.constraints(q, qd);
             if residual <= tolerance {
                 break;
             }
@@ -316,9 +324,13 @@ impl Cartesian {
         if residual.is_nan() || residual > tolerance {
             return Err(DynamicsError::Projection { residual });
         }
+        // Velocities only when they drift too (Φ_Q was evaluated at the
+        // final positions by the last `constraints` call).
+        if velocity_residual <= tolerance {
+            return Ok(());
+        }
         // [M Φᵀ; Φ 0] [Q̇'; μ] = [M Q̇; 0]
-        let (q, qd) = x.split_at(n3);
-        self.constraints(q, qd);
+        let (_, qd) = x.split_at(n3);
         for (i, m) in self.blocks.mass.iter().enumerate() {
             self.body_rhs[i] = m.component_mul(&Vector3::from_column_slice(&qd[3 * i..3 * i + 3]));
         }

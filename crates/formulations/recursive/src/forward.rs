@@ -13,11 +13,11 @@ use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{Basebody, BodyAcceleration, BodyKinematics, JointKind, KinematicState};
 use vehsim_model::{
-    AppliedForces, BodyMotions, DynamicsError, Formulation, Model, Wrench, relative,
+    AppliedForces, DynamicsError, Formulation, Model, PlanarBodies, Wrench, relative,
 };
 
 use crate::algebra::{Planar, Spatial};
-use crate::passes::Passes;
+use crate::passes::{Joints, Passes};
 use crate::spatial::{Inertia, Pair};
 
 /// The recursive formula of a [`Model`]: forward dynamics of a moving
@@ -80,13 +80,13 @@ impl Recursive {
                     state: vec![PlanarBody::default(); n],
                     reference: frames.iter().map(|f| f.rotation).collect(),
                     inertia,
-                    passes: Passes::new(&parent, Matrix3::zeros(), Vector2::zeros()),
+                    passes: Passes::new(&parent, Matrix3::zeros()),
                 }))
             }
             None => {
                 let zero =
                     Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
-                Engine::Spatial(Passes::new(&parent, zero, Vector3::zeros()))
+                Engine::Spatial(Passes::new(&parent, zero))
             }
         };
         Self {
@@ -126,41 +126,6 @@ impl Recursive {
 }
 
 /// A planar state as the force elements see it.
-/// Body frames are the joints' DH frames: `W_i = A(θ_i) W_i^ref`, with
-/// `W_i^ref` the reference orientation.
-struct PlanarMotions<'a> {
-    state: &'a [PlanarBody],
-    reference: &'a [Matrix3<f64>],
-}
-
-impl BodyMotions for PlanarMotions<'_> {
-    #[inline]
-    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        let (b, u) = (&self.state[body], self.reference[body] * v);
-        Vector3::new(b.cos * u.x - b.sin * u.y, b.sin * u.x + b.cos * u.y, u.z)
-    }
-    #[inline]
-    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        let b = &self.state[body];
-        let u = Vector3::new(b.cos * v.x + b.sin * v.y, -b.sin * v.x + b.cos * v.y, v.z);
-        self.reference[body].tr_mul(&u)
-    }
-    #[inline]
-    fn mass_centre(&self, body: usize) -> Vector3<f64> {
-        let c = self.state[body].mass_centre();
-        Vector3::new(c.x, c.y, 0.0)
-    }
-    #[inline]
-    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
-        let v = self.state[body].mass_centre_velocity();
-        Vector3::new(v.x, v.y, 0.0)
-    }
-    #[inline]
-    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.state[body].omega)
-    }
-}
-
 impl PlanarEngine {
     fn forward_dynamics(
         &mut self,
@@ -170,18 +135,26 @@ impl PlanarEngine {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        self.tree.update(&mut self.state, q, v);
-        let motions = PlanarMotions { state: &self.state, reference: &self.reference };
-        model.applied_forces(&motions, &q[3..], &v[3..], applied);
-        let links = &mut self.passes.links;
-        for (i, ((link, body), b)) in
-            links.iter_mut().zip(model.bodies()).zip(&self.state).enumerate()
-        {
+        // One outward sweep: each body's kinematics (Eqs. 28-30), then its
+        // loads, then its articulated-body inputs.
+        let n = self.state.len();
+        for i in 0..n {
+            let (joint_q, joint_qd) = if i == 0 {
+                self.tree.update_basebody(&mut self.state[0], q, v);
+                (0.0, 0.0)
+            } else {
+                let (head, tail) = self.state.split_at_mut(i);
+                let parent = &head[self.tree.parent(i)];
+                self.tree.update_body(i, parent, q[2 + i], v[2 + i], &mut tail[0]);
+                (q[2 + i], v[2 + i])
+            };
+            let motions = PlanarBodies { state: &self.state, reference: &self.reference };
+            let (w, tau) = model.loads_on_body(i, &motions, joint_q, joint_qd, &mut applied.tires);
+            let (b, body, link) = (&self.state[i], &model.bodies()[i], &mut self.passes.links[i]);
             let rho = b.mass_centre_offset;
             link.inertia = Planar::rigid(body.mass, self.inertia[i], &rho);
             // Velocity products (-m ω² ρ, no moment about the origin) minus
             // the applied wrench taken about the origin.
-            let w = &applied.bodies[i];
             let f = Vector2::new(w.force.x, w.force.y);
             let centripetal = -rho * (body.mass * b.omega * b.omega);
             link.bias = Vector3::new(
@@ -189,24 +162,21 @@ impl PlanarEngine {
                 centripetal.y - f.y,
                 -(w.moment.z + cross(&rho, &f)),
             );
+            link.tau = tau;
             if i > 0 {
-                link.motion = match self.tree.kind(i) {
-                    JointKind::Translational => Vector3::new(b.axis.x, b.axis.y, 0.0),
-                    JointKind::Revolute => Vector3::new(0.0, 0.0, self.tree.sign(i)),
-                };
-                link.velocity_product = Vector3::new(b.bias.x, b.bias.y, 0.0);
-                link.offset = b.from_parent;
-                link.tau = applied.joints[i - 1];
+                applied.joints[i - 1] = tau;
             }
+            applied.bodies[i] = w;
         }
-        self.passes.inward()?;
+        let joints = PlanarJoints { tree: &self.tree, state: &self.state };
+        self.passes.inward(&joints)?;
         // The basebody: all three planar freedoms, I^A a = -p^A.
         let base = &mut self.passes.links[0];
         let a0 = solve_spd3(&base.inertia, &-base.bias)
             .ok_or(DynamicsError::Singular { matrix: "articulated inertia of the basebody" })?;
         base.acceleration = a0;
         qdd[..3].copy_from_slice(a0.as_slice());
-        self.passes.outward(&mut qdd[3..]);
+        self.passes.outward(&joints, &mut qdd[3..]);
         Ok(())
     }
 }
@@ -233,20 +203,69 @@ fn spatial_forward_dynamics(
         link.inertia = Inertia::rigid(body.mass, &k.mass_centre_offset, &inertia_c);
         link.bias = net_wrench(body.mass, &inertia_c, k, &rest, &applied.bodies[i]);
         if i > 0 {
-            link.motion = match tree.joint(i).kind {
-                JointKind::Translational => Pair { linear: k.axis, angular: Vector3::zeros() },
-                JointKind::Revolute => Pair { linear: Vector3::zeros(), angular: k.axis },
-            };
-            link.velocity_product = Pair { linear: k.bias_linear, angular: k.bias_angular };
-            link.offset = k.from_parent;
             link.tau = applied.joints[i - 1];
         }
     }
-    p.inward()?;
+    let joints = SpatialJoints { model, state: kinematics };
+    p.inward(&joints)?;
     let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
     p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
-    p.outward(&mut qdd[base.nv()..]);
+    p.outward(&joints, &mut qdd[base.nv()..]);
     Ok(())
+}
+
+/// The planar joints as the passes see them.
+struct PlanarJoints<'a> {
+    tree: &'a PlanarTree,
+    state: &'a [PlanarBody],
+}
+
+impl Joints<Planar> for PlanarJoints<'_> {
+    #[inline]
+    fn motion(&self, i: usize) -> Vector3<f64> {
+        match self.tree.kind(i) {
+            JointKind::Translational => {
+                let u = self.state[i].axis;
+                Vector3::new(u.x, u.y, 0.0)
+            }
+            JointKind::Revolute => Vector3::new(0.0, 0.0, self.tree.sign(i)),
+        }
+    }
+    #[inline]
+    fn velocity_product(&self, i: usize) -> Vector3<f64> {
+        let c = self.state[i].bias;
+        Vector3::new(c.x, c.y, 0.0)
+    }
+    #[inline]
+    fn offset(&self, i: usize) -> Vector2<f64> {
+        self.state[i].from_parent
+    }
+}
+
+/// The 3-D joints as the passes see them.
+struct SpatialJoints<'a> {
+    model: &'a Model,
+    state: &'a KinematicState,
+}
+
+impl Joints<Spatial> for SpatialJoints<'_> {
+    #[inline]
+    fn motion(&self, i: usize) -> Pair {
+        let axis = self.state.body(i).axis;
+        match self.model.tree().joint(i).kind {
+            JointKind::Translational => Pair { linear: axis, angular: Vector3::zeros() },
+            JointKind::Revolute => Pair { linear: Vector3::zeros(), angular: axis },
+        }
+    }
+    #[inline]
+    fn velocity_product(&self, i: usize) -> Pair {
+        let k = self.state.body(i);
+        Pair { linear: k.bias_linear, angular: k.bias_angular }
+    }
+    #[inline]
+    fn offset(&self, i: usize) -> Vector3<f64> {
+        self.state.body(i).from_parent
+    }
 }
 
 /// The wrench about body `k`'s origin that the rest of the system must

@@ -64,7 +64,7 @@ impl SuperelementKind {
                 dangle: 0.0,
             },
             Self::TrailingArm { pivot } => {
-                let (sin, cos) = s.sin_cos();
+                let (sin, cos) = vehsim_kinematics::angle::sin_cos(s);
                 let r = Vector2::new(cos * rho.x - sin * rho.y, sin * rho.x + cos * rho.y);
                 PathPoint {
                     p: pivot + r,

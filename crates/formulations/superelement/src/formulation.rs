@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_integrate::OdeSystem;
-use vehsim_kinematics::{JointKind, rot_z};
+use vehsim_kinematics::angle::sin_cos;
+use vehsim_kinematics::{JointKind, planar};
 use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Formulation, Model, relative};
 
 use crate::catalogue::{PathPoint, SuperelementKind};
@@ -50,9 +51,11 @@ struct Terms {
     rhs: f64,
 }
 
-/// The bodies' motion as the force elements see it.
+/// The bodies' motion as the force elements see it; body frames are
+/// `A(θ_i) W_i^ref`, with `(cos θ_i, sin θ_i)` in `orientation`.
 struct Motions<'a> {
-    rotation: &'a [Matrix3<f64>],
+    orientation: &'a [(f64, f64)],
+    reference: &'a [Matrix3<f64>],
     centre: &'a [Vector3<f64>],
     velocity: &'a [Vector3<f64>],
     omega: &'a [f64],
@@ -60,10 +63,12 @@ struct Motions<'a> {
 
 impl BodyMotions for Motions<'_> {
     fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        self.rotation[body] * v
+        let (cos, sin) = self.orientation[body];
+        planar::to_global(cos, sin, &self.reference[body], v)
     }
     fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        self.rotation[body].tr_mul(v)
+        let (cos, sin) = self.orientation[body];
+        planar::to_body(cos, sin, &self.reference[body], v)
     }
     fn mass_centre(&self, body: usize) -> Vector3<f64> {
         self.centre[body]
@@ -87,7 +92,7 @@ pub struct Superelement {
     reference: Vec<Matrix3<f64>>,
     heights: Vec<f64>,
     applied: AppliedForces,
-    rotation: Vec<Matrix3<f64>>,
+    orientation: Vec<(f64, f64)>,
     centre: Vec<Vector3<f64>>,
     velocity: Vec<Vector3<f64>>,
     omega: Vec<f64>,
@@ -156,7 +161,7 @@ impl Superelement {
             reference: frames.iter().map(|f| f.rotation).collect(),
             heights: (0..n).map(|i| frames[i].transform_point(tree.mass_centre(i)).z).collect(),
             applied: model.new_applied_forces(),
-            rotation: vec![Matrix3::identity(); n],
+            orientation: vec![(1.0, 0.0); n],
             centre: vec![Vector3::zeros(); n],
             velocity: vec![Vector3::zeros(); n],
             omega: vec![0.0; n],
@@ -192,14 +197,14 @@ impl Superelement {
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         let (theta, omega) = (q[2], v[2]);
-        let (sin, cos) = theta.sin_cos();
+        let (sin, cos) = sin_cos(theta);
         let rotate = |u: &Vector2<f64>| Vector2::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y);
         let perp = |u: &Vector2<f64>| Vector2::new(-u.y, u.x);
         let chassis = &self.model.bodies()[0];
         let (rb, vb) = (Vector2::new(q[0], q[1]), Vector2::new(v[0], v[1]));
 
         // Positions and velocities of every body, for the force elements.
-        self.rotation[0] = rot_z(theta);
+        self.orientation[0] = (cos, sin);
         self.centre[0] = Vector3::new(rb.x, rb.y, self.heights[0]);
         self.velocity[0] = Vector3::new(vb.x, vb.y, 0.0);
         self.omega[0] = omega;
@@ -210,14 +215,20 @@ impl Superelement {
             let c = rb + ap;
             let cv = vb + perp(&ap) * omega + adp * sd;
             let i = e + 1;
-            self.rotation[i] = rot_z(theta + path.angle) * self.reference[i];
+            self.orientation[i] = if path.angle == 0.0 {
+                (cos, sin)
+            } else {
+                let (s, c) = sin_cos(theta + path.angle);
+                (c, s)
+            };
             self.centre[i] = Vector3::new(c.x, c.y, self.heights[i]);
             self.velocity[i] = Vector3::new(cv.x, cv.y, 0.0);
             self.omega[i] = omega + path.dangle * sd;
             self.paths[e] = path;
         }
         let motions = Motions {
-            rotation: &self.rotation,
+            orientation: &self.orientation,
+            reference: &self.reference,
             centre: &self.centre,
             velocity: &self.velocity,
             omega: &self.omega,

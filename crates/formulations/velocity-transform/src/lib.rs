@@ -55,70 +55,81 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod planar;
+mod spatial;
+
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector, Matrix3};
+use nalgebra::DMatrix;
 use vehsim_integrate::OdeSystem;
-use vehsim_kinematics::{BodyAcceleration, CartesianLayout, KinematicState};
-use vehsim_linalg::SpdSolver;
-use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
+use vehsim_kinematics::planar::PlanarTree;
+use vehsim_model::{DynamicsError, Formulation, Model, relative};
+
+use crate::planar::PlanarVt;
+use crate::spatial::SpatialVt;
+
+/// How Eq. (14) is assembled and solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// Exploit the structure: only the non-zero blocks of `T` (the path
+    /// matrix π's pattern, Eq. 8) are formed, `Tᵀ M T` is accumulated body
+    /// by body with `M` diagonal, and the tree-sparse result is factored by
+    /// `Lᵀ D L` without fill (Featherstone 2005).
+    #[default]
+    Structured,
+    /// The paper's way: the dense `T`, the products `Tᵀ M T` and
+    /// `Tᵀ (f − M Ṫ q̇)`, one dense Cholesky.
+    Dense,
+}
 
 /// The velocity transformation formulation of a [`Model`], with its
 /// workspace: every buffer of Eq. (14) allocated once.
+///
+/// Planar models run on the planar kinematics, with the [`Solver`] chosen;
+/// other models (3-D joint axes, a spatial basebody) on the dense 3-D form.
 #[derive(Debug, Clone)]
 pub struct VelocityTransform {
     model: Arc<Model>,
-    layout: CartesianLayout,
-    kinematics: KinematicState,
-    accelerations: Vec<BodyAcceleration>,
-    applied: AppliedForces,
-    /// `T`, Cartesian rows × degrees of freedom.
-    transform: DMatrix<f64>,
-    /// `M T`.
-    mass_transform: DMatrix<f64>,
-    /// `Ṫ q̇`, then `f − M Ṫ q̇`.
-    cartesian: DVector<f64>,
-    /// `f`.
-    forces: Vec<f64>,
-    /// `Tᵀ M T`, factored in place.
-    mass_matrix: DMatrix<f64>,
-    solver: SpdSolver,
-    /// The right-hand side, then `q̈`.
-    rhs: DVector<f64>,
-    /// Each body's inertia tensor about its mass centre in global components.
-    inertia: Vec<Matrix3<f64>>,
+    engine: Engine,
+}
+
+#[derive(Debug, Clone)]
+enum Engine {
+    Planar(Box<PlanarVt>),
+    Spatial(Box<SpatialVt>),
 }
 
 impl VelocityTransform {
-    /// The formulation of `model`, its buffers sized once.
+    /// The formulation of `model` with the structure-exploiting solver.
     pub fn new(model: impl Into<Arc<Model>>) -> Self {
+        Self::with_solver(model, Solver::Structured)
+    }
+
+    /// The formulation of `model` with `solver` (planar models; others are
+    /// always solved densely in 3-D).
+    pub fn with_solver(model: impl Into<Arc<Model>>, solver: Solver) -> Self {
         let model = model.into();
-        let tree = model.tree();
-        let layout = tree.cartesian_layout();
-        let (rows, n) = (tree.cartesian_len(layout), tree.nv());
-        Self {
-            layout,
-            kinematics: tree.new_state(),
-            accelerations: vec![BodyAcceleration::zero(); tree.len()],
-            applied: model.new_applied_forces(),
-            transform: DMatrix::zeros(rows, n),
-            mass_transform: DMatrix::zeros(rows, n),
-            cartesian: DVector::zeros(rows),
-            forces: vec![0.0; rows],
-            mass_matrix: DMatrix::zeros(n, n),
-            solver: SpdSolver::new(n),
-            rhs: DVector::zeros(n),
-            inertia: vec![Matrix3::zeros(); tree.len()],
-            model,
-        }
+        let engine = match PlanarTree::new(model.tree()) {
+            Some(tree) => Engine::Planar(Box::new(PlanarVt::new(&model, tree, solver))),
+            None => Engine::Spatial(Box::new(SpatialVt::new(&model))),
+        };
+        Self { model, engine }
     }
 
     /// The generalized mass matrix `Tᵀ M T` at positions `q` (for tests and
     /// for comparison with the other formulations).
     pub fn mass_matrix(&mut self, q: &[f64]) -> DMatrix<f64> {
         let zero = vec![0.0; self.model.dof()];
-        self.assemble(q, &zero);
-        self.mass_matrix.clone()
+        match &mut self.engine {
+            Engine::Planar(p) => {
+                p.assemble(&self.model, q, &zero);
+                p.symmetric_mass_matrix()
+            }
+            Engine::Spatial(s) => {
+                s.assemble(&self.model, q, &zero);
+                s.mass_matrix.clone()
+            }
+        }
     }
 
     /// Forward dynamics: the generalized accelerations at `(q, q̇)` under the
@@ -132,86 +143,19 @@ impl VelocityTransform {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        self.assemble(q, v);
-        self.solve()?;
-        qdd.copy_from_slice(self.rhs.as_slice());
-        Ok(())
-    }
-
-    /// Evaluates the kinematics, forces and both sides of Eq. (14).
-    fn assemble(&mut self, q: &[f64], v: &[f64]) {
-        let model = &*self.model;
-        let tree = model.tree();
-        let layout = self.layout;
-        let rows = layout.rows_per_body();
-        tree.update(&mut self.kinematics, q, v);
-        tree.velocity_transform(&self.kinematics, layout, &mut self.transform);
-        tree.velocity_product_acceleration(
-            &self.kinematics,
-            layout,
-            &mut self.accelerations,
-            self.cartesian.as_mut_slice(),
-        );
-        let base = tree.basebody();
-        model.applied_forces(&self.kinematics, &q[base.nq()..], &v[base.nv()..], &mut self.applied);
-
-        for (i, body) in model.bodies().iter().enumerate() {
-            let k = self.kinematics.body(i);
-            let inertia = k.rotation * body.inertia * k.rotation.transpose();
-            let w = &self.applied.bodies[i];
-            // Gyroscopic moment, zero for planar motion.
-            let moment = w.moment - k.angular_velocity.cross(&(inertia * k.angular_velocity));
-            layout.write(&w.force, &moment, &mut self.forces[rows * i..rows * (i + 1)]);
-            self.inertia[i] = inertia;
-        }
-        // M T and f − M Ṫ q̇, body by body (M is block diagonal).
-        for (i, body) in model.bodies().iter().enumerate() {
-            let r0 = rows * i;
-            match layout {
-                CartesianLayout::Planar => {
-                    let diag = [body.mass, body.mass, self.inertia[i][(2, 2)]];
-                    for (r, m) in diag.iter().enumerate() {
-                        let row = r0 + r;
-                        for c in 0..self.transform.ncols() {
-                            self.mass_transform[(row, c)] = m * self.transform[(row, c)];
-                        }
-                        self.cartesian[row] = self.forces[row] - m * self.cartesian[row];
-                    }
-                }
-                CartesianLayout::Spatial => {
-                    for r in 0..3 {
-                        for c in 0..self.transform.ncols() {
-                            self.mass_transform[(r0 + r, c)] =
-                                body.mass * self.transform[(r0 + r, c)];
-                        }
-                        self.cartesian[r0 + r] =
-                            self.forces[r0 + r] - body.mass * self.cartesian[r0 + r];
-                    }
-                    let inertia = self.inertia[i];
-                    let t_rot = self.transform.fixed_rows::<3>(r0 + 3).into_owned();
-                    self.mass_transform.fixed_rows_mut::<3>(r0 + 3).copy_from(&(inertia * t_rot));
-                    let bias = self.cartesian.fixed_rows::<3>(r0 + 3).into_owned();
-                    let f = nalgebra::Vector3::from_column_slice(&self.forces[r0 + 3..r0 + 6]);
-                    self.cartesian.fixed_rows_mut::<3>(r0 + 3).copy_from(&(f - inertia * bias));
-                }
+        match &mut self.engine {
+            Engine::Planar(p) => {
+                p.assemble(&self.model, q, v);
+                p.solve()?;
+                qdd.copy_from_slice(p.rhs.as_slice());
+            }
+            Engine::Spatial(s) => {
+                s.assemble(&self.model, q, v);
+                s.solve()?;
+                qdd.copy_from_slice(s.rhs.as_slice());
             }
         }
-        self.transform.tr_mul_to(&self.mass_transform, &mut self.mass_matrix);
-        self.rhs.gemv_tr(1.0, &self.transform, &self.cartesian, 0.0);
-        let nv0 = base.nv();
-        for (k, tau) in self.applied.joints.iter().enumerate() {
-            self.rhs[nv0 + k] += tau;
-        }
-    }
-
-    /// Solves `(Tᵀ M T) q̈ = rhs` in place by Cholesky (the matrix is
-    /// symmetric positive definite); `vehsim-linalg` picks its own loops or
-    /// faer by size (the loops at the paper vehicle's 5 unknowns: 0.2 µs,
-    /// the same as nalgebra's `DMatrix` Cholesky and half faer's).
-    fn solve(&mut self) -> Result<(), DynamicsError> {
-        self.solver
-            .solve_in_place(self.mass_matrix.as_mut_slice(), self.rhs.as_mut_slice())
-            .map_err(|_| DynamicsError::Singular { matrix: "generalized mass matrix TᵀMT" })
+        Ok(())
     }
 }
 

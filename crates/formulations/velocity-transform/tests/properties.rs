@@ -78,3 +78,26 @@ proptest! {
         prop_assert!((energy(&x) - e0).abs() < 1e-8 * scale, "E0 = {e0}, E = {}", energy(&x));
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// The structured solve (path-matrix pattern, branch-sparse LᵀDL) and
+    /// the paper's dense solve give the same `TᵀMT` and the same `q̈`.
+    #[test]
+    fn structured_and_dense_solvers_agree((model, q, v) in model_and_state(12)) {
+        use vehsim_velocity_transform::Solver;
+        let n = model.dof();
+        let mut structured = VelocityTransform::with_solver(model.clone(), Solver::Structured);
+        let mut dense = VelocityTransform::with_solver(model, Solver::Dense);
+        let (ms, md) = (structured.mass_matrix(&q), dense.mass_matrix(&q));
+        let scale = 1.0 + md.amax();
+        prop_assert!((ms - &md).amax() <= 1e-12 * scale);
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        structured.forward_dynamics(&q, &v, &mut a).unwrap();
+        dense.forward_dynamics(&q, &v, &mut b).unwrap();
+        let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let err = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        prop_assert!(err <= 1e-9 * scale, "q̈ differs by {err:e}");
+    }
+}

@@ -1,0 +1,36 @@
+//! The hand-coded reference of the benchmarks computes what the recursive
+//! formula computes, on and off the bump.
+
+#[test]
+fn hand_coded_reference_equals_the_recursive_formula() {
+    let model = vehsim::paper_vehicle();
+    let (eq, v) = vehsim::initial_state(&model).unwrap();
+    let mut rec = vehsim::recursive::Recursive::new(model);
+    for (dx_b, dy, dtheta, rate) in [
+        (0.0, 0.01, 0.0, 0.0),
+        (3.1, -0.02, 0.01, 0.3),
+        (3.6, 0.05, -0.02, -0.5),
+        (4.2, -0.03, 0.03, 1.0),
+    ] {
+        let mut x = [0.0; 10];
+        x[..5].copy_from_slice(&eq.q);
+        x[5..].copy_from_slice(&v);
+        x[0] += dx_b;
+        x[1] += dy;
+        x[2] += dtheta;
+        x[6] = rate;
+        x[8] = -rate;
+        let mut dx = [0.0; 10];
+        vehsim_suite::hand_coded::derivative(&x, &mut dx);
+        let mut qdd = [0.0; 5];
+        rec.forward_dynamics(&x[..5], &x[5..], &mut qdd).unwrap();
+        for k in 0..5 {
+            assert!(
+                (dx[5 + k] - qdd[k]).abs() <= 1e-9 * (1.0 + qdd[k].abs()),
+                "x_B + {dx_b}: {:?} vs {qdd:?}",
+                &dx[5..]
+            );
+            assert_eq!(dx[k], x[5 + k]);
+        }
+    }
+}
