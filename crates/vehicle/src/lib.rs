@@ -21,17 +21,20 @@
 //! ```
 
 pub mod cli;
+pub mod compare;
 mod error;
 mod method;
 mod models;
 pub mod output;
+#[cfg(feature = "plot")]
+pub mod plot;
 mod simulation;
 
 pub use error::Error;
 pub use method::Method;
 pub use models::{
-    PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, paper_vehicle,
-    trailing_arm_vehicle,
+    PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
+    paper_vehicle, trailing_arm_vehicle,
 };
 pub use simulation::{
     FormulationOptions, RunOptions, SimulationError, Solver, Trajectory, initial_state, run,

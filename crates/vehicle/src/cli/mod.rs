@@ -4,6 +4,7 @@
 //! given so tests can drive it. Usage errors exit with 2, failures with 1,
 //! each as one line on the error stream; nothing panics on bad input.
 
+mod compare;
 mod equilibrium;
 mod model;
 mod options;
@@ -30,6 +31,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Reproduce the paper: every method on one model, timed beside Table 1,
+    /// checked against the recursive formula, optionally with Figs. 9-12.
+    Compare(compare::CompareArgs),
     /// Simulate a model with one formulation and write the run (CSV or JSON).
     Simulate(simulate::SimulateArgs),
     /// Print the static equilibrium a run starts from.
@@ -80,6 +84,7 @@ where
         }
     };
     let result = match cli.command {
+        Command::Compare(args) => compare::run(args, out, err),
         Command::Simulate(args) => simulate::run(args, out, err),
         Command::Equilibrium(args) => equilibrium::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
@@ -133,4 +138,6 @@ enum CliError {
     Output(#[from] std::io::Error),
     #[error("{0}")]
     Usage(String),
+    #[error("{0}")]
+    Failure(String),
 }

@@ -1,0 +1,245 @@
+//! `vehsim compare`: the paper's study on this machine — Table 1 and
+//! Figs. 9-12.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clap::Args;
+use serde::Serialize;
+
+use super::CliError;
+use super::options::FormulationArgs;
+use crate::compare::{Comparison, compare};
+use crate::{Method, RunOptions, model_or_default};
+
+#[derive(Debug, Args)]
+pub(super) struct CompareArgs {
+    /// The model file (default: the embedded paper vehicle).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Write Figs. 9-12 (PNG and SVG) into this folder.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Print the results as JSON instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// Timed runs per method, after one warm-up run.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    repeat: u64,
+    #[command(flatten)]
+    formulation: FormulationArgs,
+}
+
+#[derive(Serialize)]
+struct JsonMethod {
+    name: &'static str,
+    median_ms: f64,
+    min_ms: f64,
+    max_ms: f64,
+    repeats: usize,
+    ratio_to_recursive: f64,
+    #[serde(rename = "max_dev_y_B")]
+    max_dev_y_b: f64,
+    #[serde(rename = "max_dev_y_B_dot")]
+    max_dev_y_b_dot: f64,
+    #[serde(rename = "max_dev_y_B_ddot")]
+    max_dev_y_b_ddot: f64,
+    #[serde(rename = "tolerance_y_B")]
+    tolerance_y_b: f64,
+    paper_pc_at_s: f64,
+    paper_cyber_s: f64,
+    paper_ratio_to_recursive_pc_at: f64,
+    paper_ratio_to_recursive_cyber: f64,
+    speedup_over_cyber: f64,
+}
+
+#[derive(Serialize)]
+struct JsonSkipped {
+    name: &'static str,
+    reason: String,
+}
+
+#[derive(Serialize)]
+struct JsonComparison {
+    model: String,
+    steps: usize,
+    step_s: f64,
+    evaluations_per_run: usize,
+    methods: Vec<JsonMethod>,
+    skipped: Vec<JsonSkipped>,
+    agree: bool,
+    figures: Vec<String>,
+}
+
+pub(super) fn run(
+    args: CompareArgs,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> Result<(), CliError> {
+    let model = Arc::new(model_or_default(args.model.as_deref())?);
+    let mut options = RunOptions::from_model(&model);
+    options.formulation = args.formulation.options().map_err(CliError::Usage)?;
+    #[cfg(not(feature = "plot"))]
+    if args.plot.is_some() {
+        return Err(CliError::Usage(
+            "this vehsim was built without the 'plot' feature: --plot is not available".into(),
+        ));
+    }
+
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new((Method::ALL.len() as u64) * (args.repeat + 1));
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} {msg:<20} [{bar:30}] {pos}/{len} runs",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let comparison = compare(&model, &options, args.repeat as usize, |method, done, _| {
+        bar.set_message(method.name());
+        bar.set_position(done as u64);
+    })
+    .map_err(crate::Error::from)?;
+    bar.finish_and_clear();
+
+    let figures = match &args.plot {
+        #[cfg(feature = "plot")]
+        Some(dir) => crate::plot::write_figures(dir, &model, &comparison)?,
+        _ => Vec::new(),
+    };
+    let agreement = comparison.check();
+    if args.json {
+        writeln!(out, "{}", json(&comparison, &figures, agreement.is_ok()))?;
+    } else {
+        write_tables(&comparison, out)?;
+        for f in &figures {
+            writeln!(out, "wrote {}", f.display())?;
+        }
+    }
+    let _ = err;
+    agreement.map_err(|d| CliError::Failure(d.to_string()))
+}
+
+fn speedup(cyber_s: f64, median_ms: f64) -> f64 {
+    cyber_s * 1e3 / median_ms
+}
+
+fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
+    let reference = c.reference().median_ms();
+    let paper_ref = Method::Recursive.paper_time();
+    let doc = JsonComparison {
+        model: c.model.clone(),
+        steps: c.options.steps(),
+        step_s: c.options.step,
+        evaluations_per_run: c.reference().trajectory.evaluations,
+        methods: c
+            .runs
+            .iter()
+            .map(|r| {
+                let p = r.method.paper_time();
+                JsonMethod {
+                    name: r.method.name(),
+                    median_ms: r.median_ms(),
+                    min_ms: r.min_ms(),
+                    max_ms: r.max_ms(),
+                    repeats: r.times.len(),
+                    ratio_to_recursive: r.median_ms() / reference,
+                    max_dev_y_b: r.deviation.y,
+                    max_dev_y_b_dot: r.deviation.y_dot,
+                    max_dev_y_b_ddot: r.deviation.y_ddot,
+                    tolerance_y_b: r.tolerance.y,
+                    paper_pc_at_s: p.pc_at,
+                    paper_cyber_s: p.cyber,
+                    paper_ratio_to_recursive_pc_at: p.pc_at / paper_ref.pc_at,
+                    paper_ratio_to_recursive_cyber: p.cyber / paper_ref.cyber,
+                    speedup_over_cyber: speedup(p.cyber, r.median_ms()),
+                }
+            })
+            .collect(),
+        skipped: c
+            .skipped
+            .iter()
+            .map(|(m, reason)| JsonSkipped { name: m.name(), reason: reason.clone() })
+            .collect(),
+        agree,
+        figures: figures.iter().map(|f| f.display().to_string()).collect(),
+    };
+    serde_json::to_string_pretty(&doc).unwrap_or_default()
+}
+
+fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
+    let reference = c.reference();
+    let (rec_ms, paper_ref) = (reference.median_ms(), Method::Recursive.paper_time());
+    writeln!(
+        out,
+        "{}: {} RK4 steps of {} s ({} evaluations per run); {} timed runs per method after a warm-up",
+        c.model,
+        c.options.steps(),
+        c.options.step,
+        reference.trajectory.evaluations,
+        reference.times.len()
+    )?;
+    writeln!(out)?;
+    writeln!(
+        out,
+        "Simulation time (the paper's Table 1 beside this machine's; ratios to the recursive formula)"
+    )?;
+    writeln!(out)?;
+    writeln!(
+        out,
+        "{:<20} {:>10} {:>17} {:>6}   {:>11} {:>6}   {:>12} {:>6}   {:>14}",
+        "method",
+        "here (ms)",
+        "[min, max]",
+        "ratio",
+        "PC/AT (s)",
+        "ratio",
+        "Cyber (s)",
+        "ratio",
+        "x Cyber 180/830"
+    )?;
+    for r in &c.runs {
+        let p = r.method.paper_time();
+        writeln!(
+            out,
+            "{:<20} {:>10.2} {:>17} {:>6.2}   {:>11.2} {:>6.2}   {:>12.3} {:>6.2}   {:>14.0}",
+            r.method.name(),
+            r.median_ms(),
+            format!("[{:.2}, {:.2}]", r.min_ms(), r.max_ms()),
+            r.median_ms() / rec_ms,
+            p.pc_at,
+            p.pc_at / paper_ref.pc_at,
+            p.cyber,
+            p.cyber / paper_ref.cyber,
+            speedup(p.cyber, r.median_ms()),
+        )?;
+    }
+    for (m, reason) in &c.skipped {
+        writeln!(out, "{:<20} not run: {reason}", m.name())?;
+    }
+    writeln!(out)?;
+    writeln!(out, "Agreement with the recursive formula (largest deviation over the run)")?;
+    writeln!(out)?;
+    writeln!(
+        out,
+        "{:<20} {:>12} {:>15} {:>17} {:>12}",
+        "method", "y_B (m)", "y_B_dot (m/s)", "y_B_ddot (m/s²)", "allowed y_B"
+    )?;
+    for r in &c.runs {
+        let verdict = if r.deviation.within(&r.tolerance) { "ok" } else { "EXCEEDED" };
+        writeln!(
+            out,
+            "{:<20} {:>12.2e} {:>15.2e} {:>17.2e} {:>9.0e} {verdict}",
+            r.method.name(),
+            r.deviation.y,
+            r.deviation.y_dot,
+            r.deviation.y_ddot,
+            r.tolerance.y
+        )?;
+    }
+    Ok(())
+}
