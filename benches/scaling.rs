@@ -46,5 +46,46 @@ fn scaling(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, scaling);
+/// Suspensions under one chassis in the many-axle benchmark.
+const AXLES: [usize; 6] = [2, 4, 8, 16, 32, 64];
+
+/// All four methods on vehicles with n of the paper's suspensions.
+fn scaling_axles(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scaling_axles");
+    for n in AXLES {
+        let m = Arc::new(vehsim::multi_axle_vehicle(n));
+        let x = state(&m);
+        let mut dx = vec![0.0; x.len()];
+        let options = vehsim::cartesian::CartesianOptions::default();
+        let mut cartesian = vehsim::cartesian::Cartesian::new(Arc::clone(&m), options).unwrap();
+        // The Cartesian state is (Q, Q̇): build it from the same q, q̇.
+        let mut xc = vec![0.0; cartesian.dimension()];
+        vehsim::model::Formulation::initial_state(
+            &mut cartesian,
+            &x[..m.dof()],
+            &x[m.dof()..],
+            &mut xc,
+        )
+        .unwrap();
+        let mut dxc = vec![0.0; xc.len()];
+        group.bench_with_input(BenchmarkId::new("cartesian", n), &n, |b, _| {
+            b.iter(|| evaluate(&mut cartesian, &xc, &mut dxc))
+        });
+        let mut vt = VelocityTransform::new(Arc::clone(&m));
+        group.bench_with_input(BenchmarkId::new("velocity-transform", n), &n, |b, _| {
+            b.iter(|| evaluate(&mut vt, &x, &mut dx))
+        });
+        let mut se = vehsim::superelement::Superelement::new(Arc::clone(&m)).unwrap();
+        group.bench_with_input(BenchmarkId::new("superelement", n), &n, |b, _| {
+            b.iter(|| evaluate(&mut se, &x, &mut dx))
+        });
+        let mut rec = Recursive::new(Arc::clone(&m));
+        group.bench_with_input(BenchmarkId::new("recursive", n), &n, |b, _| {
+            b.iter(|| evaluate(&mut rec, &x, &mut dx))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, scaling, scaling_axles);
 criterion_main!(benches);

@@ -12,14 +12,18 @@ use std::path::{Path, PathBuf};
 /// `group -> variant -> size -> median seconds`.
 type Results = BTreeMap<String, BTreeMap<String, BTreeMap<usize, f64>>>;
 
+/// `group -> benchmark -> median seconds`, for benchmarks without a size.
+type Named = BTreeMap<String, Vec<(String, f64)>>;
+
 fn median_seconds(estimates: &Path) -> Option<f64> {
     let text = std::fs::read_to_string(estimates).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     Some(v["median"]["point_estimate"].as_f64()? * 1e-9)
 }
 
-fn read(root: &Path) -> Results {
+fn read(root: &Path) -> (Results, Named) {
     let mut out = Results::new();
+    let mut named = Named::new();
     let dirs = |p: &Path| -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(p)
             .into_iter()
@@ -31,25 +35,32 @@ fn read(root: &Path) -> Results {
         v.sort();
         v
     };
+    let name = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
     for group in dirs(root) {
         for variant in dirs(&group) {
+            if let Some(t) = median_seconds(&variant.join("new/estimates.json")) {
+                named.entry(name(&group)).or_default().push((name(&variant), t));
+                continue;
+            }
             for size in dirs(&variant) {
-                let (Some(n), Some(t)) = (
-                    size.file_name().and_then(|s| s.to_str()).and_then(|s| s.parse::<usize>().ok()),
-                    median_seconds(&size.join("new/estimates.json")),
-                ) else {
-                    continue;
-                };
-                let name = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
-                out.entry(name(&group))
-                    .or_default()
-                    .entry(name(&variant))
-                    .or_default()
-                    .insert(n, t);
+                let Some(t) = median_seconds(&size.join("new/estimates.json")) else { continue };
+                match name(&size).parse::<usize>() {
+                    Ok(n) => {
+                        out.entry(name(&group))
+                            .or_default()
+                            .entry(name(&variant))
+                            .or_default()
+                            .insert(n, t);
+                    }
+                    Err(_) => named
+                        .entry(name(&group))
+                        .or_default()
+                        .push((format!("{}/{}", name(&variant), name(&size)), t)),
+                }
             }
         }
     }
-    out
+    (out, named)
 }
 
 /// Least-squares slope of `ln t` against `ln n`.
@@ -78,9 +89,24 @@ fn format_time(t: f64) -> String {
 
 fn main() {
     let root = Path::new("target/criterion");
-    let results = read(root);
+    let (results, named) = read(root);
     let wanted: Vec<String> = std::env::args().skip(1).collect();
-    if results.is_empty() {
+    for (group, benches) in &named {
+        if !wanted.is_empty() && !wanted.contains(group) {
+            continue;
+        }
+        let fastest = benches.iter().map(|(_, t)| *t).fold(f64::INFINITY, f64::min);
+        println!("### {group}\n");
+        println!("| benchmark | median | ratio to the fastest |");
+        println!("|---|---:|---:|");
+        let mut sorted = benches.clone();
+        sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
+        for (name, t) in sorted {
+            println!("| {name} | {} | {:.2} |", format_time(t), t / fastest);
+        }
+        println!();
+    }
+    if results.is_empty() && named.is_empty() {
         eprintln!(
             "bench_report: no criterion results under {}: run `cargo bench` first",
             root.display()

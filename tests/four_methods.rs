@@ -86,3 +86,14 @@ fn superelement_refuses_a_chain_by_name() {
         "{e}"
     );
 }
+
+/// The many-axle vehicles of the scaling benchmark run with every method,
+/// and the methods agree.
+#[test]
+fn four_methods_agree_on_a_four_axle_vehicle() {
+    let model = vehsim::multi_axle_vehicle(4);
+    assert_eq!(model.dof(), 7);
+    let mut d = model.description().unwrap().clone();
+    d.run.end_time = 1.5;
+    check_model(Model::new(d, std::path::Path::new(".")).unwrap());
+}
