@@ -69,13 +69,74 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
-    /// The largest `h λ` on the negative real axis for which the method is
-    /// stable: a fixed step must keep `h ω < this` for the stiffest mode `ω`
-    /// (2.785 for classical RK4).
-    pub const fn stability_limit(self) -> f64 {
+    /// The method's short name, as in messages (`RK4`).
+    pub const fn name(self) -> &'static str {
         match self {
-            Self::Rk4 => 2.785,
+            Self::Rk4 => "RK4",
         }
+    }
+
+    /// `|R(z)|`, the modulus of the amplification factor of one step on
+    /// the test equation `ẋ = λ x` with `z = h λ = re + i im`: the method
+    /// is stable for that mode when it is at most 1. For classical RK4,
+    /// `R(z) = 1 + z + z²/2 + z³/6 + z⁴/24`.
+    pub fn amplification(self, re: f64, im: f64) -> f64 {
+        match self {
+            Self::Rk4 => {
+                // Horner in complex arithmetic: (((z/24 + 1/6) z + 1/2) z + 1) z + 1.
+                let (mut a, mut b) = (re / 24.0, im / 24.0);
+                for c in [1.0 / 6.0, 0.5, 1.0] {
+                    a += c;
+                    (a, b) = (a * re - b * im, a * im + b * re);
+                }
+                (a + 1.0).hypot(b)
+            }
+        }
+    }
+
+    /// The largest fixed step for which the mode with eigenvalue
+    /// `λ = re + i im` (`re <= 0`, 1/s) stays bounded: where the ray `h λ`
+    /// leaves the method's stability region. Infinite for `λ = 0`, zero for
+    /// a growing mode (`re > 0`), which no step makes stable, and for a
+    /// non-finite `λ` (a mode too fast to represent).
+    ///
+    /// For classical RK4 the region reaches `h |λ| = 2.785` on the negative
+    /// real axis and `2√2` on the imaginary axis.
+    pub fn stable_step(self, re: f64, im: f64) -> f64 {
+        let modulus = re.hypot(im);
+        if modulus == 0.0 {
+            return f64::INFINITY;
+        }
+        if re > 0.0 || !modulus.is_finite() {
+            return 0.0;
+        }
+        let (u, v) = (re / modulus, im / modulus);
+        let unstable = |r: f64| self.amplification(r * u, r * v) > 1.0 + 1e-12;
+        // Scan out from the origin to the first unstable radius, then bisect:
+        // the region's boundary is crossed once along the ray for the
+        // explicit Runge-Kutta methods here, but scanning guards against a
+        // bisection that jumps over a thin unstable lobe.
+        let (mut lo, mut hi) = (0.0, f64::NAN);
+        for k in 1..=400 {
+            let r = k as f64 * 0.01;
+            if unstable(r) {
+                hi = r;
+                break;
+            }
+            lo = r;
+        }
+        if hi.is_nan() {
+            return f64::INFINITY; // stable along the whole scanned ray
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if unstable(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        lo / modulus
     }
 }
 
@@ -230,11 +291,51 @@ mod tests {
     }
 
     #[test]
-    fn rk4_stability_limit_is_on_the_real_axis() {
-        // |R(z)| = |1 + z + z²/2 + z³/6 + z⁴/24| crosses 1 at z ≈ -2.785.
+    fn rk4_stability_region_on_the_axes() {
+        let rk4 = IntegratorKind::Rk4;
+        // |R(z)| = |1 + z + z²/2 + z³/6 + z⁴/24| crosses 1 at z ≈ -2.7853
+        // on the real axis and at z = ±2√2 i on the imaginary axis.
         let r = |z: f64| 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
-        let limit = IntegratorKind::Rk4.stability_limit();
-        assert!(r(-limit + 0.01).abs() < 1.0);
-        assert!(r(-limit - 0.01).abs() > 1.0);
+        assert!((rk4.amplification(-1.3, 0.0) - r(-1.3).abs()).abs() < 1e-15);
+        let real = rk4.stable_step(-1.0, 0.0);
+        assert!((real - 2.785_293_563).abs() < 1e-8, "{real}");
+        assert!(r(-real + 1e-6).abs() < 1.0 && r(-real - 1e-6).abs() > 1.0);
+        let imaginary = rk4.stable_step(0.0, 10.0);
+        assert!((imaginary - 8f64.sqrt() / 10.0).abs() < 1e-9, "{imaginary}");
+        assert_eq!(rk4.stable_step(0.0, 0.0), f64::INFINITY);
+        assert_eq!(rk4.stable_step(1.0, 1.0), 0.0);
+        assert_eq!(rk4.stable_step(f64::NAN, 1.0), 0.0);
+        assert_eq!(rk4.stable_step(f64::NEG_INFINITY, 0.0), 0.0);
+    }
+
+    #[test]
+    fn rk4_stable_step_matches_the_oscillator_it_integrates() {
+        // A damped oscillator ẍ + 2ζω ẋ + ω² x = 0 just inside and just
+        // outside the predicted step: bounded, then growing.
+        struct Damped(f64, f64);
+        impl OdeSystem for Damped {
+            type Error = std::convert::Infallible;
+            fn dimension(&self) -> usize {
+                2
+            }
+            fn derivative(&mut self, _: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+                dx[0] = x[1];
+                dx[1] = -self.1 * self.1 * x[0] - 2.0 * self.0 * self.1 * x[1];
+                Ok(())
+            }
+        }
+        let (zeta, omega) = (0.25_f64, 100.0_f64);
+        let (re, im) = (-zeta * omega, omega * (1.0 - zeta * zeta).sqrt());
+        let h = IntegratorKind::Rk4.stable_step(re, im);
+        let amplitude_after = |h: f64| {
+            let mut rk4 = Rk4::new(2);
+            let mut x = [1.0, 0.0];
+            for n in 0..500 {
+                rk4.step(&mut Damped(zeta, omega), n as f64 * h, &mut x, h).unwrap();
+            }
+            x[0].hypot(x[1] / omega)
+        };
+        assert!(amplitude_after(0.99 * h) < 1.0);
+        assert!(amplitude_after(1.01 * h) > 1e6); // |R| = 1.063 per step
     }
 }

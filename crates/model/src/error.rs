@@ -90,7 +90,10 @@ impl ModelError {
 
     /// A [`ModelError::Syntax`] from a TOML error, located in `text`.
     pub(crate) fn syntax(text: &str, error: &toml::de::Error) -> Self {
-        let offset = error.span().map_or(0, |s| s.start).min(text.len());
+        let mut offset = error.span().map_or(0, |s| s.start).min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1; // a span inside a multi-byte character
+        }
         let before = &text[..offset];
         let line = before.matches('\n').count() + 1;
         let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;

@@ -66,6 +66,7 @@ mod formulation;
 mod generalized;
 mod model;
 pub mod relative;
+mod stiffness;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
@@ -82,6 +83,7 @@ pub use model::{
     BASEBODY_COORDINATES, Body, BodyLoads, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings,
     Tire,
 };
+pub use stiffness::{JointMode, StepLimit};
 
 #[cfg(test)]
 mod tests;

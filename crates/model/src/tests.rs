@@ -6,7 +6,7 @@ use vehsim_topology::TopologyError;
 use crate::*;
 
 /// A two-axle vehicle: a chassis, a front wheel on a strut, a rear trailing arm.
-const BASE: &str = r#"
+pub(crate) const BASE: &str = r#"
 name = "test-car"
 [[bodies]]
 name = "chassis"
@@ -68,7 +68,7 @@ step = 0.001
 end_time = 1.0
 "#;
 
-fn load(text: &str) -> Result<Model, ModelError> {
+pub(crate) fn load(text: &str) -> Result<Model, ModelError> {
     Model::from_toml(text, Path::new("."))
 }
 
