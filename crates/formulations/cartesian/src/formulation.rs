@@ -51,7 +51,10 @@ pub struct CartesianOptions {
     pub stabilization: Stabilization,
     /// How Eq. (2) is solved.
     pub solver: KktSolver,
-    /// Evaluations fail when `|Φ|` or `|Φ_Q Q̇|` exceeds this (0: never).
+    /// A step fails when `|Φ|` or `|Φ_Q Q̇|` at the state it reaches (after
+    /// the projection, if any) exceeds this (0: never). The stages inside
+    /// a step are not checked: they leave the constraints by `O(h²)` by
+    /// design, and only the step's end is stabilized.
     pub violation_limit: f64,
 }
 
@@ -237,7 +240,7 @@ impl Cartesian {
     /// the multipliers stay in the workspace for [`reactions`](Self::reactions).
     ///
     /// # Errors
-    /// A singular system, or a violation above the options' limit.
+    /// A singular system.
     pub fn accelerations(
         &mut self,
         q: &[f64],
@@ -245,13 +248,6 @@ impl Cartesian {
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         self.violation = self.constraints(q, qd);
-        let limit = self.options.violation_limit;
-        if limit > 0.0 && self.violation.0.max(self.violation.1) > limit {
-            return Err(DynamicsError::ConstraintViolation {
-                violation: self.violation.0.max(self.violation.1),
-                tolerance: limit,
-            });
-        }
         let motions =
             Motions { bodies: &self.states, reference: &self.reference, heights: &self.heights };
         self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
@@ -293,11 +289,13 @@ impl Cartesian {
     }
 
     /// Projects positions onto `Φ = 0` and velocities onto `Φ_Q Q̇ = 0`,
-    /// mass-weighted, with the same solver as Eq. (2).
+    /// mass-weighted, with the same solver as Eq. (2); returns the largest
+    /// `|Φ|` and `|Φ_Q Q̇|` left (the velocities' is 0 once projected:
+    /// round-off).
     ///
     /// # Errors
     /// When Newton does not reach `tolerance` in 20 iterations.
-    pub fn project(&mut self, x: &mut [f64], tolerance: f64) -> Result<(), DynamicsError> {
+    pub fn project(&mut self, x: &mut [f64], tolerance: f64) -> Result<(f64, f64), DynamicsError> {
         let n3 = 3 * self.bodies();
         let mut residual = f64::INFINITY;
         let mut velocity_residual = 0.0;
@@ -327,7 +325,7 @@ impl Cartesian {
         // Velocities only when they drift too (Φ_Q was evaluated at the
         // final positions by the last `constraints` call).
         if velocity_residual <= tolerance {
-            return Ok(());
+            return Ok((residual, velocity_residual));
         }
         // [M Φᵀ; Φ 0] [Q̇'; μ] = [M Q̇; 0]
         let (_, qd) = x.split_at(n3);
@@ -341,7 +339,7 @@ impl Cartesian {
         for (i, v) in self.body_rhs.iter().enumerate() {
             x[n3 + 3 * i..n3 + 3 * i + 3].copy_from_slice(v.as_slice());
         }
-        Ok(())
+        Ok((residual, 0.0))
     }
 }
 
@@ -364,11 +362,23 @@ impl OdeSystem for Cartesian {
         }
     }
 
+    /// Stabilizes the step's state (projection), then checks it against
+    /// the violation limit.
     fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
-        match self.options.stabilization {
-            Stabilization::Projection { tolerance } => Cartesian::project(self, x, tolerance),
-            Stabilization::Baumgarte { .. } => Ok(()),
+        let limit = self.options.violation_limit;
+        let (phi, phi_dot) = match self.options.stabilization {
+            Stabilization::Projection { tolerance } => Cartesian::project(self, x, tolerance)?,
+            Stabilization::Baumgarte { .. } if limit > 0.0 => {
+                let (q, qd) = x.split_at(3 * self.bodies());
+                self.constraints(q, qd)
+            }
+            Stabilization::Baumgarte { .. } => return Ok(()),
+        };
+        let violation = phi.max(phi_dot);
+        if limit > 0.0 && (violation.is_nan() || violation > limit) {
+            return Err(DynamicsError::ConstraintViolation { violation, tolerance: limit });
         }
+        Ok(())
     }
 }
 

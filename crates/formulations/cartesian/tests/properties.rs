@@ -93,9 +93,47 @@ proptest! {
         for (k, xi) in x.iter_mut().enumerate() {
             *xi += noise[k % noise.len()];
         }
-        c.project(&mut x, 1e-12).unwrap();
+        let (phi, phi_dot) = c.project(&mut x, 1e-12).unwrap();
         let mut d = [0.0; 2];
         c.diagnostics(&x, &mut d);
         prop_assert!(d[0] <= 1e-12 && d[1] <= 1e-10, "violations after projection {d:?}");
+        prop_assert!(phi <= 1e-12 && phi_dot <= 1e-10 && phi == d[0], "reported {phi:e} {phi_dot:e}");
+    }
+
+    /// A step's state beyond the violation limit fails the step (the
+    /// driver's `project` hook), whichever the stabilization; within it,
+    /// the step stands.
+    #[test]
+    fn steps_beyond_the_violation_limit_fail(
+        (model, q, v) in model_and_state(MAX_BODIES),
+        kick in 1e-5..1e-3f64,
+        baumgarte in any::<bool>(),
+    ) {
+        let stabilization =
+            if baumgarte { Stabilization::BAUMGARTE } else { Stabilization::PROJECTION };
+        let limit = 1e-6;
+        let options = CartesianOptions { stabilization, violation_limit: limit, ..options(KktSolver::Tree) };
+        let mut c = Cartesian::new(model, options).unwrap();
+        let mut x = vec![0.0; c.dimension()];
+        c.initial_state(&q, &v, &mut x).unwrap();
+        let mut consistent = x.clone();
+        OdeSystem::project(&mut c, 0.0, &mut consistent).unwrap();
+        // Move every body: most moves leave some joint.
+        for (k, xi) in x.iter_mut().enumerate() {
+            *xi += kick * (k as f64).sin();
+        }
+        let mut d = [0.0; 2];
+        c.diagnostics(&x, &mut d);
+        let violated = d[0].max(d[1]);
+        let result = OdeSystem::project(&mut c, 0.0, &mut x);
+        if baumgarte && violated > limit {
+            prop_assert!(
+                matches!(result, Err(vehsim_model::DynamicsError::ConstraintViolation { violation, tolerance })
+                    if violation == violated && tolerance == limit),
+                "{result:?}"
+            );
+        } else {
+            prop_assert!(result.is_ok(), "within the limit or projected back: {result:?}");
+        }
     }
 }
