@@ -17,7 +17,7 @@ fn run(
     stabilization: Stabilization,
 ) -> Trajectory {
     let mut options = RunOptions::from_model(model);
-    options.formulation = FormulationOptions { solver, stabilization };
+    options.formulation = FormulationOptions { solver, stabilization, ..options.formulation };
     simulate(model, method, &options).unwrap_or_else(|e| panic!("{method}: {e}"))
 }
 

@@ -187,7 +187,7 @@ pub fn compare(
         progress(method, done, total);
         let warm_up = match simulate(model, method, options) {
             Ok(t) => t,
-            Err(SimulationError::Settings(reason)) if method == Method::Superelement => {
+            Err(SimulationError::Unsupported { reason, .. }) if method == Method::Superelement => {
                 skipped.push((method, reason));
                 done += repeats + 1;
                 continue;

@@ -112,3 +112,50 @@ pub fn write_file_atomically(
     }
     result.map_err(fail)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("vehsim-output-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_earlier_file_and_no_temporary() {
+        let dir = scratch("failed");
+        let path = dir.join("run.csv");
+        write_file_atomically(&path, |w| w.write_all(b"good\n")).unwrap();
+        // Half the data, then a failure: the good file stays as it was.
+        let e = write_file_atomically(&path, |w| {
+            w.write_all(b"partial")?;
+            Err(std::io::Error::other("disk on fire"))
+        })
+        .unwrap_err();
+        assert_eq!(e.to_string(), format!("cannot write {}: disk on fire", path.display()));
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "good\n");
+        let names: Vec<_> =
+            std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, ["run.csv"], "no temporary file left behind");
+        // A success replaces it whole.
+        write_file_atomically(&path, |w| w.write_all(b"better\n")).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "better\n");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn unwritable_destinations_are_errors_naming_the_path() {
+        let dir = scratch("unwritable");
+        let missing = dir.join("no-such-folder").join("run.csv");
+        let e = write_file_atomically(&missing, |w| w.write_all(b"x")).unwrap_err();
+        assert!(e.to_string().starts_with(&format!("cannot write {}", missing.display())), "{e}");
+        // A folder where the file should go.
+        let e = write_file_atomically(&dir, |w| w.write_all(b"x")).unwrap_err();
+        assert!(e.to_string().starts_with("cannot write"), "{e}");
+        assert!(dir.is_dir());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::{IntegratorKind, Rk4};
 use vehsim_model::{
-    DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, Model,
+    DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, MAX_STEPS, Model,
 };
 use vehsim_recursive::Recursive;
 use vehsim_superelement::Superelement;
@@ -29,12 +29,54 @@ pub enum Solver {
 }
 
 /// Settings that only some formulations read.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FormulationOptions {
     /// Dense or structure-exploiting linear solves.
     pub solver: Solver,
     /// The Cartesian method's constraint stabilization.
     pub stabilization: Stabilization,
+    /// The Cartesian run stops when `|Φ|` (m, rad) or `|Φ_Q Q̇|` (m/s,
+    /// rad/s) exceeds this; 0 never stops it.
+    pub constraint_tolerance: f64,
+}
+
+impl FormulationOptions {
+    /// The default [`constraint_tolerance`](Self::constraint_tolerance):
+    /// both stabilizations keep the paper run below 1e-9, and even an
+    /// unstabilized run drifts only to about 1e-9 over its 4 s, so a
+    /// micrometre means the integration has gone wrong.
+    pub const CONSTRAINT_TOLERANCE: f64 = 1e-6;
+}
+
+impl Default for FormulationOptions {
+    fn default() -> Self {
+        Self {
+            solver: Solver::default(),
+            stabilization: Stabilization::default(),
+            constraint_tolerance: Self::CONSTRAINT_TOLERANCE,
+        }
+    }
+}
+
+/// The physical range a run's state must stay in: beyond it the run has
+/// diverged (a step too large for the model, a force law that feeds energy
+/// in) and is stopped before its numbers overflow to NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicalRange {
+    /// Largest `|q|`, m or rad.
+    pub position: f64,
+    /// Largest `|q̇|`, m/s or rad/s.
+    pub velocity: f64,
+    /// Largest `|q̈|`, m/s² or rad/s².
+    pub acceleration: f64,
+}
+
+impl Default for PhysicalRange {
+    /// 1000 km, 1 km/s and 10⁵ g: orders of magnitude beyond any road
+    /// vehicle, so a run that reaches them is diverging, not driving.
+    fn default() -> Self {
+        Self { position: 1e6, velocity: 1e3, acceleration: 1e6 }
+    }
 }
 
 /// How to run: the step, the duration and the integrator (by default the
@@ -49,6 +91,12 @@ pub struct RunOptions {
     pub integrator: IntegratorKind,
     /// The formulation's settings.
     pub formulation: FormulationOptions,
+    /// Run even when the step is beyond the integrator's stability limit
+    /// for the model's fastest mode ([`Model::step_limit`]), which is
+    /// otherwise refused before the run starts.
+    pub force: bool,
+    /// Where the run is stopped as diverged.
+    pub range: PhysicalRange,
 }
 
 impl RunOptions {
@@ -60,7 +108,58 @@ impl RunOptions {
             end_time: r.end_time,
             integrator: r.integrator,
             formulation: FormulationOptions::default(),
+            force: false,
+            range: PhysicalRange::default(),
         }
+    }
+
+    /// Checks the settings against `model` before a run: a positive finite
+    /// step no longer than the run, at most [`MAX_STEPS`] steps, and unless
+    /// [`force`](Self::force)d, a step within the integrator's stability
+    /// limit for the model's fastest mode.
+    ///
+    /// # Errors
+    /// [`SimulationError::Settings`] or [`SimulationError::StepTooLarge`].
+    pub fn check(&self, model: &Model) -> Result<(), SimulationError> {
+        let settings = |message: String| Err(SimulationError::Settings(message));
+        if !(self.step > 0.0 && self.step.is_finite()) {
+            return settings(format!(
+                "the step must be a positive finite number of seconds, got {}",
+                self.step
+            ));
+        }
+        if !(self.end_time > 0.0 && self.end_time.is_finite()) {
+            return settings(format!(
+                "the end time must be a positive finite number of seconds, got {}",
+                self.end_time
+            ));
+        }
+        if self.step > self.end_time {
+            return settings(format!(
+                "the step ({} s) is longer than the run ({} s)",
+                self.step, self.end_time
+            ));
+        }
+        if self.steps() > MAX_STEPS {
+            return settings(format!(
+                "{} steps of {} s over {} s is more than the {MAX_STEPS} a run may take",
+                self.steps(),
+                self.step,
+                self.end_time
+            ));
+        }
+        if !self.force
+            && let Some(limit) = model.step_limit(self.integrator)
+            && self.step > limit.step
+        {
+            return Err(SimulationError::StepTooLarge {
+                step: self.step,
+                limit: limit.step,
+                integrator: self.integrator.name(),
+                body: limit.mode.body,
+            });
+        }
+        Ok(())
     }
 
     /// The Cartesian formulation's options.
@@ -71,7 +170,7 @@ impl RunOptions {
                 Solver::Structured => KktSolver::Tree,
                 Solver::Dense => KktSolver::Dense,
             },
-            violation_limit: 0.0,
+            violation_limit: self.formulation.constraint_tolerance,
         }
     }
 
@@ -88,7 +187,7 @@ pub enum SimulationError {
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
     /// The equations of motion could not be evaluated at some time.
-    #[error("{method} stopped at t = {time} s: {source}")]
+    #[error("{method} stopped at t = {} s: {source}", instant(.time))]
     Dynamics {
         /// The method.
         method: &'static str,
@@ -100,6 +199,51 @@ pub enum SimulationError {
     /// The run settings are unusable.
     #[error("{0}")]
     Settings(String),
+    /// The formulation cannot be built for the model (the superelement
+    /// catalogue does not cover it, the model is not planar, ...).
+    #[error("{method} cannot run this model: {reason}")]
+    Unsupported {
+        /// The method.
+        method: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The fixed step is beyond the integrator's stability limit for the
+    /// model's fastest mode: the run would blow up, so it is not started.
+    #[error(
+        "the step {step} s is beyond {integrator}'s stability limit {} s for the model's \
+         fastest mode (the joint of body '{body}'); use a step below it",
+        three_digits(*.limit)
+    )]
+    StepTooLarge {
+        /// The step asked for, s.
+        step: f64,
+        /// The largest stable step, s.
+        limit: f64,
+        /// The integrator.
+        integrator: &'static str,
+        /// The body whose joint mode sets the limit.
+        body: String,
+    },
+    /// The state left the physical range (or went non-finite): the run
+    /// diverged and was stopped.
+    #[error(
+        "{method} diverged at t = {} s: {column} = {value:.3e} is beyond ±{bound:.0e}; \
+         the step is too large for the model or a force feeds energy in",
+        instant(.time)
+    )]
+    Diverged {
+        /// The method.
+        method: &'static str,
+        /// The time of the first state out of range.
+        time: f64,
+        /// The output column that left it (e.g. `y_B_dot`).
+        column: String,
+        /// Its value.
+        value: f64,
+        /// The bound it crossed.
+        bound: f64,
+    },
 }
 
 /// A recorded run: one row per step, `t = 0` included.
@@ -196,7 +340,7 @@ pub fn simulate(
     match method {
         Method::Cartesian => {
             let mut f = Cartesian::new(Arc::clone(model), options.cartesian())
-                .map_err(|e| SimulationError::Settings(e.to_string()))?;
+                .map_err(|e| unsupported(method, e))?;
             run(&mut f, options)
         }
         Method::VelocityTransform => {
@@ -207,12 +351,30 @@ pub fn simulate(
             run(&mut VelocityTransform::with_solver(Arc::clone(model), solver), options)
         }
         Method::Superelement => {
-            let mut f = Superelement::new(Arc::clone(model))
-                .map_err(|e| SimulationError::Settings(e.to_string()))?;
+            let mut f = Superelement::new(Arc::clone(model)).map_err(|e| unsupported(method, e))?;
             run(&mut f, options)
         }
         Method::Recursive => run(&mut Recursive::new(Arc::clone(model)), options),
     }
+}
+
+/// A time `k h` as a message shows it: rounded to the nanosecond, so
+/// `0.7`, not `0.7000000000000001`.
+fn instant(time: &f64) -> f64 {
+    (time * 1e9).round() / 1e9
+}
+
+/// `x` to three significant digits, in plain notation from 1e-4 to 1e6.
+fn three_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || !(1e-4..1e6).contains(&x.abs()) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+fn unsupported(method: Method, reason: impl ToString) -> SimulationError {
+    SimulationError::Unsupported { method: method.name(), reason: reason.to_string() }
 }
 
 /// The initial generalized state of a model's run: the static equilibrium
@@ -235,17 +397,14 @@ pub fn run<F: Formulation>(
     formulation: &mut F,
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
-    if !(options.step > 0.0 && options.step.is_finite() && options.end_time.is_finite()) {
-        return Err(SimulationError::Settings(format!(
-            "the step ({} s) must be positive and the end time ({} s) finite",
-            options.step, options.end_time
-        )));
-    }
+    options.check(formulation.model())?;
     if formulation.model().nq() != formulation.model().dof() {
-        return Err(SimulationError::Settings(
-            "the driver simulates planar-basebody models; a spatial basebody (quaternion coordinates) is not supported yet"
+        return Err(SimulationError::Unsupported {
+            method: formulation.name(),
+            reason: "the driver simulates planar-basebody models; a spatial basebody \
+                     (quaternion coordinates) is not supported yet"
                 .into(),
-        ));
+        });
     }
     let (equilibrium, v0) = initial_state(formulation.model())?;
     let steps = options.steps();
@@ -273,6 +432,7 @@ pub fn run<F: Formulation>(
         rk4.step(formulation, t, &mut x, h).map_err(fail(t))?;
         // k1 of the step is the derivative at the row's state.
         write_row(formulation, t, &start, rk4.start_derivative(), &mut row);
+        check_range(&row, n, &options.range).map_err(|e| e.diverged(method, formulation))?;
         data.extend_from_slice(&row);
     }
     // The last row's accelerations need one more evaluation.
@@ -280,6 +440,7 @@ pub fn run<F: Formulation>(
     let mut dx = vec![0.0; dim];
     formulation.derivative(t_end, &x, &mut dx).map_err(fail(t_end))?;
     write_row(formulation, t_end, &x, &dx, &mut row);
+    check_range(&row, n, &options.range).map_err(|e| e.diverged(method, formulation))?;
     data.extend_from_slice(&row);
     let wall_time = started.elapsed();
 
@@ -296,6 +457,47 @@ pub fn run<F: Formulation>(
     })
 }
 
+/// The first value of a row (`t, q, q̇, q̈, ...`) beyond its physical range.
+struct OutOfRange {
+    time: f64,
+    /// Which block (0 `q`, 1 `q̇`, 2 `q̈`) and which coordinate.
+    block: usize,
+    coordinate: usize,
+    value: f64,
+    bound: f64,
+}
+
+impl OutOfRange {
+    fn diverged<F: Formulation>(self, method: &'static str, f: &F) -> SimulationError {
+        let name = &f.model().coordinates()[self.coordinate];
+        let suffix = ["", "_dot", "_ddot"][self.block];
+        SimulationError::Diverged {
+            method,
+            time: self.time,
+            column: format!("{name}{suffix}"),
+            value: self.value,
+            bound: self.bound,
+        }
+    }
+}
+
+/// Checks the `q, q̇, q̈` of one row against `range` (a NaN fails too).
+fn check_range(row: &[f64], n: usize, range: &PhysicalRange) -> Result<(), OutOfRange> {
+    let bounds = [range.position, range.velocity, range.acceleration];
+    for (block, (values, &bound)) in row[1..1 + 3 * n].chunks_exact(n).zip(&bounds).enumerate() {
+        if let Some(coordinate) = values.iter().position(|v| v.is_nan() || v.abs() > bound) {
+            return Err(OutOfRange {
+                time: row[0],
+                block,
+                coordinate,
+                value: values[coordinate],
+                bound,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Writes one output row: `t`, then `q, q̇, q̈` read out of the state `x`
 /// and its derivative `dx`, then the diagnostics of `x`.
 fn write_row<F: Formulation>(f: &mut F, t: f64, x: &[f64], dx: &[f64], row: &mut [f64]) {
@@ -307,4 +509,96 @@ fn write_row<F: Formulation>(f: &mut F, t: f64, x: &[f64], dx: &[f64], row: &mut
     f.generalized(x, q, v);
     f.generalized_acceleration(x, dx, a);
     f.diagnostics(x, diagnostics);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PAPER_VEHICLE_TOML;
+
+    fn paper() -> Model {
+        Model::from_toml(PAPER_VEHICLE_TOML, std::path::Path::new(".")).unwrap()
+    }
+
+    #[test]
+    fn numbers_in_messages() {
+        assert_eq!(instant(&(7.0 * 0.1)), 0.7);
+        assert_eq!(three_digits(0.029_837), "0.0298");
+        assert_eq!(three_digits(124.93), "125");
+        assert_eq!(three_digits(1.5e-7), "1.50e-7");
+        assert_eq!(three_digits(0.0), "0.00e0");
+    }
+
+    #[test]
+    fn settings_are_checked_before_the_run() {
+        let model = paper();
+        let base = RunOptions::from_model(&model);
+        assert_eq!(base.check(&model), Ok(()));
+        let refused = |edit: fn(&mut RunOptions)| {
+            let mut o = base;
+            edit(&mut o);
+            o.check(&model).unwrap_err().to_string()
+        };
+        assert!(
+            refused(|o| o.step = -1e-3).contains("positive finite number of seconds, got -0.001")
+        );
+        assert!(refused(|o| o.end_time = f64::INFINITY).contains("end time must be"));
+        assert!(refused(|o| o.step = 5.0).contains("longer than the run"));
+        assert!(refused(|o| o.step = 1e-9).contains("more than the 50000000"));
+        let unstable = refused(|o| o.step = 0.05);
+        assert!(
+            unstable.starts_with("the step 0.05 s is beyond RK4's stability limit 0.0")
+                && unstable.contains("'front_wheel'"),
+            "{unstable}"
+        );
+        // The limit quoted is the one the model reports, and forcing lifts it.
+        let limit = model.step_limit(IntegratorKind::Rk4).unwrap();
+        assert!(unstable.contains(&three_digits(limit.step)));
+        let mut forced = base;
+        forced.step = 0.05;
+        forced.force = true;
+        assert_eq!(forced.check(&model), Ok(()));
+    }
+
+    #[test]
+    fn rows_out_of_range_name_the_column() {
+        let range = PhysicalRange::default();
+        let row = [0.5, 1.0, 2.0, 0.1, 0.2, 3.0, 4.0];
+        assert!(check_range(&row, 2, &range).is_ok());
+        let mut fast = row;
+        fast[4] = -2e3; // the second coordinate's rate
+        let e = check_range(&fast, 2, &range).unwrap_err();
+        assert_eq!((e.block, e.coordinate, e.value, e.bound), (1, 1, -2e3, 1e3));
+        let mut nan = row;
+        nan[6] = f64::NAN;
+        let e = check_range(&nan, 2, &range).unwrap_err();
+        assert_eq!((e.block, e.coordinate, e.time), (2, 1, 0.5));
+    }
+
+    #[test]
+    fn a_run_that_diverges_stops_with_the_time_and_the_column() {
+        let model = Arc::new(paper());
+        let mut options = RunOptions::from_model(&model);
+        options.step = 0.1;
+        options.force = true;
+        for method in Method::ALL {
+            let e = simulate(&model, method, &options).unwrap_err();
+            match e {
+                SimulationError::Diverged { method: name, time, ref column, value, bound } => {
+                    assert_eq!(name, method.name());
+                    assert!(time > 0.0 && time < 4.0 && value.abs() > bound, "{e}");
+                    let named = model.coordinates().iter().any(|c| column.starts_with(c.as_str()));
+                    assert!(named, "{e}");
+                }
+                // The Cartesian run leaves its constraints first: the
+                // projection fails before the state is out of range.
+                SimulationError::Dynamics {
+                    method: "cartesian",
+                    time,
+                    source: DynamicsError::Projection { .. },
+                } if method == Method::Cartesian => assert!(time > 0.0, "{e}"),
+                e => panic!("{method:?}: {e}"),
+            }
+        }
+    }
 }

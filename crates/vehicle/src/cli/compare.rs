@@ -9,7 +9,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::CliError;
-use super::options::FormulationArgs;
+use super::options::{FormulationArgs, RunArgs};
 use crate::compare::{Comparison, compare};
 use crate::{Method, RunOptions, model_or_default};
 
@@ -27,6 +27,8 @@ pub(super) struct CompareArgs {
     /// Timed runs per method, after one warm-up run.
     #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
     repeat: u64,
+    #[command(flatten)]
+    run: RunArgs,
     #[command(flatten)]
     formulation: FormulationArgs,
 }
@@ -80,6 +82,7 @@ pub(super) fn run(
     let model = Arc::new(model_or_default(args.model.as_deref())?);
     let mut options = RunOptions::from_model(&model);
     options.formulation = args.formulation.options().map_err(CliError::Usage)?;
+    args.run.apply(&mut options, &model)?;
     #[cfg(not(feature = "plot"))]
     if args.plot.is_some() {
         return Err(CliError::Usage(

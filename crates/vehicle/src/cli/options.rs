@@ -1,9 +1,11 @@
 //! Command-line options shared by the commands that run formulations.
 
 use clap::{Args, ValueEnum};
+
+use super::CliError;
 use vehsim_cartesian::Stabilization;
 
-use crate::{FormulationOptions, Method, Solver};
+use crate::{FormulationOptions, Method, RunOptions, SimulationError, Solver};
 
 /// The formulations, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -55,11 +57,63 @@ pub(super) struct FormulationArgs {
     #[arg(long, value_enum, default_value = "projection")]
     stabilization: StabilizationArg,
     /// Baumgarte's α, 1/s (with --stabilization baumgarte; default 10).
-    #[arg(long, value_name = "1/S")]
+    #[arg(long, value_name = "1/S", allow_negative_numbers = true)]
     baumgarte_alpha: Option<f64>,
     /// Baumgarte's β, 1/s (with --stabilization baumgarte; default 10).
-    #[arg(long, value_name = "1/S")]
+    #[arg(long, value_name = "1/S", allow_negative_numbers = true)]
     baumgarte_beta: Option<f64>,
+    /// Stop a Cartesian run whose constraint violation |Φ| or |Φ_Q Q̇|
+    /// exceeds this (m, rad, m/s, rad/s); 0 never stops it.
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true, default_value_t = FormulationOptions::CONSTRAINT_TOLERANCE)]
+    constraint_tolerance: f64,
+}
+
+/// The run's step and duration, overriding the model's.
+#[derive(Debug, Args)]
+pub(super) struct RunArgs {
+    /// Time step, s (default: the model's).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// End time, s (default: the model's).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    t_end: Option<f64>,
+    /// Run even with a step beyond the integrator's stability limit for
+    /// the model's fastest mode (refused otherwise).
+    #[arg(long)]
+    force: bool,
+}
+
+impl RunArgs {
+    /// Applies the flags to `options` and checks the result against the
+    /// model: settings the flags made unusable are usage errors, a step
+    /// beyond the stability limit a failure that points at `--force`.
+    pub(super) fn apply(
+        &self,
+        options: &mut RunOptions,
+        model: &vehsim_model::Model,
+    ) -> Result<(), CliError> {
+        for (flag, value) in [("--dt", self.dt), ("--t-end", self.t_end)] {
+            if let Some(v) = value
+                && !(v > 0.0 && v.is_finite())
+            {
+                return Err(CliError::Usage(format!(
+                    "{flag} must be a positive finite number of seconds, got {v}"
+                )));
+            }
+        }
+        options.step = self.dt.unwrap_or(options.step);
+        options.end_time = self.t_end.unwrap_or(options.end_time);
+        options.force = self.force;
+        match options.check(model) {
+            Ok(()) => Ok(()),
+            // The model's own settings were checked when it was read.
+            Err(SimulationError::Settings(message)) => Err(CliError::Usage(message)),
+            Err(e @ SimulationError::StepTooLarge { .. }) => {
+                Err(CliError::Failure(format!("{e}, or pass --force to run anyway")))
+            }
+            Err(e) => Err(crate::Error::from(e).into()),
+        }
+    }
 }
 
 impl FormulationArgs {
@@ -93,6 +147,12 @@ impl FormulationArgs {
                 Stabilization::Baumgarte { alpha, beta }
             }
         };
-        Ok(FormulationOptions { solver, stabilization })
+        let constraint_tolerance = self.constraint_tolerance;
+        if !(constraint_tolerance.is_finite() && constraint_tolerance >= 0.0) {
+            return Err(format!(
+                "--constraint-tolerance must be a finite number >= 0, got {constraint_tolerance}"
+            ));
+        }
+        Ok(FormulationOptions { solver, stabilization, constraint_tolerance })
     }
 }

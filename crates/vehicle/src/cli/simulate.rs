@@ -7,7 +7,7 @@ use std::sync::Arc;
 use clap::{Args, ValueEnum};
 
 use super::CliError;
-use super::options::{FormulationArgs, MethodArg};
+use super::options::{FormulationArgs, MethodArg, RunArgs};
 use crate::output::{Format, write_file_atomically, write_trajectory};
 use crate::{RunOptions, model_or_default, simulate};
 
@@ -27,12 +27,8 @@ pub(super) struct SimulateArgs {
     /// The formulation of the equations of motion.
     #[arg(long, value_enum, default_value = "recursive")]
     method: MethodArg,
-    /// Time step, s (default: the model's).
-    #[arg(long, value_name = "S")]
-    dt: Option<f64>,
-    /// End time, s (default: the model's).
-    #[arg(long, value_name = "S")]
-    t_end: Option<f64>,
+    #[command(flatten)]
+    run: RunArgs,
     /// Write the run here (default: standard output). The file appears only
     /// once it is complete.
     #[arg(long, short, value_name = "FILE")]
@@ -51,13 +47,8 @@ pub(super) fn run(
 ) -> Result<(), CliError> {
     let model = Arc::new(model_or_default(args.model.as_deref())?);
     let mut options = RunOptions::from_model(&model);
-    if let Some(dt) = args.dt {
-        options.step = dt;
-    }
-    if let Some(t_end) = args.t_end {
-        options.end_time = t_end;
-    }
     options.formulation = args.formulation.options().map_err(CliError::Usage)?;
+    args.run.apply(&mut options, &model)?;
     let trajectory = simulate(&model, args.method.into(), &options).map_err(crate::Error::from)?;
     let format = match args.format {
         FormatArg::Csv => Format::Csv,
