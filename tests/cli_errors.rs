@@ -236,8 +236,13 @@ fn usage_errors_exit_with_2() {
 fn help_lists_every_command_method_and_option() {
     let dir = TempDir::new("cli-errors-help");
     let top = stdout(&run_vehsim(&["--help"], dir.path(), b""));
-    for command in ["compare", "simulate", "equilibrium", "model"] {
-        assert!(top.contains(command), "{command} missing from --help:\n{top}");
+    for item in ["compare", "simulate", "equilibrium", "model", "Exit status"].into_iter().chain([
+        "cartesian",
+        "velocity-transform",
+        "superelement",
+        "recursive",
+    ]) {
+        assert!(top.contains(item), "{item} missing from --help:\n{top}");
     }
     for command in ["simulate", "compare"] {
         let out = run_vehsim(&[command, "--help"], dir.path(), b"");
@@ -296,6 +301,32 @@ fn output_that_cannot_be_written_fails_without_a_trace() {
         .collect();
     names.sort();
     assert_eq!(names, ["run.csv"], "no temporary files left behind");
+}
+
+#[test]
+fn an_interrupted_run_leaves_the_earlier_result_and_no_partial_file() {
+    let dir = TempDir::new("cli-errors-interrupted");
+    let good = ["simulate", "--out", "run.csv", "--t-end", "0.01"];
+    assert!(run_vehsim(&good, dir.path(), b"").status.success());
+    let before = std::fs::read(dir.path().join("run.csv")).unwrap();
+    // A million steps: seconds of work even in release; killed well before.
+    let mut child = std::process::Command::new(vehsim_suite::vehsim_binary())
+        .args(["simulate", "--out", "run.csv", "--t-end", "1000"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(child.try_wait().unwrap().is_none(), "the run should still be going");
+    child.kill().unwrap();
+    assert!(!child.wait().unwrap().success());
+    assert_eq!(std::fs::read(dir.path().join("run.csv")).unwrap(), before);
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["run.csv"], "no partial or temporary file");
 }
 
 /// The limit the binary quotes for the paper vehicle, read from its message.

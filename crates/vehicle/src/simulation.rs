@@ -484,18 +484,30 @@ impl OutOfRange {
 /// Checks the `q, q̇, q̈` of one row against `range` (a NaN fails too).
 fn check_range(row: &[f64], n: usize, range: &PhysicalRange) -> Result<(), OutOfRange> {
     let bounds = [range.position, range.velocity, range.acceleration];
-    for (block, (values, &bound)) in row[1..1 + 3 * n].chunks_exact(n).zip(&bounds).enumerate() {
-        if let Some(coordinate) = values.iter().position(|v| v.is_nan() || v.abs() > bound) {
-            return Err(OutOfRange {
-                time: row[0],
-                block,
-                coordinate,
-                value: values[coordinate],
-                bound,
-            });
+    let values = &row[1..1 + 3 * n];
+    // A branch-free pass on the way (the comparison is false for NaN);
+    // the search for the culprit only once one is out.
+    let mut within = true;
+    for (block, &bound) in bounds.iter().enumerate() {
+        for &v in &values[block * n..(block + 1) * n] {
+            within &= v.abs() <= bound;
         }
     }
-    Ok(())
+    if within {
+        return Ok(());
+    }
+    let k = values
+        .iter()
+        .enumerate()
+        .position(|(k, v)| v.is_nan() || v.abs() > bounds[k / n])
+        .unwrap_or(0);
+    Err(OutOfRange {
+        time: row[0],
+        block: k / n,
+        coordinate: k % n,
+        value: values[k],
+        bound: bounds[k / n],
+    })
 }
 
 /// Writes one output row: `t`, then `q, q̇, q̈` read out of the state `x`

@@ -23,7 +23,7 @@ use crate::Error;
 /// of dynamic analysis techniques in vehicle simulation", on the paper's
 /// vehicle or your own.
 #[derive(Debug, Parser)]
-#[command(name = "vehsim", version, propagate_version = true)]
+#[command(name = "vehsim", version, propagate_version = true, after_help = AFTER_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -55,6 +55,17 @@ enum ModelAction {
         file: PathBuf,
     },
 }
+
+/// The end of `vehsim --help`: the methods and what the exit codes mean.
+const AFTER_HELP: &str = "\
+Methods (--method of simulate; compare runs them all):
+  cartesian, velocity-transform, superelement, recursive
+
+Exit status: 0 on success, 1 when a command fails (a bad model file, a run
+that is refused or diverges, output that cannot be written), 2 for a usage
+error. Errors are one line on standard error.
+
+'vehsim COMMAND --help' lists each command's options.";
 
 /// Runs `vehsim` with the process's arguments and streams.
 pub fn main() -> ExitCode {
@@ -140,4 +151,17 @@ enum CliError {
     Usage(String),
     #[error("{0}")]
     Failure(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Method;
+
+    #[test]
+    fn the_top_level_help_names_every_method() {
+        for method in Method::ALL {
+            assert!(AFTER_HELP.contains(method.name()), "{} missing", method.name());
+        }
+    }
 }
