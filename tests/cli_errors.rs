@@ -200,7 +200,7 @@ fn usage_errors_exit_with_2() {
         ),
         (
             &["simulate", "--dt", "1e-9"],
-            "steps of 0.000000001 s over 4 s is more than the 50000000",
+            "4000000000 steps of 1e-9 s over 4 s is more than the 50000000",
         ),
         (&["simulate", "--format", "xml"], "invalid value 'xml' for '--format <FORMAT>'"),
         (&["simulate", "--frobnicate"], "unexpected argument '--frobnicate'"),

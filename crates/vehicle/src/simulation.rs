@@ -144,8 +144,8 @@ impl RunOptions {
             return settings(format!(
                 "{} steps of {} s over {} s is more than the {MAX_STEPS} a run may take",
                 self.steps(),
-                self.step,
-                self.end_time
+                seconds(self.step),
+                seconds(self.end_time)
             ));
         }
         if !self.force
@@ -364,6 +364,12 @@ fn instant(time: &f64) -> f64 {
     (time * 1e9).round() / 1e9
 }
 
+/// A time as given, in plain notation from 1e-4 s to 1e7 s (`0.001`, not
+/// `1e-3`) and in exponent notation beyond (`1e-9`, not `0.000000001`).
+fn seconds(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e7).contains(&x.abs()) { format!("{x}") } else { format!("{x:e}") }
+}
+
 /// `x` to three significant digits, in plain notation from 1e-4 to 1e6.
 fn three_digits(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || !(1e-4..1e6).contains(&x.abs()) {
@@ -539,6 +545,8 @@ mod tests {
         assert_eq!(three_digits(124.93), "125");
         assert_eq!(three_digits(1.5e-7), "1.50e-7");
         assert_eq!(three_digits(0.0), "0.00e0");
+        assert_eq!(seconds(0.001), "0.001");
+        assert_eq!(seconds(1e-9), "1e-9");
     }
 
     #[test]
