@@ -132,3 +132,18 @@ pub fn tree_and_state(
         (Just(t), s).prop_map(|(t, (q, v))| (t, q, v))
     })
 }
+
+/// Passes when `|a - b| <= tol (1 + max|b|)` in the max norm; otherwise
+/// fails the property with the deviation and both vectors.
+///
+/// # Errors
+/// The failed property.
+pub fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
+    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    prop_assert!(
+        err <= tol * scale,
+        "deviation {err:e} > {tol:e} x {scale:e}\n  a = {a:?}\n  b = {b:?}"
+    );
+    Ok(())
+}

@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use vehsim_kinematics::strategies::{state, tree_and_state};
+use vehsim_kinematics::strategies::{close, state, tree_and_state};
 use vehsim_kinematics::{BodyAcceleration, CartesianLayout, KinematicTree};
 
 /// Largest bodies count of the random trees (depth reaches 6 and more).
@@ -26,17 +26,6 @@ fn transform(tree: &KinematicTree, q: &[f64], layout: CartesianLayout) -> DMatri
     let mut t = DMatrix::zeros(tree.cartesian_len(layout), tree.nv());
     tree.velocity_transform(&s, layout, &mut t);
     t
-}
-
-/// `|a - b| <= tol (1 + |b|)` in the max norm.
-fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
-    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    prop_assert!(
-        err <= tol * scale,
-        "deviation {err:e} > {tol:e} x {scale}\n  a = {a:?}\n  b = {b:?}"
-    );
-    Ok(())
 }
 
 proptest! {

@@ -3,11 +3,11 @@
 //! formulation, so each evaluates the same force laws the same way.
 
 use nalgebra::{Matrix3, Vector3};
-use vehsim_forces::Road;
+
 use vehsim_kinematics::KinematicState;
 use vehsim_kinematics::planar::{self, PlanarBody};
 
-use crate::Model;
+use crate::{Model, Tire};
 
 /// The motion of every body, as a formulation knows it: the seam between a
 /// formulation's own coordinates and the force elements.
@@ -208,12 +208,8 @@ impl Model {
         (w, tau)
     }
 
-    /// The road height under every tire at a state (for output).
-    pub fn road_under_tires<M: BodyMotions + ?Sized>(&self, motions: &M, out: &mut [f64]) {
-        for (o, tire) in out.iter_mut().zip(self.tires()) {
-            let centre =
-                motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset);
-            *o = self.road().height(centre.x);
-        }
+    /// The wheel centre of `tire` at a state (global).
+    pub fn tire_centre<M: BodyMotions + ?Sized>(&self, tire: &Tire, motions: &M) -> Vector3<f64> {
+        motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset)
     }
 }

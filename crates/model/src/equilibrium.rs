@@ -190,7 +190,7 @@ impl Model {
             .tires()
             .iter()
             .map(|t| {
-                let c = state.body(t.body).mass_centre() + state.body(t.body).rotation * t.offset;
+                let c = self.tire_centre(t, state);
                 t.law.radius + self.road().height(c.x) - c.y - 0.01
             })
             .fold(f64::INFINITY, f64::min);

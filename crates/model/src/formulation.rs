@@ -42,7 +42,9 @@ pub enum DynamicsError {
 /// The formulation chooses its own state (the relative-coordinate methods
 /// use `[q, q̇]`, the Cartesian method `[Q, Q̇]`); through this trait the
 /// driver reads the generalized coordinates `q, q̇, q̈` back out of it, in the
-/// order of [`Model::coordinates`]. Evaluating [`OdeSystem::derivative`]
+/// order of [`Model::coordinates`]. The state methods default to the
+/// relative-coordinate state `[q, q̇]` ([`crate::relative`]); a formulation
+/// with a state of its own overrides all three. Evaluating [`OdeSystem::derivative`]
 /// allocates nothing: every buffer lives in the formulation, sized once
 /// from the model.
 pub trait Formulation: OdeSystem<Error = DynamicsError> {
@@ -56,19 +58,26 @@ pub trait Formulation: OdeSystem<Error = DynamicsError> {
     /// (consistent with the constraints, for the Cartesian method).
     ///
     /// # Errors
-    /// When no consistent state exists.
+    /// When no consistent state exists (never for `[q, q̇]`).
     fn initial_state(
         &mut self,
         q: &[f64],
         v: &[f64],
         state: &mut [f64],
-    ) -> Result<(), DynamicsError>;
+    ) -> Result<(), DynamicsError> {
+        crate::relative::initial_state(self.model(), q, v, state);
+        Ok(())
+    }
 
     /// Reads the generalized positions and velocities out of a state.
-    fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]);
+    fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]) {
+        crate::relative::generalized(self.model(), state, q, v);
+    }
 
     /// Reads the generalized accelerations out of a state and its derivative.
-    fn generalized_acceleration(&mut self, state: &[f64], derivative: &[f64], a: &mut [f64]);
+    fn generalized_acceleration(&mut self, _state: &[f64], derivative: &[f64], a: &mut [f64]) {
+        crate::relative::generalized_acceleration(self.model(), derivative, a);
+    }
 
     /// Names of extra per-row diagnostics (e.g. constraint violations).
     fn diagnostic_names(&self) -> &[&'static str] {

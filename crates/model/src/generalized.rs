@@ -1,7 +1,7 @@
 //! Generalized applied forces `Q = Tᵀ f + τ` and mechanical energy.
 
 use nalgebra::{DMatrix, DVector};
-use vehsim_forces::Road;
+
 use vehsim_kinematics::{CartesianLayout, KinematicState};
 
 use crate::{AppliedForces, BodyMotions, Model};
@@ -102,9 +102,8 @@ impl Model {
             potential += s.law.potential_energy(joint_positions[s.body - 1] - s.law.free_length);
         }
         for tire in self.tires() {
-            let centre =
-                motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset);
-            let pen = tire.law.radius - (centre.y - self.road().height(centre.x));
+            let centre = self.tire_centre(tire, motions);
+            let (pen, _) = tire.law.penetration(self.road(), [centre.x, centre.y], [0.0, 0.0]);
             potential += tire.law.potential_energy(pen);
         }
         Energy { kinetic, potential }

@@ -1,7 +1,7 @@
 //! The state `[q, q̇]` shared by the relative-coordinate formulations
-//! (velocity transformation, recursive formula, superelement): the pieces of
-//! their [`Formulation`](crate::Formulation) implementations that are the
-//! same for all of them.
+//! (velocity transformation, recursive formula, superelement): the default
+//! state methods of [`Formulation`](crate::Formulation), and the pieces of
+//! their `OdeSystem` implementations that are the same for all of them.
 
 use crate::{DynamicsError, Model};
 

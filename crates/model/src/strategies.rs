@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
 use vehsim_forces::{AsymmetricDamper, BilinearSpring, Gravity};
 use vehsim_integrate::IntegratorKind;
+pub use vehsim_kinematics::strategies::close;
 use vehsim_kinematics::strategies::{parents, spatial_tree};
 
 use crate::{

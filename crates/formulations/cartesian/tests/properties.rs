@@ -9,20 +9,10 @@ use proptest::prelude::*;
 use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::OdeSystem;
 use vehsim_model::Formulation;
-use vehsim_model::strategies::model_and_state;
+use vehsim_model::strategies::{close, model_and_state};
 use vehsim_recursive::Recursive;
 
 const MAX_BODIES: usize = 12;
-
-fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
-    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    prop_assert!(
-        err <= tol * scale,
-        "deviation {err:e} > {tol:e} x {scale:e}\n  a = {a:?}\n  b = {b:?}"
-    );
-    Ok(())
-}
 
 fn options(solver: KktSolver) -> CartesianOptions {
     CartesianOptions { solver, stabilization: Stabilization::PROJECTION, violation_limit: 0.0 }

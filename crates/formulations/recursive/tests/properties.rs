@@ -6,23 +6,12 @@
 
 use proptest::prelude::*;
 use vehsim_model::Model;
-use vehsim_model::strategies::{model_and_state, spatial_model_and_state};
+use vehsim_model::strategies::{close, model_and_state, spatial_model_and_state};
 use vehsim_recursive::Recursive;
 use vehsim_velocity_transform::VelocityTransform;
 
 /// Bodies of the random trees (depth reaches 6 and more).
 const MAX_BODIES: usize = 12;
-
-/// `|a - b| <= tol (1 + max|b|)`.
-fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
-    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    prop_assert!(
-        err <= tol * scale,
-        "deviation {err:e} > {tol:e} x {scale:e}\n  a = {a:?}\n  b = {b:?}"
-    );
-    Ok(())
-}
 
 fn forward_both(model: &Model, q: &[f64], v: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = model.dof();

@@ -4,19 +4,9 @@
 //! what the catalogue does not cover.
 
 use proptest::prelude::*;
-use vehsim_model::strategies::{model_and_state, suspension_model, with_state};
+use vehsim_model::strategies::{close, model_and_state, suspension_model, with_state};
 use vehsim_recursive::Recursive;
 use vehsim_superelement::{Superelement, SuperelementError};
-
-fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
-    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    prop_assert!(
-        err <= tol * scale,
-        "deviation {err:e} > {tol:e} x {scale:e}\n  a = {a:?}\n  b = {b:?}"
-    );
-    Ok(())
-}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]

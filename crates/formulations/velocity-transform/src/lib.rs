@@ -182,22 +182,4 @@ impl Formulation for VelocityTransform {
     fn model(&self) -> &Model {
         &self.model
     }
-
-    fn initial_state(
-        &mut self,
-        q: &[f64],
-        v: &[f64],
-        state: &mut [f64],
-    ) -> Result<(), DynamicsError> {
-        relative::initial_state(&self.model, q, v, state);
-        Ok(())
-    }
-
-    fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]) {
-        relative::generalized(&self.model, state, q, v);
-    }
-
-    fn generalized_acceleration(&mut self, _state: &[f64], derivative: &[f64], a: &mut [f64]) {
-        relative::generalized_acceleration(&self.model, derivative, a);
-    }
 }

@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::CliError;
 use super::options::{FormulationArgs, RunArgs};
 use crate::compare::{Comparison, compare};
-use crate::{Method, RunOptions, model_or_default};
+use crate::{Method, model_or_default};
 
 #[derive(Debug, Args)]
 pub(super) struct CompareArgs {
@@ -80,9 +80,7 @@ pub(super) fn run(
     err: &mut dyn Write,
 ) -> Result<(), CliError> {
     let model = Arc::new(model_or_default(args.model.as_deref())?);
-    let mut options = RunOptions::from_model(&model);
-    options.formulation = args.formulation.options().map_err(CliError::Usage)?;
-    args.run.apply(&mut options, &model)?;
+    let options = args.run.options(&model, &args.formulation)?;
     #[cfg(not(feature = "plot"))]
     if args.plot.is_some() {
         return Err(CliError::Usage(

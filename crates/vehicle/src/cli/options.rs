@@ -84,14 +84,17 @@ pub(super) struct RunArgs {
 }
 
 impl RunArgs {
-    /// Applies the flags to `options` and checks the result against the
-    /// model: settings the flags made unusable are usage errors, a step
-    /// beyond the stability limit a failure that points at `--force`.
-    pub(super) fn apply(
+    /// The model's run settings with these flags and the formulation's
+    /// applied, checked against the model: flags that contradict each other
+    /// or make the run unusable are usage errors, a step beyond the
+    /// stability limit a failure that points at `--force`.
+    pub(super) fn options(
         &self,
-        options: &mut RunOptions,
         model: &vehsim_model::Model,
-    ) -> Result<(), CliError> {
+        formulation: &FormulationArgs,
+    ) -> Result<RunOptions, CliError> {
+        let mut options = RunOptions::from_model(model);
+        options.formulation = formulation.options().map_err(CliError::Usage)?;
         for (flag, value) in [("--dt", self.dt), ("--t-end", self.t_end)] {
             if let Some(v) = value
                 && !(v > 0.0 && v.is_finite())
@@ -105,7 +108,7 @@ impl RunArgs {
         options.end_time = self.t_end.unwrap_or(options.end_time);
         options.force = self.force;
         match options.check(model) {
-            Ok(()) => Ok(()),
+            Ok(()) => Ok(options),
             // The model's own settings were checked when it was read.
             Err(SimulationError::Settings(message)) => Err(CliError::Usage(message)),
             Err(e @ SimulationError::StepTooLarge { .. }) => {

@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 use super::CliError;
 use super::options::{FormulationArgs, MethodArg, RunArgs};
 use crate::output::{Format, write_file_atomically, write_trajectory};
-use crate::{RunOptions, model_or_default, simulate};
+use crate::{model_or_default, simulate};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(super) enum FormatArg {
@@ -46,9 +46,7 @@ pub(super) fn run(
     err: &mut dyn Write,
 ) -> Result<(), CliError> {
     let model = Arc::new(model_or_default(args.model.as_deref())?);
-    let mut options = RunOptions::from_model(&model);
-    options.formulation = args.formulation.options().map_err(CliError::Usage)?;
-    args.run.apply(&mut options, &model)?;
+    let options = args.run.options(&model, &args.formulation)?;
     let trajectory = simulate(&model, args.method.into(), &options).map_err(crate::Error::from)?;
     let format = match args.format {
         FormatArg::Csv => Format::Csv,
