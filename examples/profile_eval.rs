@@ -1,6 +1,8 @@
 //! Evaluations of one formulation's equations of motion on the paper
 //! vehicle, for profilers: `cargo build --release --example profile_eval`,
 //! then `valgrind --tool=callgrind target/release/examples/profile_eval recursive`.
+//! `hand-coded` runs the hand-specialized reference (`vehsim_suite::hand_coded`)
+//! at the same state, for the instruction count one core needs.
 
 use std::sync::Arc;
 
@@ -22,13 +24,40 @@ fn evaluate<F: Formulation>(mut f: F, count: usize) -> f64 {
     sum
 }
 
+/// The hand-coded reference at the state [`evaluate`] uses.
+fn evaluate_hand_coded(count: usize) -> f64 {
+    let model = vehsim::paper_vehicle();
+    let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
+    let mut x = [0.0; 10];
+    x[..5].copy_from_slice(&eq.q);
+    x[5..].copy_from_slice(&v);
+    x[1] += 0.01;
+    let mut dx = [0.0; 10];
+    let mut sum = 0.0;
+    for _ in 0..count {
+        vehsim_suite::hand_coded::derivative(std::hint::black_box(&x), &mut dx);
+        sum += dx[9];
+    }
+    sum
+}
+
 fn main() {
-    let method: Method =
-        std::env::args().nth(1).unwrap_or_else(|| "recursive".into()).parse().expect("method");
+    let name = std::env::args().nth(1).unwrap_or_else(|| "recursive".into());
     let count: usize = std::env::args().nth(2).map_or(16_000, |s| s.parse().expect("count"));
+    let started = std::time::Instant::now();
+    if name == "hand-coded" {
+        let sum = evaluate_hand_coded(count);
+        let elapsed = started.elapsed();
+        println!(
+            "hand-coded: {count} evaluations in {:.2} ms ({:.0} ns each), checksum {sum:e}",
+            elapsed.as_secs_f64() * 1e3,
+            elapsed.as_secs_f64() * 1e9 / count as f64
+        );
+        return;
+    }
+    let method: Method = name.parse().expect("method");
     let model = Arc::new(vehsim::paper_vehicle());
     let options = RunOptions::from_model(&model);
-    let started = std::time::Instant::now();
     let sum = match method {
         Method::Recursive => evaluate(vehsim::recursive::Recursive::new(model), count),
         Method::VelocityTransform => {

@@ -61,16 +61,23 @@ pub fn to_body(cos: f64, sin: f64, reference: &Matrix3<f64>, v: &Vector3<f64>) -
 /// the reference configuration).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarTree {
-    parent: Vec<usize>,
-    kind: Vec<JointKind>,
+    /// Body by body (the basebody first), everything an update reads of it.
+    links: Vec<PlanarLink>,
+}
+
+/// The geometry of one body of a planar tree and of its joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PlanarLink {
+    parent: usize,
+    kind: JointKind,
     /// +1 or -1: the revolute axis along +Z or -Z.
-    sign: Vec<f64>,
+    sign: f64,
     /// `s_i`: the joint origin from the parent's origin.
-    attachment: Vec<Vector2<f64>>,
+    attachment: Vector2<f64>,
     /// `u_i`: the translational axis (unit).
-    axis: Vec<Vector2<f64>>,
+    axis: Vector2<f64>,
     /// `ρ_i`: the mass centre from the body's origin.
-    mass_centre: Vec<Vector2<f64>>,
+    mass_centre: Vector2<f64>,
 }
 
 /// Pose and motion of one body of a planar tree.
@@ -103,11 +110,13 @@ pub struct PlanarBody {
 
 impl PlanarBody {
     /// The mass centre.
+    #[inline]
     pub fn mass_centre(&self) -> Vector2<f64> {
         self.origin + self.mass_centre_offset
     }
 
     /// The mass centre's velocity.
+    #[inline]
     pub fn mass_centre_velocity(&self) -> Vector2<f64> {
         self.velocity + perp(&self.mass_centre_offset) * self.omega
     }
@@ -121,37 +130,36 @@ impl PlanarTree {
         }
         let frames = tree.reference_frames();
         let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
-        let n = tree.len();
-        let mut t = Self {
-            parent: vec![0; n],
-            kind: vec![JointKind::Revolute; n],
-            sign: vec![1.0; n],
-            attachment: vec![Vector2::zeros(); n],
-            axis: vec![Vector2::zeros(); n],
-            mass_centre: vec![Vector2::zeros(); n],
-        };
-        for i in 0..n {
-            let f = &frames[i];
-            t.mass_centre[i] = planar(f.rotation * tree.mass_centre(i));
-            if i == 0 {
-                continue;
-            }
-            let p = tree.topology().parent(i).expect("non-basebody body");
-            t.parent[i] = p;
-            t.kind[i] = tree.joint(i).kind;
-            t.attachment[i] = planar(f.origin - frames[p].origin);
-            let z = f.z_axis();
-            match t.kind[i] {
-                JointKind::Revolute => t.sign[i] = z.z.signum(),
-                JointKind::Translational => t.axis[i] = planar(z),
-            }
-        }
-        Some(t)
+        let links = (0..tree.len())
+            .map(|i| {
+                let f = &frames[i];
+                let mut link = PlanarLink {
+                    parent: 0,
+                    kind: JointKind::Revolute,
+                    sign: 1.0,
+                    attachment: Vector2::zeros(),
+                    axis: Vector2::zeros(),
+                    mass_centre: planar(f.rotation * tree.mass_centre(i)),
+                };
+                if let Some(p) = tree.topology().parent(i) {
+                    link.parent = p;
+                    link.kind = tree.joint(i).kind;
+                    link.attachment = planar(f.origin - frames[p].origin);
+                    let z = f.z_axis();
+                    match link.kind {
+                        JointKind::Revolute => link.sign = z.z.signum(),
+                        JointKind::Translational => link.axis = planar(z),
+                    }
+                }
+                link
+            })
+            .collect();
+        Some(Self { links })
     }
 
     /// The number of bodies.
     pub fn len(&self) -> usize {
-        self.parent.len()
+        self.links.len()
     }
 
     /// Always false: a tree has at least its basebody.
@@ -160,29 +168,34 @@ impl PlanarTree {
     }
 
     /// The parent of body `i` (`i >= 1`).
+    #[inline]
     pub fn parent(&self, i: usize) -> usize {
-        self.parent[i]
+        self.links[i].parent
     }
 
     /// The joint kind of body `i` (`i >= 1`).
+    #[inline]
     pub fn kind(&self, i: usize) -> JointKind {
-        self.kind[i]
+        self.links[i].kind
     }
 
     /// `σ_i`: +1 when the revolute axis of body `i` is +Z, -1 when it is -Z.
+    #[inline]
     pub fn sign(&self, i: usize) -> f64 {
-        self.sign[i]
+        self.links[i].sign
     }
 
     /// Poses, velocities and velocity-product accelerations of every body
     /// from `q = [x_B, y_B, θ_B, q_1, ...]` and `q̇` (Eqs. 28-30 in the plane):
     /// [`update_basebody`](Self::update_basebody), then
     /// [`update_body`](Self::update_body) outward.
+    #[inline]
     pub fn update(&self, state: &mut [PlanarBody], q: &[f64], v: &[f64]) {
         self.update_basebody(&mut state[0], q, v);
-        for i in 1..self.len() {
+        let joints = self.links.iter().zip(q[2..].iter().zip(&v[2..])).enumerate().skip(1);
+        for (i, (link, (&q, &qd))) in joints {
             let (head, tail) = state.split_at_mut(i);
-            self.update_body(i, &head[self.parent[i]], q[2 + i], v[2 + i], &mut tail[0]);
+            link.update(&head[link.parent], q, qd, &mut tail[0]);
         }
     }
 
@@ -197,7 +210,7 @@ impl PlanarTree {
             origin: Vector2::new(q[0], q[1]),
             axis: Vector2::zeros(),
             from_parent: Vector2::zeros(),
-            mass_centre_offset: rotate(cos, sin, &self.mass_centre[0]),
+            mass_centre_offset: rotate(cos, sin, &self.links[0].mass_centre),
             omega: v[2],
             velocity: Vector2::new(v[0], v[1]),
             bias: Vector2::zeros(),
@@ -209,40 +222,19 @@ impl PlanarTree {
     /// parent's and its joint variable `q` and rate `qd`.
     #[inline]
     pub fn update_body(&self, i: usize, p: &PlanarBody, q: f64, qd: f64, b: &mut PlanarBody) {
-        b.joint_rate = qd;
-        match self.kind[i] {
-            JointKind::Revolute => {
-                b.axis = Vector2::zeros();
-                b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]);
-                b.angle = p.angle + self.sign[i] * q;
-                (b.sin, b.cos) = crate::angle::sin_cos(b.angle);
-                b.omega = p.omega + self.sign[i] * qd;
-                b.velocity = p.velocity + perp(&b.from_parent) * p.omega;
-                b.bias = -b.from_parent * (p.omega * p.omega);
-            }
-            JointKind::Translational => {
-                b.axis = rotate(p.cos, p.sin, &self.axis[i]);
-                b.from_parent = rotate(p.cos, p.sin, &self.attachment[i]) + b.axis * q;
-                (b.angle, b.cos, b.sin) = (p.angle, p.cos, p.sin);
-                b.omega = p.omega;
-                b.velocity = p.velocity + perp(&b.from_parent) * p.omega + b.axis * qd;
-                b.bias =
-                    -b.from_parent * (p.omega * p.omega) + perp(&b.axis) * (2.0 * p.omega * qd);
-            }
-        }
-        b.origin = p.origin + b.from_parent;
-        b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre[i]);
+        self.links[i].update(p, q, qd, b);
     }
 
     /// The column of `T` for joint `j` in row block `i` (mass centre of
     /// body `i`, `j` on its path): `(U_j, 0)` or `σ_j (e_z × (c_i - r_j), 1)`.
     #[inline]
     pub fn joint_column(&self, state: &[PlanarBody], i: usize, j: usize) -> Vector3<f64> {
-        match self.kind[j] {
+        let link = &self.links[j];
+        match link.kind {
             JointKind::Translational => Vector3::new(state[j].axis.x, state[j].axis.y, 0.0),
             JointKind::Revolute => {
-                let arm = perp(&(state[i].mass_centre() - state[j].origin)) * self.sign[j];
-                Vector3::new(arm.x, arm.y, self.sign[j])
+                let arm = perp(&(state[i].mass_centre() - state[j].origin)) * link.sign;
+                Vector3::new(arm.x, arm.y, link.sign)
             }
         }
     }
@@ -271,7 +263,7 @@ impl PlanarTree {
             let mut j = i;
             while j != 0 {
                 t.fixed_view_mut::<3, 1>(3 * i, 2 + j).copy_from(&self.joint_column(state, i, j));
-                j = self.parent[j];
+                j = self.links[j].parent;
             }
         }
     }
@@ -282,7 +274,7 @@ impl PlanarTree {
         // Origins first (linear part; angular accelerations stay zero in the plane).
         out[0] = Vector3::zeros();
         for i in 1..self.len() {
-            let p = out[self.parent[i]];
+            let p = out[self.links[i].parent];
             let b = &state[i];
             out[i] = Vector3::new(p.x + b.bias.x, p.y + b.bias.y, 0.0);
         }
@@ -301,5 +293,36 @@ impl PlanarTree {
     /// The basebody kind (always planar).
     pub fn basebody(&self) -> Basebody {
         Basebody::Planar
+    }
+}
+
+impl PlanarLink {
+    /// The body's pose, motion and velocity-product acceleration from its
+    /// parent's `p` and its joint variable `q` and rate `qd`.
+    #[inline]
+    fn update(&self, p: &PlanarBody, q: f64, qd: f64, b: &mut PlanarBody) {
+        b.joint_rate = qd;
+        match self.kind {
+            JointKind::Revolute => {
+                b.axis = Vector2::zeros();
+                b.from_parent = rotate(p.cos, p.sin, &self.attachment);
+                b.angle = p.angle + self.sign * q;
+                (b.sin, b.cos) = crate::angle::sin_cos(b.angle);
+                b.omega = p.omega + self.sign * qd;
+                b.velocity = p.velocity + perp(&b.from_parent) * p.omega;
+                b.bias = -b.from_parent * (p.omega * p.omega);
+            }
+            JointKind::Translational => {
+                b.axis = rotate(p.cos, p.sin, &self.axis);
+                b.from_parent = rotate(p.cos, p.sin, &self.attachment) + b.axis * q;
+                (b.angle, b.cos, b.sin) = (p.angle, p.cos, p.sin);
+                b.omega = p.omega;
+                b.velocity = p.velocity + perp(&b.from_parent) * p.omega + b.axis * qd;
+                b.bias =
+                    -b.from_parent * (p.omega * p.omega) + perp(&b.axis) * (2.0 * p.omega * qd);
+            }
+        }
+        b.origin = p.origin + b.from_parent;
+        b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre);
     }
 }

@@ -126,11 +126,16 @@ impl Model {
         }
     }
 
-    /// Evaluates every force element at a state: [`loads_on_body`](Self::loads_on_body)
-    /// for every body.
+    /// Evaluates every force element at a state: weight and tires on the
+    /// bodies (the wrench at each mass centre; a tire is the spec's point
+    /// follower pushing the wheel centre up, with a moment when the wheel
+    /// centre is not the mass centre), springs and dampers along the joints
+    /// (`τ = -F_s(q - L0) - F_d(q̇)`), and each tire's force in `out.tires`.
     ///
     /// `joint_positions[i - 1]` and `joint_rates[i - 1]` are the variable and
-    /// rate of the joint of body `i`.
+    /// rate of the joint of body `i`. One pass over each kind of element, in
+    /// the model's order.
+    #[inline]
     pub fn applied_forces<M: BodyMotions + ?Sized>(
         &self,
         motions: &M,
@@ -138,74 +143,40 @@ impl Model {
         joint_rates: &[f64],
         out: &mut AppliedForces,
     ) {
-        let (w, _) = self.loads_on_body(0, motions, 0.0, 0.0, &mut out.tires);
-        out.bodies[0] = w;
-        for (i, ((q, qd), (body, tau))) in joint_positions
-            .iter()
-            .zip(joint_rates)
-            .zip(out.bodies[1..].iter_mut().zip(out.joints.iter_mut()))
-            .enumerate()
-        {
-            (*body, *tau) = self.loads_on_body(i + 1, motions, *q, *qd, &mut out.tires);
+        for (w, loads) in out.bodies.iter_mut().zip(self.loads()) {
+            *w = Wrench { force: Vector3::new(0.0, -loads.weight, 0.0), moment: Vector3::zeros() };
         }
-    }
-
-    /// The applied loads on body `i` at a state: its wrench at the mass
-    /// centre (weight, and its tires: the spec's point follower pushing the
-    /// wheel centre up, with a moment when the wheel centre is not the mass
-    /// centre) and the generalized force of the springs and dampers on its
-    /// joint, `τ = -F_s(q - L0) - F_d(q̇)` (`q`, `q̇`: the joint's variable and
-    /// rate; ignored for the basebody). Each tire's force goes to
-    /// `tire_forces[k]` (`k` in the model's tire order).
-    ///
-    /// Only body `i`'s motion is read, so a formulation can evaluate the
-    /// loads body by body as its outward pass reaches them.
-    #[inline]
-    pub fn loads_on_body<M: BodyMotions + ?Sized>(
-        &self,
-        i: usize,
-        motions: &M,
-        q: f64,
-        qd: f64,
-        tire_forces: &mut [f64],
-    ) -> (Wrench, f64) {
-        let loads = &self.loads()[i];
-        let mut w =
-            Wrench { force: Vector3::new(0.0, -loads.weight, 0.0), moment: Vector3::zeros() };
-        for &k in &loads.tires {
-            let tire = &self.tires()[k];
+        for (tire, force) in self.tires().iter().zip(out.tires.iter_mut()) {
+            let i = tire.body;
             let (mut centre, mut velocity) =
                 (motions.mass_centre(i), motions.mass_centre_velocity(i));
             // A wheel centre away from the mass centre moves with the body's
             // rotation and its force has a moment; at the mass centre (the
             // paper's wheels) neither.
-            let arm = if tire.at_mass_centre {
-                Vector3::zeros()
-            } else {
-                let arm = motions.to_global(i, &tire.offset);
+            let arm = (!tire.at_mass_centre).then(|| motions.to_global(i, &tire.offset));
+            if let Some(arm) = arm {
                 centre += arm;
                 velocity += motions.angular_velocity(i).cross(&arm);
-                arm
-            };
+            }
             let f = tire.law.vertical_force(
                 self.road(),
                 [centre.x, centre.y],
                 [velocity.x, velocity.y],
             );
-            tire_forces[k] = f;
+            *force = f;
+            let w = &mut out.bodies[i];
             w.force.y += f;
-            if !tire.at_mass_centre {
+            if let Some(arm) = arm {
                 w.moment += arm.cross(&Vector3::new(0.0, f, 0.0));
             }
         }
-        let mut tau = 0.0;
-        for &s in &loads.springs {
-            tau -= self.springs()[s].law.force_at(q);
+        out.joints.fill(0.0);
+        for s in self.springs() {
+            out.joints[s.body - 1] -= s.law.force_at(joint_positions[s.body - 1]);
         }
-        for &d in &loads.dampers {
-            tau -= self.dampers()[d].law.force(qd);
+        for d in self.dampers() {
+            out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
         }
-        (w, tau)
     }
 
     /// The wheel centre of `tire` at a state (global).

@@ -28,11 +28,16 @@ pub fn complete_derivative(
     let nq = model.nq();
     let (q, v) = state.split_at(nq);
     let (dq, dv) = rate.split_at_mut(nq);
-    if !dv.iter().all(|a| a.is_finite()) {
+    // `a * 0` is 0 for a finite `a` and NaN otherwise: one branch for all.
+    if dv.iter().fold(0.0, |probe, a| probe + a * 0.0) != 0.0 {
         return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
     }
     if nq == v.len() {
-        dq.copy_from_slice(v); // planar basebody: q̇ is the velocity vector
+        // Planar basebody: q̇ is the velocity vector (a loop, not a memcpy
+        // call, for these few numbers).
+        for (d, s) in dq.iter_mut().zip(v) {
+            *d = *s;
+        }
     } else {
         model.tree().configuration_rate(q, v, dq);
     }

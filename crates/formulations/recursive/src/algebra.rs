@@ -3,7 +3,10 @@
 //!
 //! A *vector* is a motion of a body's origin (linear, angular) or a force
 //! about it (force, moment); an *inertia* maps one to the other; an
-//! *offset* is the vector `r_{p,i}` from a parent's origin to a child's.
+//! *offset* is the vector `r_{p,i}` from a parent's origin to a child's; a
+//! *motion* is a joint's `S_i` (its motion per unit rate) in whatever form
+//! makes `I S`, `Sᵀ f` cheapest: a planar joint's `S` has one or two
+//! nonzero components, and the passes never multiply by the zeros.
 
 use std::fmt::Debug;
 use std::ops::{AddAssign, Mul, SubAssign};
@@ -20,6 +23,8 @@ pub trait Algebra {
     type Inertia: Copy + Debug;
     /// The vector from a parent's origin to a child's.
     type Offset: Copy + Debug;
+    /// A joint's motion per unit rate, `S_i`.
+    type Motion: Copy + Debug;
 
     /// The zero vector.
     fn zero() -> Self::Vector;
@@ -27,6 +32,12 @@ pub trait Algebra {
     fn dot(a: &Self::Vector, b: &Self::Vector) -> f64;
     /// `I x`.
     fn apply(inertia: &Self::Inertia, x: &Self::Vector) -> Self::Vector;
+    /// `I S`.
+    fn apply_motion(inertia: &Self::Inertia, s: &Self::Motion) -> Self::Vector;
+    /// `Sᵀ f` (a force's component along a joint's freedom).
+    fn power(s: &Self::Motion, f: &Self::Vector) -> f64;
+    /// `S q̇`.
+    fn along(s: &Self::Motion, rate: f64) -> Self::Vector;
     /// `I ← I - u uᵀ / d`.
     fn remove(inertia: &mut Self::Inertia, u: &Self::Vector, d_inv: f64);
     /// `X a`: the parent's origin motion seen at the child's origin `r` away.
@@ -38,25 +49,79 @@ pub trait Algebra {
 }
 
 /// Planar motion: vectors `(v_x, v_y, ω)` / `(f_x, f_y, n)`, symmetric 3 × 3
-/// inertias, 2-D offsets.
+/// inertias stored as their six distinct entries ([`PlanarInertia`]), 2-D
+/// offsets, and joint motions by kind ([`PlanarMotion`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Planar;
 
-impl Planar {
+/// A planar inertia about a body's origin, rows and columns `(x, y, θ)`:
+///
+/// ```text
+/// [xx xy xz]
+/// [xy yy yz]
+/// [xz yz zz]
+/// ```
+///
+/// (`xz`, `yz` couple the linear and the angular motion about Z).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanarInertia {
+    /// Force along x per acceleration along x.
+    pub xx: f64,
+    /// Force along x per acceleration along y (and along y per x).
+    pub xy: f64,
+    /// Force along x per angular acceleration (and moment per x).
+    pub xz: f64,
+    /// Force along y per acceleration along y.
+    pub yy: f64,
+    /// Force along y per angular acceleration (and moment per y).
+    pub yz: f64,
+    /// Moment per angular acceleration.
+    pub zz: f64,
+}
+
+impl PlanarInertia {
     /// The rigid body of mass `m`, moment of inertia `j` about its mass
     /// centre, mass centre `rho` from the origin:
     /// `[m 0 -m ρ_y; 0 m m ρ_x; -m ρ_y m ρ_x j + m |ρ|²]`.
     #[inline]
-    pub fn rigid(m: f64, j: f64, rho: &Vector2<f64>) -> Matrix3<f64> {
-        let (a, b) = (-m * rho.y, m * rho.x);
-        Matrix3::new(m, 0.0, a, 0.0, m, b, a, b, j + m * rho.norm_squared())
+    pub fn rigid(m: f64, j: f64, rho: &Vector2<f64>) -> Self {
+        Self {
+            xx: m,
+            xy: 0.0,
+            xz: -m * rho.y,
+            yy: m,
+            yz: m * rho.x,
+            zz: j + m * rho.norm_squared(),
+        }
     }
+
+    /// The full matrix.
+    pub fn matrix(&self) -> Matrix3<f64> {
+        #[rustfmt::skip]
+        let m = Matrix3::new(
+            self.xx, self.xy, self.xz,
+            self.xy, self.yy, self.yz,
+            self.xz, self.yz, self.zz,
+        );
+        m
+    }
+}
+
+/// A planar joint's motion per unit rate `S_i`: a slide along the unit
+/// axis `U_i` (`S = (U_x, U_y, 0)`) or a turn about ±Z (`S = (0, 0, σ)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlanarMotion {
+    /// A translational joint along this axis (global components).
+    Slide(Vector2<f64>),
+    /// A revolute joint about `σ Z`, `σ = ±1`.
+    Turn(f64),
 }
 
 impl Algebra for Planar {
     type Vector = Vector3<f64>;
-    type Inertia = Matrix3<f64>;
+    type Inertia = PlanarInertia;
     type Offset = Vector2<f64>;
+    type Motion = PlanarMotion;
 
     #[inline]
     fn zero() -> Vector3<f64> {
@@ -67,12 +132,47 @@ impl Algebra for Planar {
         a.dot(b)
     }
     #[inline]
-    fn apply(inertia: &Matrix3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-        inertia * x
+    fn apply(i: &PlanarInertia, x: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            i.xx * x.x + i.xy * x.y + i.xz * x.z,
+            i.xy * x.x + i.yy * x.y + i.yz * x.z,
+            i.xz * x.x + i.yz * x.y + i.zz * x.z,
+        )
     }
     #[inline]
-    fn remove(inertia: &mut Matrix3<f64>, u: &Vector3<f64>, d_inv: f64) {
-        *inertia -= (u * d_inv) * u.transpose();
+    fn apply_motion(i: &PlanarInertia, s: &PlanarMotion) -> Vector3<f64> {
+        match *s {
+            PlanarMotion::Slide(u) => Vector3::new(
+                i.xx * u.x + i.xy * u.y,
+                i.xy * u.x + i.yy * u.y,
+                i.xz * u.x + i.yz * u.y,
+            ),
+            PlanarMotion::Turn(sign) => Vector3::new(i.xz, i.yz, i.zz) * sign,
+        }
+    }
+    #[inline]
+    fn power(s: &PlanarMotion, f: &Vector3<f64>) -> f64 {
+        match *s {
+            PlanarMotion::Slide(u) => u.x * f.x + u.y * f.y,
+            PlanarMotion::Turn(sign) => sign * f.z,
+        }
+    }
+    #[inline]
+    fn along(s: &PlanarMotion, rate: f64) -> Vector3<f64> {
+        match *s {
+            PlanarMotion::Slide(u) => Vector3::new(u.x * rate, u.y * rate, 0.0),
+            PlanarMotion::Turn(sign) => Vector3::new(0.0, 0.0, sign * rate),
+        }
+    }
+    #[inline]
+    fn remove(i: &mut PlanarInertia, u: &Vector3<f64>, d_inv: f64) {
+        let w = u * d_inv;
+        i.xx -= w.x * u.x;
+        i.xy -= w.x * u.y;
+        i.xz -= w.x * u.z;
+        i.yy -= w.y * u.y;
+        i.yz -= w.y * u.z;
+        i.zz -= w.z * u.z;
     }
     #[inline]
     fn motion_to_child(a: &Vector3<f64>, r: &Vector2<f64>) -> Vector3<f64> {
@@ -82,17 +182,19 @@ impl Algebra for Planar {
     fn force_to_parent(f: &Vector3<f64>, r: &Vector2<f64>) -> Vector3<f64> {
         Vector3::new(f.x, f.y, f.z + r.x * f.y - r.y * f.x)
     }
-    /// With `X = [1 0 -r_y; 0 1 r_x; 0 0 1]` and `I = [a b c; b d e; c e f]`:
-    /// the 2 × 2 block is unchanged, `c' = c - a r_y + b r_x`,
-    /// `e' = e - b r_y + d r_x`, `f' = f - r_y (c + c') + r_x (e + e')`.
+    /// With `X = [1 0 -r_y; 0 1 r_x; 0 0 1]`: the linear block is
+    /// unchanged, `xz' = xz - xx r_y + xy r_x`, `yz' = yz - xy r_y + yy r_x`,
+    /// `zz' = zz - r_y (xz + xz') + r_x (yz + yz')`.
     #[inline]
-    fn add_shifted(parent: &mut Matrix3<f64>, child: &Matrix3<f64>, r: &Vector2<f64>) {
-        let (a, b, d) = (child[(0, 0)], child[(0, 1)], child[(1, 1)]);
-        let (c, e, f) = (child[(0, 2)], child[(1, 2)], child[(2, 2)]);
-        let c2 = c - a * r.y + b * r.x;
-        let e2 = e - b * r.y + d * r.x;
-        let f2 = f - r.y * (c + c2) + r.x * (e + e2);
-        *parent += Matrix3::new(a, b, c2, b, d, e2, c2, e2, f2);
+    fn add_shifted(parent: &mut PlanarInertia, c: &PlanarInertia, r: &Vector2<f64>) {
+        let xz = c.xz - c.xx * r.y + c.xy * r.x;
+        let yz = c.yz - c.xy * r.y + c.yy * r.x;
+        parent.xx += c.xx;
+        parent.xy += c.xy;
+        parent.yy += c.yy;
+        parent.xz += xz;
+        parent.yz += yz;
+        parent.zz += c.zz - r.y * (c.xz + xz) + r.x * (c.yz + yz);
     }
 }
 
@@ -104,6 +206,7 @@ impl Algebra for Spatial {
     type Vector = Pair;
     type Inertia = Inertia;
     type Offset = Vector3<f64>;
+    type Motion = Pair;
 
     #[inline]
     fn zero() -> Pair {
@@ -116,6 +219,18 @@ impl Algebra for Spatial {
     #[inline]
     fn apply(inertia: &Inertia, x: &Pair) -> Pair {
         inertia.apply(x)
+    }
+    #[inline]
+    fn apply_motion(inertia: &Inertia, s: &Pair) -> Pair {
+        inertia.apply(s)
+    }
+    #[inline]
+    fn power(s: &Pair, f: &Pair) -> f64 {
+        s.dot(f)
+    }
+    #[inline]
+    fn along(s: &Pair, rate: f64) -> Pair {
+        *s * rate
     }
     #[inline]
     fn remove(inertia: &mut Inertia, u: &Pair, d_inv: f64) {

@@ -16,7 +16,7 @@ use vehsim_model::{
     AppliedForces, DynamicsError, Formulation, Model, PlanarBodies, Wrench, relative,
 };
 
-use crate::algebra::{Planar, Spatial};
+use crate::algebra::{Planar, PlanarInertia, PlanarMotion, Spatial};
 use crate::passes::{Joints, Passes};
 use crate::spatial::{Inertia, Pair};
 
@@ -80,7 +80,7 @@ impl Recursive {
                     state: vec![PlanarBody::default(); n],
                     reference: frames.iter().map(|f| f.rotation).collect(),
                     inertia,
-                    passes: Passes::new(&parent, Matrix3::zeros()),
+                    passes: Passes::new(&parent, PlanarInertia::default()),
                 }))
             }
             None => {
@@ -135,26 +135,19 @@ impl PlanarEngine {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        // One outward sweep: each body's kinematics (Eqs. 28-30), then its
-        // loads, then its articulated-body inputs.
-        let n = self.state.len();
-        for i in 0..n {
-            let (joint_q, joint_qd) = if i == 0 {
-                self.tree.update_basebody(&mut self.state[0], q, v);
-                (0.0, 0.0)
-            } else {
-                let (head, tail) = self.state.split_at_mut(i);
-                let parent = &head[self.tree.parent(i)];
-                self.tree.update_body(i, parent, q[2 + i], v[2 + i], &mut tail[0]);
-                (q[2 + i], v[2 + i])
-            };
-            let motions = PlanarBodies { state: &self.state, reference: &self.reference };
-            let (w, tau) = model.loads_on_body(i, &motions, joint_q, joint_qd, &mut applied.tires);
-            let (b, body, link) = (&self.state[i], &model.bodies()[i], &mut self.passes.links[i]);
+        // Outward: every body's kinematics (Eqs. 28-30), then the loads.
+        self.tree.update(&mut self.state, q, v);
+        let motions = PlanarBodies { state: &self.state, reference: &self.reference };
+        model.applied_forces(&motions, &q[3..], &v[3..], applied);
+        // Each body's rigid inertia about its origin, and its velocity
+        // products (-m ω² ρ, no moment about the origin) minus the applied
+        // wrench taken about the origin.
+        let bodies = self.state.iter().zip(model.bodies()).zip(&self.inertia);
+        for ((link, ((b, body), &j)), w) in
+            self.passes.links.iter_mut().zip(bodies).zip(&applied.bodies)
+        {
             let rho = b.mass_centre_offset;
-            link.inertia = Planar::rigid(body.mass, self.inertia[i], &rho);
-            // Velocity products (-m ω² ρ, no moment about the origin) minus
-            // the applied wrench taken about the origin.
+            link.inertia = PlanarInertia::rigid(body.mass, j, &rho);
             let f = Vector2::new(w.force.x, w.force.y);
             let centripetal = -rho * (body.mass * b.omega * b.omega);
             link.bias = Vector3::new(
@@ -162,14 +155,9 @@ impl PlanarEngine {
                 centripetal.y - f.y,
                 -(w.moment.z + cross(&rho, &f)),
             );
-            link.tau = tau;
-            if i > 0 {
-                applied.joints[i - 1] = tau;
-            }
-            applied.bodies[i] = w;
         }
         let joints = PlanarJoints { tree: &self.tree, state: &self.state };
-        self.passes.inward(&joints)?;
+        self.passes.inward(&joints, &applied.joints)?;
         // The basebody: all three planar freedoms, I^A a = -p^A.
         let base = &mut self.passes.links[0];
         let a0 = solve_spd3(&base.inertia, &-base.bias)
@@ -202,12 +190,9 @@ fn spatial_forward_dynamics(
         let inertia_c = k.rotation * body.inertia * k.rotation.transpose();
         link.inertia = Inertia::rigid(body.mass, &k.mass_centre_offset, &inertia_c);
         link.bias = net_wrench(body.mass, &inertia_c, k, &rest, &applied.bodies[i]);
-        if i > 0 {
-            link.tau = applied.joints[i - 1];
-        }
     }
     let joints = SpatialJoints { model, state: kinematics };
-    p.inward(&joints)?;
+    p.inward(&joints, &applied.joints)?;
     let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
     p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
     p.outward(&joints, &mut qdd[base.nv()..]);
@@ -222,13 +207,10 @@ struct PlanarJoints<'a> {
 
 impl Joints<Planar> for PlanarJoints<'_> {
     #[inline]
-    fn motion(&self, i: usize) -> Vector3<f64> {
+    fn motion(&self, i: usize) -> PlanarMotion {
         match self.tree.kind(i) {
-            JointKind::Translational => {
-                let u = self.state[i].axis;
-                Vector3::new(u.x, u.y, 0.0)
-            }
-            JointKind::Revolute => Vector3::new(0.0, 0.0, self.tree.sign(i)),
+            JointKind::Translational => PlanarMotion::Slide(self.state[i].axis),
+            JointKind::Revolute => PlanarMotion::Turn(self.tree.sign(i)),
         }
     }
     #[inline]
@@ -291,19 +273,19 @@ pub(crate) fn net_wrench(
 /// without square roots (`None` when a pivot is not positive): the planar
 /// basebody's equation, in a few dozen operations.
 #[inline]
-fn solve_spd3(k: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
-    let d0 = k[(0, 0)];
+fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let d0 = k.xx;
     if d0.is_nan() || d0 <= 0.0 {
         return None;
     }
-    let l10 = k[(1, 0)] / d0;
-    let l20 = k[(2, 0)] / d0;
-    let d1 = k[(1, 1)] - l10 * k[(1, 0)];
+    let l10 = k.xy / d0;
+    let l20 = k.xz / d0;
+    let d1 = k.yy - l10 * k.xy;
     if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
-    let l21 = (k[(2, 1)] - l20 * k[(1, 0)]) / d1;
-    let d2 = k[(2, 2)] - l20 * k[(2, 0)] - l21 * l21 * d1;
+    let l21 = (k.yz - l20 * k.xy) / d1;
+    let d2 = k.zz - l20 * k.xz - l21 * l21 * d1;
     if d2.is_nan() || d2 <= 0.0 {
         return None;
     }

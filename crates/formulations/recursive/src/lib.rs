@@ -57,6 +57,6 @@ mod inverse;
 mod passes;
 mod spatial;
 
-pub use algebra::{Algebra, Planar, Spatial};
+pub use algebra::{Algebra, Planar, PlanarInertia, PlanarMotion, Spatial};
 pub use forward::Recursive;
 pub use spatial::{Inertia, Pair};

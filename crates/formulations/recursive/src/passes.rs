@@ -9,7 +9,7 @@ use crate::algebra::Algebra;
 /// kinematic state (no copy into the links).
 pub(crate) trait Joints<A: Algebra> {
     /// `S_i`: joint `i`'s motion per unit rate.
-    fn motion(&self, i: usize) -> A::Vector;
+    fn motion(&self, i: usize) -> A::Motion;
     /// `c_i`: joint `i`'s velocity-product acceleration.
     fn velocity_product(&self, i: usize) -> A::Vector;
     /// `r_{p,i}`.
@@ -25,8 +25,6 @@ pub(crate) struct Link<A: Algebra> {
     pub(crate) inertia: A::Inertia,
     /// In: velocity-product force minus the applied one; out: `p^A`.
     pub(crate) bias: A::Vector,
-    /// `τ_i`: the joint's generalized force (springs, dampers).
-    pub(crate) tau: f64,
     /// The body's acceleration (the basebody's set between the passes).
     pub(crate) acceleration: A::Vector,
     u: A::Vector,
@@ -48,7 +46,6 @@ impl<A: Algebra> Passes<A> {
                 parent,
                 inertia: zero_inertia,
                 bias: A::zero(),
-                tau: 0.0,
                 acceleration: A::zero(),
                 u: A::zero(),
                 d_inv: 0.0,
@@ -60,18 +57,25 @@ impl<A: Algebra> Passes<A> {
 
     /// Inward, leaves first: `U = I^A S`, `D = Sᵀ U`, `u = τ - Sᵀ p^A`;
     /// the parent gets `Xᵀ (I^A - U Uᵀ/D) X` and `Xᵀ (p^A + I^a c + U u/D)`.
-    pub(crate) fn inward(&mut self, joints: &impl Joints<A>) -> Result<(), DynamicsError> {
-        for i in (1..self.links.len()).rev() {
+    /// `tau[i - 1]` is `τ_i`, the generalized force of the springs and
+    /// dampers on joint `i`.
+    pub(crate) fn inward(
+        &mut self,
+        joints: &impl Joints<A>,
+        tau: &[f64],
+    ) -> Result<(), DynamicsError> {
+        for (i, &tau) in tau.iter().enumerate().take(self.links.len() - 1).rev() {
+            let i = i + 1;
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
             let (s, c) = (joints.motion(i), joints.velocity_product(i));
-            let u = A::apply(&link.inertia, &s);
-            let d = A::dot(&s, &u);
+            let u = A::apply_motion(&link.inertia, &s);
+            let d = A::power(&s, &u);
             if d.is_nan() || d <= 0.0 {
                 return Err(DynamicsError::Singular { matrix: "articulated inertia of a joint" });
             }
             let d_inv = 1.0 / d;
-            let effort = link.tau - A::dot(&s, &link.bias);
+            let effort = tau - A::power(&s, &link.bias);
             // p^a = p^A + I^A c + U (u - Uᵀ c) / D
             let mut passed = link.bias;
             passed += A::apply(&link.inertia, &c);
@@ -96,7 +100,7 @@ impl<A: Algebra> Passes<A> {
             let mut a = A::motion_to_child(&head[link.parent].acceleration, &joints.offset(i + 1));
             a += joints.velocity_product(i + 1);
             let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
-            a += joints.motion(i + 1) * qdd_i;
+            a += A::along(&joints.motion(i + 1), qdd_i);
             link.acceleration = a;
             *out = qdd_i;
         }
