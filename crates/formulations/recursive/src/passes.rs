@@ -76,11 +76,11 @@ impl<A: Algebra> Passes<A> {
             }
             let d_inv = 1.0 / d;
             let effort = tau - A::power(&s, &link.bias);
-            // p^a = p^A + I^A c + U (u - Uᵀ c) / D
+            // I^a = I^A - U Uᵀ / D, then p^a = p^A + I^a c + U u / D.
+            A::remove(&mut link.inertia, &u, d_inv);
             let mut passed = link.bias;
             passed += A::apply(&link.inertia, &c);
-            passed += u * ((effort - A::dot(&u, &c)) * d_inv);
-            A::remove(&mut link.inertia, &u, d_inv);
+            passed += u * (effort * d_inv);
             (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
             let r = joints.offset(i);
             let parent = &mut head[link.parent];
