@@ -187,8 +187,8 @@ impl PlanarTree {
 
     /// Poses, velocities and velocity-product accelerations of every body
     /// from `q = [x_B, y_B, θ_B, q_1, ...]` and `q̇` (Eqs. 28-30 in the plane):
-    /// [`update_basebody`](Self::update_basebody), then
-    /// [`update_body`](Self::update_body) outward.
+    /// [`update_basebody`](Self::update_basebody), then each body from its
+    /// parent's motion, outward.
     #[inline]
     pub fn update(&self, state: &mut [PlanarBody], q: &[f64], v: &[f64]) {
         self.update_basebody(&mut state[0], q, v);
@@ -216,13 +216,6 @@ impl PlanarTree {
             bias: Vector2::zeros(),
             joint_rate: 0.0,
         };
-    }
-
-    /// Body `i`'s pose, motion and velocity-product acceleration from its
-    /// parent's and its joint variable `q` and rate `qd`.
-    #[inline]
-    pub fn update_body(&self, i: usize, p: &PlanarBody, q: f64, qd: f64, b: &mut PlanarBody) {
-        self.links[i].update(p, q, qd, b);
     }
 
     /// The column of `T` for joint `j` in row block `i` (mass centre of

@@ -1,9 +1,9 @@
 //! The state `[q, q̇]` shared by the relative-coordinate formulations
 //! (velocity transformation, recursive formula, superelement): the default
-//! state methods of [`Formulation`](crate::Formulation), and the pieces of
+//! state methods of [`Formulation`], and the pieces of
 //! their `OdeSystem` implementations that are the same for all of them.
 
-use crate::{DynamicsError, Model};
+use crate::{DynamicsError, Formulation, Model};
 
 /// The state length: positions then velocities (`nq + nv`).
 pub fn dimension(model: &Model) -> usize {
@@ -13,6 +13,28 @@ pub fn dimension(model: &Model) -> usize {
 /// `(q, q̇)` of a state.
 pub fn split<'a>(model: &Model, state: &'a [f64]) -> (&'a [f64], &'a [f64]) {
     state.split_at(model.nq())
+}
+
+/// The state derivative `[q̇, q̈]` of a relative-coordinate formulation:
+/// `forward_dynamics(formulation, q, q̇, q̈)` writes the accelerations, then
+/// [`complete_derivative`] checks them and writes `q̇` in front. The
+/// `OdeSystem::derivative` of the velocity transformation, the recursive
+/// formula and the superelement.
+///
+/// # Errors
+/// Those of `forward_dynamics`, and [`DynamicsError::NonFinite`] as
+/// [`complete_derivative`].
+#[inline]
+pub fn derivative<F: Formulation>(
+    formulation: &mut F,
+    state: &[f64],
+    rate: &mut [f64],
+    forward_dynamics: impl FnOnce(&mut F, &[f64], &[f64], &mut [f64]) -> Result<(), DynamicsError>,
+) -> Result<(), DynamicsError> {
+    let nq = formulation.model().nq();
+    let (q, v) = state.split_at(nq);
+    forward_dynamics(formulation, q, v, &mut rate[nq..])?;
+    complete_derivative(formulation.model(), state, rate)
 }
 
 /// Completes a state derivative whose accelerations (`rate[nq..]`) the

@@ -11,7 +11,7 @@
 use std::fmt::Debug;
 use std::ops::{AddAssign, Mul, SubAssign};
 
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 
 use crate::spatial::{Inertia, Pair};
 
@@ -93,17 +93,6 @@ impl PlanarInertia {
             yz: m * rho.x,
             zz: j + m * rho.norm_squared(),
         }
-    }
-
-    /// The full matrix.
-    pub fn matrix(&self) -> Matrix3<f64> {
-        #[rustfmt::skip]
-        let m = Matrix3::new(
-            self.xx, self.xy, self.xz,
-            self.xy, self.yy, self.yz,
-            self.xz, self.yz, self.zz,
-        );
-        m
     }
 }
 

@@ -350,10 +350,7 @@ impl OdeSystem for Recursive {
     }
 
     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        let nq = self.model.nq();
-        let (q, v) = x.split_at(nq);
-        self.forward_dynamics(q, v, &mut dx[nq..])?;
-        relative::complete_derivative(&self.model, x, dx)
+        relative::derivative(self, x, dx, Self::forward_dynamics)
     }
 }
 
