@@ -194,10 +194,12 @@ impl Rk4 {
         axpy(&mut self.stage, x, h, &self.k3);
         system.derivative(t + h, &self.stage, &mut self.k4)?;
         let sixth = h / 6.0;
-        for (((xi, a), (b, c)), d) in
-            x.iter_mut().zip(&self.k1).zip(self.k2.iter().zip(&self.k3)).zip(&self.k4)
-        {
-            *xi += sixth * (a + 2.0 * (b + c) + d);
+        // Indexing slices of one length lets the compiler drop the bounds
+        // checks and vectorize; a four-way zip does neither.
+        let n = x.len();
+        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
+        for i in 0..n {
+            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         system.project(t + h, x)
     }
@@ -211,8 +213,10 @@ impl Rk4 {
 /// `out = x + a y`.
 #[inline]
 fn axpy(out: &mut [f64], x: &[f64], a: f64, y: &[f64]) {
-    for ((o, xi), yi) in out.iter_mut().zip(x).zip(y) {
-        *o = xi + a * yi;
+    let n = out.len();
+    let (x, y) = (&x[..n], &y[..n]);
+    for i in 0..n {
+        out[i] = x[i] + a * y[i];
     }
 }
 

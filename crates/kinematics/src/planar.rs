@@ -192,10 +192,12 @@ impl PlanarTree {
     #[inline]
     pub fn update(&self, state: &mut [PlanarBody], q: &[f64], v: &[f64]) {
         self.update_basebody(&mut state[0], q, v);
-        let joints = self.links.iter().zip(q[2..].iter().zip(&v[2..])).enumerate().skip(1);
-        for (i, (link, (&q, &qd))) in joints {
+        // Body i's joint variable is q[2 + i]: an index loop, which compiles
+        // to less bookkeeping than the iterator chain.
+        for i in 1..self.links.len().min(state.len()) {
             let (head, tail) = state.split_at_mut(i);
-            link.update(&head[link.parent], q, qd, &mut tail[0]);
+            let link = &self.links[i];
+            link.update(&head[link.parent], q[2 + i], v[2 + i], &mut tail[0]);
         }
     }
 

@@ -42,6 +42,7 @@ pub fn derivative<F: Formulation>(
 ///
 /// # Errors
 /// [`DynamicsError::NonFinite`] when an acceleration is NaN or infinite.
+#[inline]
 pub fn complete_derivative(
     model: &Model,
     state: &[f64],

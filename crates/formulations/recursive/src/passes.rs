@@ -64,8 +64,9 @@ impl<A: Algebra> Passes<A> {
         joints: &impl Joints<A>,
         tau: &[f64],
     ) -> Result<(), DynamicsError> {
-        for (i, &tau) in tau.iter().enumerate().take(self.links.len() - 1).rev() {
-            let i = i + 1;
+        let tau = &tau[..self.links.len() - 1];
+        for i in (1..self.links.len()).rev() {
+            let tau = tau[i - 1];
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
             let (s, c) = (joints.motion(i), joints.velocity_product(i));
@@ -94,15 +95,16 @@ impl<A: Algebra> Passes<A> {
     /// `a_i = X a_p + c_i`, `q̈_i = (u_i - U_iᵀ a_i)/D_i`, `a_i += S_i q̈_i`;
     /// `q̈_i` goes to `qdd[i - 1]`.
     pub(crate) fn outward(&mut self, joints: &impl Joints<A>, qdd: &mut [f64]) {
-        for (i, out) in qdd.iter_mut().enumerate().take(self.links.len() - 1) {
-            let (head, tail) = self.links.split_at_mut(i + 1);
+        let qdd = &mut qdd[..self.links.len() - 1];
+        for i in 1..self.links.len() {
+            let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
-            let mut a = A::motion_to_child(&head[link.parent].acceleration, &joints.offset(i + 1));
-            a += joints.velocity_product(i + 1);
+            let mut a = A::motion_to_child(&head[link.parent].acceleration, &joints.offset(i));
+            a += joints.velocity_product(i);
             let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
-            a += A::along(&joints.motion(i + 1), qdd_i);
+            a += A::along(&joints.motion(i), qdd_i);
             link.acceleration = a;
-            *out = qdd_i;
+            qdd[i - 1] = qdd_i;
         }
     }
 }
