@@ -491,15 +491,12 @@ impl OutOfRange {
 fn check_range(row: &[f64], n: usize, range: &PhysicalRange) -> Result<(), OutOfRange> {
     let bounds = [range.position, range.velocity, range.acceleration];
     let values = &row[1..1 + 3 * n];
-    // A branch-free pass on the way (the comparison is false for NaN);
-    // the search for the culprit only once one is out.
-    let mut within = true;
-    for (block, &bound) in bounds.iter().enumerate() {
-        for &v in &values[block * n..(block + 1) * n] {
-            within &= v.abs() <= bound;
-        }
-    }
-    if within {
+    // One quick pass per block on the way (the comparison is false for
+    // NaN); the search for the culprit only once one is out.
+    let (q, rest) = values.split_at(n);
+    let (v, a) = rest.split_at(n);
+    let within = |block: &[f64], bound: f64| block.iter().all(|x| x.abs() <= bound);
+    if within(q, range.position) && within(v, range.velocity) && within(a, range.acceleration) {
         return Ok(());
     }
     let k = values

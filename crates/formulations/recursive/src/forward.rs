@@ -17,7 +17,7 @@ use vehsim_model::{
 };
 
 use crate::algebra::{Planar, PlanarInertia, PlanarMotion, Spatial};
-use crate::passes::{Joints, Passes};
+use crate::passes::{JointTerms, Joints, Passes};
 use crate::spatial::{Inertia, Pair};
 
 /// The recursive formula of a [`Model`]: forward dynamics of a moving
@@ -207,20 +207,16 @@ struct PlanarJoints<'a> {
 
 impl Joints<Planar> for PlanarJoints<'_> {
     #[inline]
-    fn motion(&self, i: usize) -> PlanarMotion {
-        match self.tree.kind(i) {
-            JointKind::Translational => PlanarMotion::Slide(self.state[i].axis),
-            JointKind::Revolute => PlanarMotion::Turn(self.tree.sign(i)),
+    fn joint(&self, i: usize) -> JointTerms<Planar> {
+        let b = &self.state[i];
+        JointTerms {
+            motion: match self.tree.kind(i) {
+                JointKind::Translational => PlanarMotion::Slide(b.axis),
+                JointKind::Revolute => PlanarMotion::Turn(self.tree.sign(i)),
+            },
+            velocity_product: Vector3::new(b.bias.x, b.bias.y, 0.0),
+            offset: b.from_parent,
         }
-    }
-    #[inline]
-    fn velocity_product(&self, i: usize) -> Vector3<f64> {
-        let c = self.state[i].bias;
-        Vector3::new(c.x, c.y, 0.0)
-    }
-    #[inline]
-    fn offset(&self, i: usize) -> Vector2<f64> {
-        self.state[i].from_parent
     }
 }
 
@@ -232,21 +228,17 @@ struct SpatialJoints<'a> {
 
 impl Joints<Spatial> for SpatialJoints<'_> {
     #[inline]
-    fn motion(&self, i: usize) -> Pair {
-        let axis = self.state.body(i).axis;
-        match self.model.tree().joint(i).kind {
-            JointKind::Translational => Pair { linear: axis, angular: Vector3::zeros() },
-            JointKind::Revolute => Pair { linear: Vector3::zeros(), angular: axis },
-        }
-    }
-    #[inline]
-    fn velocity_product(&self, i: usize) -> Pair {
+    fn joint(&self, i: usize) -> JointTerms<Spatial> {
         let k = self.state.body(i);
-        Pair { linear: k.bias_linear, angular: k.bias_angular }
-    }
-    #[inline]
-    fn offset(&self, i: usize) -> Vector3<f64> {
-        self.state.body(i).from_parent
+        let (axis, zero) = (k.axis, Vector3::zeros());
+        JointTerms {
+            motion: match self.model.tree().joint(i).kind {
+                JointKind::Translational => Pair { linear: axis, angular: zero },
+                JointKind::Revolute => Pair { linear: zero, angular: axis },
+            },
+            velocity_product: Pair { linear: k.bias_linear, angular: k.bias_angular },
+            offset: k.from_parent,
+        }
     }
 }
 

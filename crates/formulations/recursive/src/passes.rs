@@ -8,12 +8,18 @@ use crate::algebra::Algebra;
 /// What the passes read of each joint, straight from the formulation's
 /// kinematic state (no copy into the links).
 pub(crate) trait Joints<A: Algebra> {
-    /// `S_i`: joint `i`'s motion per unit rate.
-    fn motion(&self, i: usize) -> A::Motion;
-    /// `c_i`: joint `i`'s velocity-product acceleration.
-    fn velocity_product(&self, i: usize) -> A::Vector;
-    /// `r_{p,i}`.
-    fn offset(&self, i: usize) -> A::Offset;
+    /// Joint `i`'s terms, read in one go (one lookup per link and pass).
+    fn joint(&self, i: usize) -> JointTerms<A>;
+}
+
+/// The terms of one joint the passes use.
+pub(crate) struct JointTerms<A: Algebra> {
+    /// `S_i`: the joint's motion per unit rate.
+    pub(crate) motion: A::Motion,
+    /// `c_i`: the joint's velocity-product acceleration.
+    pub(crate) velocity_product: A::Vector,
+    /// `r_{p,i}`: from the parent's origin to the body's.
+    pub(crate) offset: A::Offset,
 }
 
 /// One body's terms, kept together.
@@ -69,7 +75,7 @@ impl<A: Algebra> Passes<A> {
             let tau = tau[i - 1];
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
-            let (s, c) = (joints.motion(i), joints.velocity_product(i));
+            let JointTerms { motion: s, velocity_product: c, offset: r } = joints.joint(i);
             let u = A::apply_motion(&link.inertia, &s);
             let d = A::power(&s, &u);
             if d.is_nan() || d <= 0.0 {
@@ -83,7 +89,6 @@ impl<A: Algebra> Passes<A> {
             passed += A::apply(&link.inertia, &c);
             passed += u * (effort * d_inv);
             (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
-            let r = joints.offset(i);
             let parent = &mut head[link.parent];
             parent.bias += A::force_to_parent(&passed, &r);
             A::add_shifted(&mut parent.inertia, &link.inertia, &r);
@@ -99,10 +104,11 @@ impl<A: Algebra> Passes<A> {
         for i in 1..self.links.len() {
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
-            let mut a = A::motion_to_child(&head[link.parent].acceleration, &joints.offset(i));
-            a += joints.velocity_product(i);
+            let joint = joints.joint(i);
+            let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
+            a += joint.velocity_product;
             let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
-            a += A::along(&joints.motion(i), qdd_i);
+            a += A::along(&joint.motion, qdd_i);
             link.acceleration = a;
             qdd[i - 1] = qdd_i;
         }
