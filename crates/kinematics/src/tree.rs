@@ -177,6 +177,7 @@ impl KinematicTree {
     ///
     /// # Panics
     /// If a slice has the wrong length.
+    #[inline]
     pub fn configuration_rate(&self, q: &[f64], v: &[f64], out: &mut [f64]) {
         assert_eq!(out.len(), self.nq(), "position rates");
         if self.basebody == Basebody::Planar {

@@ -27,6 +27,15 @@ pub struct Body {
     pub inertia: Matrix3<f64>,
 }
 
+impl Body {
+    /// The moment of inertia about the global Z axis through the mass
+    /// centre with the body's axes at `rotation` (their global components):
+    /// `(W I Wᵀ)_zz`, the one inertia a planar motion sees.
+    pub fn moment_about_z(&self, rotation: &Matrix3<f64>) -> f64 {
+        (rotation * self.inertia * rotation.transpose())[(2, 2)]
+    }
+}
+
 /// A spring along the variable of the joint of body `body`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointSpring {

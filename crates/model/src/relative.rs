@@ -55,15 +55,7 @@ pub fn complete_derivative(
     if dv.iter().fold(0.0, |probe, a| probe + a * 0.0) != 0.0 {
         return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
     }
-    if nq == v.len() {
-        // Planar basebody: q̇ is the velocity vector (a loop, not a memcpy
-        // call, for these few numbers).
-        for (d, s) in dq.iter_mut().zip(v) {
-            *d = *s;
-        }
-    } else {
-        model.tree().configuration_rate(q, v, dq);
-    }
+    model.tree().configuration_rate(q, v, dq);
     Ok(())
 }
 

@@ -101,8 +101,7 @@ impl Model {
                 JointKind::Translational => body.mass,
                 JointKind::Revolute => {
                     let rho = rotation * tree.mass_centre(i);
-                    let about_centre = (rotation * body.inertia * rotation.transpose())[(2, 2)];
-                    about_centre + body.mass * (rho.x * rho.x + rho.y * rho.y)
+                    body.moment_about_z(&rotation) + body.mass * (rho.x * rho.x + rho.y * rho.y)
                 }
             };
             modes.push(JointMode { body: body.name.clone(), inertia, stiffness, damping });

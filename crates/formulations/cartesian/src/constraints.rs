@@ -9,12 +9,7 @@
 
 use nalgebra::{Matrix2x3, Vector2, Vector3};
 use vehsim_kinematics::JointKind;
-
-/// `e_z × v` in the plane: `(-v_y, v_x)`.
-#[inline]
-pub(crate) fn perp(v: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(-v.y, v.x)
-}
+use vehsim_kinematics::planar::{cross, perp, rotate};
 
 /// One body's absolute coordinates and their rates, with `cos θ`, `sin θ`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -44,7 +39,7 @@ impl Planar {
     /// `A(θ) v`.
     #[inline]
     pub(crate) fn rotate(&self, v: &Vector2<f64>) -> Vector2<f64> {
-        Vector2::new(self.cos * v.x - self.sin * v.y, self.sin * v.x + self.cos * v.y)
+        rotate(self.cos, self.sin, v)
     }
 }
 
@@ -193,10 +188,4 @@ impl JointConstraint {
             }
         }
     }
-}
-
-/// The z component of `a × b` in the plane.
-#[inline]
-pub(crate) fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
 }

@@ -170,11 +170,8 @@ impl Cartesian {
             mass: model
                 .bodies()
                 .iter()
-                .enumerate()
-                .map(|(i, b)| {
-                    let w = frames[i].rotation;
-                    Vector3::new(b.mass, b.mass, (w * b.inertia * w.transpose())[(2, 2)])
-                })
+                .zip(&frames)
+                .map(|(b, f)| Vector3::new(b.mass, b.mass, b.moment_about_z(&f.rotation)))
                 .collect(),
             d_parent: vec![Default::default(); n],
             d_child: vec![Default::default(); n],

@@ -73,7 +73,7 @@ impl Recursive {
                     .bodies()
                     .iter()
                     .zip(&frames)
-                    .map(|(b, f)| (f.rotation * b.inertia * f.rotation.transpose())[(2, 2)])
+                    .map(|(b, f)| b.moment_about_z(&f.rotation))
                     .collect();
                 Engine::Planar(Box::new(PlanarEngine {
                     tree: planar,

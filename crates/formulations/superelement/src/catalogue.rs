@@ -3,6 +3,8 @@
 //! chassis frame as the joint variable `s` moves.
 
 use nalgebra::Vector2;
+use vehsim_kinematics::angle::sin_cos;
+use vehsim_kinematics::planar::{perp, rotate};
 
 /// A point of a superelement's body on its path, in chassis coordinates:
 /// where it is, how it moves with `s`, and the body's angle.
@@ -64,15 +66,9 @@ impl SuperelementKind {
                 dangle: 0.0,
             },
             Self::TrailingArm { pivot } => {
-                let (sin, cos) = vehsim_kinematics::angle::sin_cos(s);
-                let r = Vector2::new(cos * rho.x - sin * rho.y, sin * rho.x + cos * rho.y);
-                PathPoint {
-                    p: pivot + r,
-                    dp: Vector2::new(-r.y, r.x),
-                    ddp: -r,
-                    angle: s,
-                    dangle: 1.0,
-                }
+                let (sin, cos) = sin_cos(s);
+                let r = rotate(cos, sin, rho);
+                PathPoint { p: pivot + r, dp: perp(&r), ddp: -r, angle: s, dangle: 1.0 }
             }
         }
     }

@@ -5,8 +5,9 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_integrate::OdeSystem;
+use vehsim_kinematics::JointKind;
 use vehsim_kinematics::angle::sin_cos;
-use vehsim_kinematics::{JointKind, planar};
+use vehsim_kinematics::planar::{self, perp};
 use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Formulation, Model, relative};
 
 use crate::catalogue::{PathPoint, SuperelementKind};
@@ -147,12 +148,11 @@ impl Superelement {
                 JointKind::Revolute => SuperelementKind::TrailingArm { pivot: origin },
             };
             let b = &model.bodies()[i];
-            let w = frame.rotation;
             elements.push(Element {
                 kind,
                 centre: planar(frame.transform_point(tree.mass_centre(i))) - origin,
                 mass: b.mass,
-                inertia: (w * b.inertia * w.transpose())[(2, 2)],
+                inertia: b.moment_about_z(&frame.rotation),
             });
         }
         let n = tree.len();
@@ -198,8 +198,7 @@ impl Superelement {
     ) -> Result<(), DynamicsError> {
         let (theta, omega) = (q[2], v[2]);
         let (sin, cos) = sin_cos(theta);
-        let rotate = |u: &Vector2<f64>| Vector2::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y);
-        let perp = |u: &Vector2<f64>| Vector2::new(-u.y, u.x);
+        let rotate = |u: &Vector2<f64>| planar::rotate(cos, sin, u);
         let chassis = &self.model.bodies()[0];
         let (rb, vb) = (Vector2::new(q[0], q[1]), Vector2::new(v[0], v[1]));
 

@@ -66,17 +66,18 @@ impl PlanarVt {
                         }
                     })
                     .collect();
-                // Each body's coordinates on its path, ascending.
+                // Each body's coordinates on its path, ascending: the
+                // basebody's three, then the joints from the basebody out.
+                let topology = kt.topology();
                 let path = (0..n)
                     .map(|i| {
-                        let mut dofs = vec![0, 1, 2];
-                        let mut j = i;
-                        let mut joints = Vec::new();
-                        while j != 0 {
-                            joints.push(2 + j);
-                            j = tree.parent(j);
-                        }
-                        dofs.extend(joints.iter().rev());
+                        let mut dofs: Vec<usize> = topology
+                            .path_to_basebody(i)
+                            .filter(|&j| j != 0)
+                            .map(|j| 2 + j)
+                            .collect();
+                        dofs.extend([2, 1, 0]);
+                        dofs.reverse();
                         dofs
                     })
                     .collect::<Vec<_>>();
@@ -95,7 +96,7 @@ impl PlanarVt {
                 .bodies()
                 .iter()
                 .zip(&frames)
-                .map(|(b, f)| (f.rotation * b.inertia * f.rotation.transpose())[(2, 2)])
+                .map(|(b, f)| b.moment_about_z(&f.rotation))
                 .collect(),
             cartesian: vec![Vector3::zeros(); n],
             applied: model.new_applied_forces(),

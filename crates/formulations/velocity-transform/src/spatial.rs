@@ -1,6 +1,7 @@
 //! Eq. (14) for any tree, in 3-D: the dense velocity transformation of
 //! models the planar special case does not cover (spatial basebody or
-//! joint axes).
+//! joint axes), so always in the spatial Cartesian layout (six rows per
+//! body).
 
 use nalgebra::{DMatrix, DVector, Matrix3};
 use vehsim_kinematics::{BodyAcceleration, CartesianLayout, KinematicState};
@@ -10,7 +11,6 @@ use vehsim_model::{AppliedForces, DynamicsError, Model};
 /// The 3-D workspace: every buffer of Eq. (14) allocated once.
 #[derive(Debug, Clone)]
 pub(crate) struct SpatialVt {
-    layout: CartesianLayout,
     kinematics: KinematicState,
     accelerations: Vec<BodyAcceleration>,
     applied: AppliedForces,
@@ -31,13 +31,14 @@ pub(crate) struct SpatialVt {
     inertia: Vec<Matrix3<f64>>,
 }
 
+/// Planar models take the planar engine ([`crate::planar`]).
+const LAYOUT: CartesianLayout = CartesianLayout::Spatial;
+
 impl SpatialVt {
     pub(crate) fn new(model: &Model) -> Self {
         let tree = model.tree();
-        let layout = tree.cartesian_layout();
-        let (rows, n) = (tree.cartesian_len(layout), tree.nv());
+        let (rows, n) = (tree.cartesian_len(LAYOUT), tree.nv());
         Self {
-            layout,
             kinematics: tree.new_state(),
             accelerations: vec![BodyAcceleration::zero(); tree.len()],
             applied: model.new_applied_forces(),
@@ -55,7 +56,7 @@ impl SpatialVt {
     /// Evaluates the kinematics, forces and both sides of Eq. (14).
     pub(crate) fn assemble(&mut self, model: &Model, q: &[f64], v: &[f64]) {
         let tree = model.tree();
-        let layout = self.layout;
+        let layout = LAYOUT;
         let rows = layout.rows_per_body();
         tree.update(&mut self.kinematics, q, v);
         tree.velocity_transform(&self.kinematics, layout, &mut self.transform);
@@ -80,34 +81,18 @@ impl SpatialVt {
         // M T and f − M Ṫ q̇, body by body (M is block diagonal).
         for (i, body) in model.bodies().iter().enumerate() {
             let r0 = rows * i;
-            match layout {
-                CartesianLayout::Planar => {
-                    let diag = [body.mass, body.mass, self.inertia[i][(2, 2)]];
-                    for (r, m) in diag.iter().enumerate() {
-                        let row = r0 + r;
-                        for c in 0..self.transform.ncols() {
-                            self.mass_transform[(row, c)] = m * self.transform[(row, c)];
-                        }
-                        self.cartesian[row] = self.forces[row] - m * self.cartesian[row];
-                    }
+            for r in 0..3 {
+                for c in 0..self.transform.ncols() {
+                    self.mass_transform[(r0 + r, c)] = body.mass * self.transform[(r0 + r, c)];
                 }
-                CartesianLayout::Spatial => {
-                    for r in 0..3 {
-                        for c in 0..self.transform.ncols() {
-                            self.mass_transform[(r0 + r, c)] =
-                                body.mass * self.transform[(r0 + r, c)];
-                        }
-                        self.cartesian[r0 + r] =
-                            self.forces[r0 + r] - body.mass * self.cartesian[r0 + r];
-                    }
-                    let inertia = self.inertia[i];
-                    let t_rot = self.transform.fixed_rows::<3>(r0 + 3).into_owned();
-                    self.mass_transform.fixed_rows_mut::<3>(r0 + 3).copy_from(&(inertia * t_rot));
-                    let bias = self.cartesian.fixed_rows::<3>(r0 + 3).into_owned();
-                    let f = nalgebra::Vector3::from_column_slice(&self.forces[r0 + 3..r0 + 6]);
-                    self.cartesian.fixed_rows_mut::<3>(r0 + 3).copy_from(&(f - inertia * bias));
-                }
+                self.cartesian[r0 + r] = self.forces[r0 + r] - body.mass * self.cartesian[r0 + r];
             }
+            let inertia = self.inertia[i];
+            let t_rot = self.transform.fixed_rows::<3>(r0 + 3).into_owned();
+            self.mass_transform.fixed_rows_mut::<3>(r0 + 3).copy_from(&(inertia * t_rot));
+            let bias = self.cartesian.fixed_rows::<3>(r0 + 3).into_owned();
+            let f = nalgebra::Vector3::from_column_slice(&self.forces[r0 + 3..r0 + 6]);
+            self.cartesian.fixed_rows_mut::<3>(r0 + 3).copy_from(&(f - inertia * bias));
         }
         self.transform.tr_mul_to(&self.mass_transform, &mut self.mass_matrix);
         self.rhs.gemv_tr(1.0, &self.transform, &self.cartesian, 0.0);
