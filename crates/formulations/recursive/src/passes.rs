@@ -83,15 +83,18 @@ impl<A: Algebra> Passes<A> {
             }
             let d_inv = 1.0 / d;
             let effort = tau - A::power(&s, &link.bias);
-            // I^a = I^A - U Uᵀ / D, then p^a = p^A + I^a c + U u / D.
-            A::remove(&mut link.inertia, &u, d_inv);
+            // I^a = I^A - U Uᵀ / D, then p^a = p^A + I^a c + U u / D, in
+            // registers: written back and read again, they would wait on
+            // the stores.
+            let mut inertia = link.inertia;
+            A::remove(&mut inertia, &u, d_inv);
             let mut passed = link.bias;
-            passed += A::apply(&link.inertia, &c);
+            passed += A::apply(&inertia, &c);
             passed += u * (effort * d_inv);
             (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
             let parent = &mut head[link.parent];
             parent.bias += A::force_to_parent(&passed, &r);
-            A::add_shifted(&mut parent.inertia, &link.inertia, &r);
+            A::add_shifted(&mut parent.inertia, &inertia, &r);
         }
         Ok(())
     }
