@@ -41,24 +41,11 @@ fn evaluate_hand_coded(count: usize) -> f64 {
     sum
 }
 
-fn main() {
-    let name = std::env::args().nth(1).unwrap_or_else(|| "recursive".into());
-    let count: usize = std::env::args().nth(2).map_or(16_000, |s| s.parse().expect("count"));
-    let started = std::time::Instant::now();
-    if name == "hand-coded" {
-        let sum = evaluate_hand_coded(count);
-        let elapsed = started.elapsed();
-        println!(
-            "hand-coded: {count} evaluations in {:.2} ms ({:.0} ns each), checksum {sum:e}",
-            elapsed.as_secs_f64() * 1e3,
-            elapsed.as_secs_f64() * 1e9 / count as f64
-        );
-        return;
-    }
-    let method: Method = name.parse().expect("method");
+/// `count` evaluations of `method`'s equations of motion.
+fn evaluate_method(method: Method, count: usize) -> f64 {
     let model = Arc::new(vehsim::paper_vehicle());
     let options = RunOptions::from_model(&model);
-    let sum = match method {
+    match method {
         Method::Recursive => evaluate(vehsim::recursive::Recursive::new(model), count),
         Method::VelocityTransform => {
             evaluate(vehsim::velocity_transform::VelocityTransform::new(model), count)
@@ -69,10 +56,21 @@ fn main() {
         Method::Cartesian => {
             evaluate(vehsim::cartesian::Cartesian::new(model, options.cartesian()).unwrap(), count)
         }
+    }
+}
+
+fn main() {
+    let name = std::env::args().nth(1).unwrap_or_else(|| "recursive".into());
+    let count: usize = std::env::args().nth(2).map_or(16_000, |s| s.parse().expect("count"));
+    let started = std::time::Instant::now();
+    let sum = if name == "hand-coded" {
+        evaluate_hand_coded(count)
+    } else {
+        evaluate_method(name.parse().expect("method"), count)
     };
     let elapsed = started.elapsed();
     println!(
-        "{method}: {count} evaluations in {:.2} ms ({:.0} ns each), checksum {sum:e}",
+        "{name}: {count} evaluations in {:.2} ms ({:.0} ns each), checksum {sum:e}",
         elapsed.as_secs_f64() * 1e3,
         elapsed.as_secs_f64() * 1e9 / count as f64
     );

@@ -27,7 +27,9 @@ pub(crate) struct JointTerms<A: Algebra> {
 pub(crate) struct Link<A: Algebra> {
     /// The parent's index (0 for the basebody itself).
     pub(crate) parent: usize,
-    /// In: the rigid inertia about the origin; out: the articulated one.
+    /// In: the rigid inertia about the origin; out: the articulated inertia
+    /// `I^A` of the body and its subtree (the joint's `I^A - U Uᵀ/D` is not
+    /// kept).
     pub(crate) inertia: A::Inertia,
     /// In: velocity-product force minus the applied one; out: `p^A`.
     pub(crate) bias: A::Vector,
