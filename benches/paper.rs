@@ -17,7 +17,6 @@ use std::sync::Arc;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use vehsim::cartesian::{Cartesian, CartesianOptions, KktSolver};
-use vehsim::integrate::{OdeSystem, Rk4};
 use vehsim::model::{Formulation, GeneralizedForces};
 use vehsim::recursive::Recursive;
 use vehsim::superelement::Superelement;
@@ -113,30 +112,11 @@ fn full_run(c: &mut Criterion) {
         });
     }
     // The hand-coded equations in the same RK4 loop, from the same state.
-    struct HandCoded;
-    impl OdeSystem for HandCoded {
-        type Error = std::convert::Infallible;
-        fn dimension(&self) -> usize {
-            10
-        }
-        fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
-            let (x, dx): (&[f64; 10], &mut [f64; 10]) =
-                (x.try_into().unwrap(), dx.try_into().unwrap());
-            vehsim_suite::hand_coded::derivative(x, dx);
-            Ok(())
-        }
-    }
     let (eq, v) = vehsim::initial_state(&model).unwrap();
+    let options = RunOptions::from_model(&model);
     group.bench_function(BenchmarkId::new("hand-coded", "rk4"), |b| {
         b.iter(|| {
-            let mut x = [0.0; 10];
-            x[..5].copy_from_slice(&eq.q);
-            x[5..].copy_from_slice(&v);
-            let mut rk4 = Rk4::new(10);
-            for k in 0..4000 {
-                rk4.step(&mut HandCoded, k as f64 * 1e-3, &mut x, 1e-3).unwrap();
-            }
-            black_box(x)
+            black_box(vehsim_suite::hand_coded::run(&eq.q, &v, options.steps(), options.step))
         })
     });
     group.finish();

@@ -7,6 +7,8 @@
 
 use std::f64::consts::PI;
 
+use vehsim::integrate::{OdeSystem, Rk4};
+
 const CHASSIS_MASS: f64 = 1427.25;
 const CHASSIS_INERTIA: f64 = 6917.6;
 const WHEEL_MASS: f64 = 118.5;
@@ -103,4 +105,40 @@ pub fn derivative(x: &[f64; 10], dx: &mut [f64; 10]) {
     for (k, col) in coupling.iter().enumerate() {
         dx[8 + k] = (wheel_rhs[k] - col[0] * a0 - col[1] * a1 - col[2] * a2) / WHEEL_MASS;
     }
+}
+
+/// [`derivative`] as an [`OdeSystem`] of dimension 10, for the RK4 loop of
+/// the full-run benchmark.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HandCoded;
+
+impl OdeSystem for HandCoded {
+    type Error = std::convert::Infallible;
+
+    fn dimension(&self) -> usize {
+        10
+    }
+
+    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+        let (x, dx): (&[f64; 10], &mut [f64; 10]) =
+            (x.try_into().expect("a state of 10"), dx.try_into().expect("a derivative of 10"));
+        derivative(x, dx);
+        Ok(())
+    }
+}
+
+/// The spec's run with the hand-coded equations: `steps` RK4 steps of `h`
+/// from `q0`, `v0` (the model's static equilibrium and forward speed,
+/// computed by the caller), returning the final state. What the recursive
+/// formula's full run is compared against: the same integrator, no
+/// recording.
+pub fn run(q0: &[f64], v0: &[f64], steps: usize, h: f64) -> [f64; 10] {
+    let mut x = [0.0; 10];
+    x[..5].copy_from_slice(q0);
+    x[5..].copy_from_slice(v0);
+    let mut rk4 = Rk4::new(10);
+    for k in 0..steps {
+        let Ok(()) = rk4.step(&mut HandCoded, k as f64 * h, &mut x, h);
+    }
+    x
 }

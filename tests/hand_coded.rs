@@ -34,3 +34,19 @@ fn hand_coded_reference_equals_the_recursive_formula() {
         }
     }
 }
+
+/// The benchmark's hand-coded run integrates what `vehsim::simulate` does:
+/// its final state is the recursive run's last row.
+#[test]
+fn hand_coded_run_ends_where_the_recursive_run_ends() {
+    let model = std::sync::Arc::new(vehsim::paper_vehicle());
+    let options = vehsim::RunOptions::from_model(&model);
+    let (eq, v) = vehsim::initial_state(&model).unwrap();
+    let x = vehsim_suite::hand_coded::run(&eq.q, &v, options.steps(), options.step);
+    let run = vehsim::simulate(&model, vehsim::Method::Recursive, &options).unwrap();
+    let last = run.row(run.len() - 1);
+    assert_eq!(last[0], options.steps() as f64 * options.step);
+    for k in 0..10 {
+        assert!((x[k] - last[1 + k]).abs() <= 1e-8 * (1.0 + x[k].abs()), "{k}: {x:?} vs {last:?}");
+    }
+}

@@ -184,6 +184,54 @@ impl Rk4 {
         x: &mut [f64],
         h: f64,
     ) -> Result<(), S::Error> {
+        self.stages(system, t, x, h)?;
+        let sixth = h / 6.0;
+        let (k1, k2, k3, k4) = self.slopes(x.len());
+        for i in 0..x.len() {
+            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        system.project(t + h, x)
+    }
+
+    /// As [`step`](Self::step), leaving `x` as it is and writing the new
+    /// state into `next`: a caller that still needs the starting state
+    /// (to record it beside [`start_derivative`](Self::start_derivative))
+    /// swaps two buffers instead of copying one.
+    ///
+    /// # Errors
+    /// The first failed evaluation or projection (then `next` holds no
+    /// meaningful state).
+    ///
+    /// # Panics
+    /// If `x` or `next` does not have the length given to [`Rk4::new`].
+    pub fn step_to<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        x: &[f64],
+        next: &mut [f64],
+        h: f64,
+    ) -> Result<(), S::Error> {
+        assert_eq!(next.len(), x.len(), "state length");
+        self.stages(system, t, x, h)?;
+        let sixth = h / 6.0;
+        let (k1, k2, k3, k4) = self.slopes(x.len());
+        let next = &mut next[..x.len()];
+        for i in 0..x.len() {
+            next[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        system.project(t + h, next)
+    }
+
+    /// `k1` ... `k4` of the step from `x` at `t`.
+    #[inline]
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), S::Error> {
         assert_eq!(x.len(), self.k1.len(), "state length");
         let half = 0.5 * h;
         system.derivative(t, x, &mut self.k1)?;
@@ -192,16 +240,15 @@ impl Rk4 {
         axpy(&mut self.stage, x, half, &self.k2);
         system.derivative(t + half, &self.stage, &mut self.k3)?;
         axpy(&mut self.stage, x, h, &self.k3);
-        system.derivative(t + h, &self.stage, &mut self.k4)?;
-        let sixth = h / 6.0;
-        // Indexing slices of one length lets the compiler drop the bounds
-        // checks and vectorize; a four-way zip does neither.
-        let n = x.len();
-        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
-        for i in 0..n {
-            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
-        system.project(t + h, x)
+        system.derivative(t + h, &self.stage, &mut self.k4)
+    }
+
+    /// The four slopes, each cut to length `n`: indexing slices of one
+    /// length lets the compiler drop the bounds checks and vectorize the
+    /// combination; a four-way zip does neither.
+    #[inline]
+    fn slopes(&self, n: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+        (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n])
     }
 
     /// `k1` of the last step: `f` at the state the step started from.
@@ -266,6 +313,19 @@ mod tests {
         let mut x = [0.5];
         rk4.step(&mut Rational, 1.0, &mut x, 0.1).unwrap();
         assert_eq!(rk4.start_derivative(), &[-2.0 * 1.0 * 0.25]);
+    }
+
+    /// `step_to` takes the step `step` takes, into the other buffer.
+    #[test]
+    fn step_to_leaves_the_start_and_matches_step() {
+        let (mut rk4, mut x) = (Rk4::new(1), [0.5]);
+        let mut next = [0.0];
+        rk4.step_to(&mut Rational, 1.0, &x, &mut next, 0.1).unwrap();
+        let k1 = rk4.start_derivative()[0];
+        rk4.step(&mut Rational, 1.0, &mut x, 0.1).unwrap();
+        assert_eq!(next, x);
+        assert_eq!(k1, -0.5);
+        assert!(next[0] != 0.5);
     }
 
     /// A projection runs after the step, on the new state.

@@ -429,25 +429,28 @@ pub fn run<F: Formulation>(
     let mut rk4 = match options.integrator {
         IntegratorKind::Rk4 => Rk4::new(dim),
     };
-    let mut row = vec![0.0; width];
-    let mut start = vec![0.0; dim];
+    // Each step goes from `x` into `next`, then the two swap: the row of
+    // the step's start is written from `x` after the step, with no copy.
+    let mut next = vec![0.0; dim];
     let h = options.step;
+    let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64]| {
+        let start = data.len();
+        data.resize(start + width, 0.0);
+        let row = &mut data[start..];
+        write_row(f, t, x, dx, row);
+        check_range(row, n, &options.range).map_err(|e| e.diverged(method, f))
+    };
     for k in 0..steps {
         let t = k as f64 * h;
-        start.copy_from_slice(&x);
-        rk4.step(formulation, t, &mut x, h).map_err(fail(t))?;
+        rk4.step_to(formulation, t, &x, &mut next, h).map_err(fail(t))?;
         // k1 of the step is the derivative at the row's state.
-        write_row(formulation, t, &start, rk4.start_derivative(), &mut row);
-        check_range(&row, n, &options.range).map_err(|e| e.diverged(method, formulation))?;
-        data.extend_from_slice(&row);
+        record(formulation, t, &x, rk4.start_derivative())?;
+        std::mem::swap(&mut x, &mut next);
     }
     // The last row's accelerations need one more evaluation.
     let t_end = steps as f64 * h;
-    let mut dx = vec![0.0; dim];
-    formulation.derivative(t_end, &x, &mut dx).map_err(fail(t_end))?;
-    write_row(formulation, t_end, &x, &dx, &mut row);
-    check_range(&row, n, &options.range).map_err(|e| e.diverged(method, formulation))?;
-    data.extend_from_slice(&row);
+    formulation.derivative(t_end, &x, &mut next).map_err(fail(t_end))?;
+    record(formulation, t_end, &x, &next)?;
     let wall_time = started.elapsed();
 
     Ok(Trajectory {
