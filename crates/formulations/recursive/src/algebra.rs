@@ -36,6 +36,17 @@ pub trait Algebra {
     fn apply_motion(inertia: &Self::Inertia, s: &Self::Motion) -> Self::Vector;
     /// `Sᵀ f` (a force's component along a joint's freedom).
     fn power(s: &Self::Motion, f: &Self::Vector) -> f64;
+    /// `I c` for a joint's velocity product `c` (an algebra whose velocity
+    /// products have structural zeros skips them).
+    #[inline]
+    fn apply_product(inertia: &Self::Inertia, c: &Self::Vector) -> Self::Vector {
+        Self::apply(inertia, c)
+    }
+    /// `a += c` for a joint's velocity product `c`.
+    #[inline]
+    fn add_product(a: &mut Self::Vector, c: &Self::Vector) {
+        *a += *c;
+    }
     /// `S q̇`.
     fn along(s: &Self::Motion, rate: f64) -> Self::Vector;
     /// `I ← I - u uᵀ / d`.
@@ -127,6 +138,18 @@ impl Algebra for Planar {
             i.xy * x.x + i.yy * x.y + i.yz * x.z,
             i.xz * x.x + i.yz * x.y + i.zz * x.z,
         )
+    }
+    /// A planar joint's velocity product `c_i` has no angular part
+    /// (`PlanarJoints::joint` builds it so), so its third column of `I` is
+    /// not multiplied by the zero.
+    #[inline]
+    fn apply_product(i: &PlanarInertia, c: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(i.xx * c.x + i.xy * c.y, i.xy * c.x + i.yy * c.y, i.xz * c.x + i.yz * c.y)
+    }
+    #[inline]
+    fn add_product(a: &mut Vector3<f64>, c: &Vector3<f64>) {
+        a.x += c.x;
+        a.y += c.y;
     }
     #[inline]
     fn apply_motion(i: &PlanarInertia, s: &PlanarMotion) -> Vector3<f64> {

@@ -16,7 +16,8 @@ pub(crate) trait Joints<A: Algebra> {
 pub(crate) struct JointTerms<A: Algebra> {
     /// `S_i`: the joint's motion per unit rate.
     pub(crate) motion: A::Motion,
-    /// `c_i`: the joint's velocity-product acceleration.
+    /// `c_i`: the joint's velocity-product acceleration (no angular part in
+    /// the plane: [`Algebra::apply_product`] relies on it).
     pub(crate) velocity_product: A::Vector,
     /// `r_{p,i}`: from the parent's origin to the body's.
     pub(crate) offset: A::Offset,
@@ -91,7 +92,7 @@ impl<A: Algebra> Passes<A> {
             let mut inertia = link.inertia;
             A::remove(&mut inertia, &u, d_inv);
             let mut passed = link.bias;
-            passed += A::apply(&inertia, &c);
+            passed += A::apply_product(&inertia, &c);
             passed += u * (effort * d_inv);
             (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
             let parent = &mut head[link.parent];
@@ -111,7 +112,7 @@ impl<A: Algebra> Passes<A> {
             let link = &mut tail[0];
             let joint = joints.joint(i);
             let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
-            a += joint.velocity_product;
+            A::add_product(&mut a, &joint.velocity_product);
             let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
             a += A::along(&joint.motion, qdd_i);
             link.acceleration = a;
