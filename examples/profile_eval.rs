@@ -33,9 +33,7 @@ fn evaluate<F: Formulation>(mut f: F, count: usize) -> f64 {
 fn evaluate_hand_coded(count: usize) -> f64 {
     let model = vehsim::paper_vehicle();
     let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
-    let mut x = [0.0; 10];
-    x[..5].copy_from_slice(&eq.q);
-    x[5..].copy_from_slice(&v);
+    let mut x = vehsim_suite::hand_coded::state(&eq.q, &v);
     x[1] += 0.01;
     let mut dx = [0.0; 10];
     let mut sum = 0.0;

@@ -107,6 +107,18 @@ pub fn derivative(x: &[f64; 10], dx: &mut [f64; 10]) {
     }
 }
 
+/// The state `[q, q̇]` of [`derivative`] from the five positions `q` and
+/// rates `v` (in the model's coordinate order).
+///
+/// # Panics
+/// If `q` or `v` does not hold five numbers.
+pub fn state(q: &[f64], v: &[f64]) -> [f64; 10] {
+    let mut x = [0.0; 10];
+    x[..5].copy_from_slice(q);
+    x[5..].copy_from_slice(v);
+    x
+}
+
 /// [`derivative`] as an [`OdeSystem`] of dimension 10, for the RK4 loop of
 /// the full-run benchmark.
 #[derive(Debug, Clone, Copy, Default)]
@@ -133,9 +145,7 @@ impl OdeSystem for HandCoded {
 /// formula's full run is compared against: the same integrator, no
 /// recording.
 pub fn run(q0: &[f64], v0: &[f64], steps: usize, h: f64) -> [f64; 10] {
-    let mut x = [0.0; 10];
-    x[..5].copy_from_slice(q0);
-    x[5..].copy_from_slice(v0);
+    let mut x = state(q0, v0);
     let mut rk4 = Rk4::new(10);
     for k in 0..steps {
         let Ok(()) = rk4.step(&mut HandCoded, k as f64 * h, &mut x, h);

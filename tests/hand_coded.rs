@@ -12,9 +12,7 @@ fn hand_coded_reference_equals_the_recursive_formula() {
         (3.6, 0.05, -0.02, -0.5),
         (4.2, -0.03, 0.03, 1.0),
     ] {
-        let mut x = [0.0; 10];
-        x[..5].copy_from_slice(&eq.q);
-        x[5..].copy_from_slice(&v);
+        let mut x = vehsim_suite::hand_coded::state(&eq.q, &v);
         x[0] += dx_b;
         x[1] += dy;
         x[2] += dtheta;

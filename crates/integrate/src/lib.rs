@@ -188,7 +188,7 @@ impl Rk4 {
         let sixth = h / 6.0;
         let (k1, k2, k3, k4) = self.slopes(x.len());
         for i in 0..x.len() {
-            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            x[i] += increment(sixth, k1[i], k2[i], k3[i], k4[i]);
         }
         system.project(t + h, x)
     }
@@ -218,7 +218,7 @@ impl Rk4 {
         let (k1, k2, k3, k4) = self.slopes(x.len());
         let next = &mut next[..x.len()];
         for i in 0..x.len() {
-            next[i] = x[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            next[i] = x[i] + increment(sixth, k1[i], k2[i], k3[i], k4[i]);
         }
         system.project(t + h, next)
     }
@@ -255,6 +255,13 @@ impl Rk4 {
     pub fn start_derivative(&self) -> &[f64] {
         &self.k1
     }
+}
+
+/// RK4's increment of one component: `h/6 (k1 + 2 k2 + 2 k3 + k4)`,
+/// with `sixth = h/6`.
+#[inline]
+fn increment(sixth: f64, k1: f64, k2: f64, k3: f64, k4: f64) -> f64 {
+    sixth * (k1 + 2.0 * (k2 + k3) + k4)
 }
 
 /// `out = x + a y`.
