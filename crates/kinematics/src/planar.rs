@@ -78,6 +78,8 @@ struct PlanarLink {
     axis: Vector2<f64>,
     /// `ρ_i`: the mass centre from the body's origin.
     mass_centre: Vector2<f64>,
+    /// `ρ_i = 0`: the offset stays zero and is never rotated.
+    centred: bool,
 }
 
 /// Pose and motion of one body of a planar tree.
@@ -140,7 +142,9 @@ impl PlanarTree {
                     attachment: Vector2::zeros(),
                     axis: Vector2::zeros(),
                     mass_centre: planar(f.rotation * tree.mass_centre(i)),
+                    centred: false,
                 };
+                link.centred = link.mass_centre == Vector2::zeros();
                 if let Some(p) = tree.topology().parent(i) {
                     link.parent = p;
                     link.kind = tree.joint(i).kind;
@@ -212,7 +216,7 @@ impl PlanarTree {
             origin: Vector2::new(q[0], q[1]),
             axis: Vector2::zeros(),
             from_parent: Vector2::zeros(),
-            mass_centre_offset: rotate(cos, sin, &self.links[0].mass_centre),
+            mass_centre_offset: self.links[0].mass_centre_offset(cos, sin),
             omega: v[2],
             velocity: Vector2::new(v[0], v[1]),
             bias: Vector2::zeros(),
@@ -292,6 +296,12 @@ impl PlanarTree {
 }
 
 impl PlanarLink {
+    /// `A(θ) ρ`: no rotation of a zero offset.
+    #[inline]
+    fn mass_centre_offset(&self, cos: f64, sin: f64) -> Vector2<f64> {
+        if self.centred { Vector2::zeros() } else { rotate(cos, sin, &self.mass_centre) }
+    }
+
     /// The body's pose, motion and velocity-product acceleration from its
     /// parent's `p` and its joint variable `q` and rate `qd`.
     #[inline]
@@ -318,6 +328,6 @@ impl PlanarLink {
             }
         }
         b.origin = p.origin + b.from_parent;
-        b.mass_centre_offset = rotate(b.cos, b.sin, &self.mass_centre);
+        b.mass_centre_offset = self.mass_centre_offset(b.cos, b.sin);
     }
 }

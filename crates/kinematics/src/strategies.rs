@@ -45,7 +45,7 @@ fn vector(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
 
 /// A random planar tree: a planar basebody, revolute axes along Z and
 /// translational axes in the X-Y plane, joint points and mass centres
-/// anywhere within ±1 m.
+/// anywhere within ±1 m (some mass centres at their body's origin).
 pub fn planar_tree(max_bodies: usize) -> impl Strategy<Value = KinematicTree> {
     parents(max_bodies).prop_flat_map(|parents| {
         let n = parents.len();
@@ -57,7 +57,8 @@ pub fn planar_tree(max_bodies: usize) -> impl Strategy<Value = KinematicTree> {
             };
             ReferenceJoint { kind, point, axis }
         });
-        (prop::collection::vec(joint, n), prop::collection::vec(vector(1.0), n)).prop_map(
+        let mass_centre = prop_oneof![Just(Vector3::zeros()), vector(1.0)];
+        (prop::collection::vec(joint, n), prop::collection::vec(mass_centre, n)).prop_map(
             move |(joints, mass_centres)| {
                 KinematicTree::from_reference_geometry(
                     topology_of(&parents),

@@ -34,7 +34,13 @@ struct RandomBody {
 fn random_body() -> impl Strategy<Value = RandomBody> {
     (
         (1.0..200.0f64, 0.05..20.0f64, any::<bool>()),
-        ([-1.5..1.5f64, -1.0..0.5f64], -3.1..3.1f64, [-0.5..0.5f64, -0.5..0.5f64]),
+        // Some bodies have their mass centre at their origin (the
+        // formulations skip the offset terms of those).
+        (
+            [-1.5..1.5f64, -1.0..0.5f64],
+            -3.1..3.1f64,
+            prop_oneof![Just([0.0, 0.0]), [-0.5..0.5f64, -0.5..0.5f64]],
+        ),
         prop::option::of((1e3..1e5f64, -0.3..0.3f64, prop::option::of(0.05..0.3f64))),
         prop::option::of((0.0..3e3f64, 0.0..5e3f64)),
         any::<bool>(),

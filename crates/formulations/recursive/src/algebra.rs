@@ -91,6 +91,13 @@ pub struct PlanarInertia {
 }
 
 impl PlanarInertia {
+    /// The rigid body of mass `m` and moment of inertia `j` about its
+    /// origin, which is its mass centre: `diag(m, m, j)`.
+    #[inline]
+    pub fn centred(m: f64, j: f64) -> Self {
+        Self { xx: m, xy: 0.0, xz: 0.0, yy: m, yz: 0.0, zz: j }
+    }
+
     /// The rigid body of mass `m`, moment of inertia `j` about its mass
     /// centre, mass centre `rho` from the origin:
     /// `[m 0 -m ρ_y; 0 m m ρ_x; -m ρ_y m ρ_x j + m |ρ|²]`.

@@ -141,20 +141,27 @@ impl PlanarEngine {
         model.applied_forces(&motions, &q[3..], &v[3..], applied);
         // Each body's rigid inertia about its origin, and its velocity
         // products (-m ω² ρ, no moment about the origin) minus the applied
-        // wrench taken about the origin.
+        // wrench taken about the origin. A body whose origin is its mass
+        // centre (ρ = 0, the kinematics writes it exactly) has no offset
+        // terms to compute.
         let bodies = self.state.iter().zip(model.bodies()).zip(&self.inertia);
         for ((link, ((b, body), &j)), w) in
             self.passes.links.iter_mut().zip(bodies).zip(&applied.bodies)
         {
             let rho = b.mass_centre_offset;
-            link.inertia = PlanarInertia::rigid(body.mass, j, &rho);
             let f = Vector2::new(w.force.x, w.force.y);
-            let centripetal = -rho * (body.mass * b.omega * b.omega);
-            link.bias = Vector3::new(
-                centripetal.x - f.x,
-                centripetal.y - f.y,
-                -(w.moment.z + cross(&rho, &f)),
-            );
+            if rho == Vector2::zeros() {
+                link.inertia = PlanarInertia::centred(body.mass, j);
+                link.bias = Vector3::new(-f.x, -f.y, -w.moment.z);
+            } else {
+                link.inertia = PlanarInertia::rigid(body.mass, j, &rho);
+                let centripetal = -rho * (body.mass * b.omega * b.omega);
+                link.bias = Vector3::new(
+                    centripetal.x - f.x,
+                    centripetal.y - f.y,
+                    -(w.moment.z + cross(&rho, &f)),
+                );
+            }
         }
         let joints = PlanarJoints { tree: &self.tree, state: &self.state };
         self.passes.inward(&joints, &applied.joints)?;
