@@ -433,12 +433,13 @@ pub fn run<F: Formulation>(
     // the step's start is written from `x` after the step, with no copy.
     let mut next = vec![0.0; dim];
     let h = options.step;
+    let bounds = RowBounds::new(&options.range, n);
     let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64]| {
         let start = data.len();
         data.resize(start + width, 0.0);
         let row = &mut data[start..];
         write_row(f, t, x, dx, row);
-        check_range(row, n, &options.range).map_err(|e| e.diverged(method, f))
+        bounds.check(row).map_err(|e| e.diverged(method, f))
     };
     for k in 0..steps {
         let t = k as f64 * h;
@@ -491,29 +492,38 @@ impl OutOfRange {
 }
 
 /// Checks the `q, q̇, q̈` of one row against `range` (a NaN fails too).
-fn check_range(row: &[f64], n: usize, range: &PhysicalRange) -> Result<(), OutOfRange> {
-    let bounds = [range.position, range.velocity, range.acceleration];
-    let values = &row[1..1 + 3 * n];
-    // One quick pass per block on the way (the comparison is false for
-    // NaN); the search for the culprit only once one is out.
-    let (q, rest) = values.split_at(n);
-    let (v, a) = rest.split_at(n);
-    let within = |block: &[f64], bound: f64| block.iter().all(|x| x.abs() <= bound);
-    if within(q, range.position) && within(v, range.velocity) && within(a, range.acceleration) {
-        return Ok(());
+/// The bound of each of a row's `q, q̇, q̈` columns, laid out once per run
+/// so that the check of a row is one branch-free pass over two slices.
+struct RowBounds {
+    n: usize,
+    bounds: Vec<f64>,
+}
+
+impl RowBounds {
+    /// `range` for `n` coordinates: `n` position bounds, `n` velocity
+    /// bounds, `n` acceleration bounds.
+    fn new(range: &PhysicalRange, n: usize) -> Self {
+        let blocks = [range.position, range.velocity, range.acceleration];
+        Self { n, bounds: blocks.iter().flat_map(|&b| std::iter::repeat_n(b, n)).collect() }
     }
-    let k = values
-        .iter()
-        .enumerate()
-        .position(|(k, v)| v.is_nan() || v.abs() > bounds[k / n])
-        .unwrap_or(0);
-    Err(OutOfRange {
-        time: row[0],
-        block: k / n,
-        coordinate: k % n,
-        value: values[k],
-        bound: bounds[k / n],
-    })
+
+    /// Checks the `q, q̇, q̈` of one row (a NaN fails too: its comparison
+    /// is false); the culprit is searched for only once one is out.
+    fn check(&self, row: &[f64]) -> Result<(), OutOfRange> {
+        let values = &row[1..1 + self.bounds.len()];
+        let within = |(x, bound): (&f64, &f64)| x.abs() <= *bound;
+        if values.iter().zip(&self.bounds).fold(true, |ok, pair| ok & within(pair)) {
+            return Ok(());
+        }
+        let k = values.iter().zip(&self.bounds).position(|pair| !within(pair)).unwrap_or(0);
+        Err(OutOfRange {
+            time: row[0],
+            block: k / self.n,
+            coordinate: k % self.n,
+            value: values[k],
+            bound: self.bounds[k],
+        })
+    }
 }
 
 /// Writes one output row: `t`, then `q, q̇, q̈` read out of the state `x`
@@ -582,16 +592,20 @@ mod tests {
 
     #[test]
     fn rows_out_of_range_name_the_column() {
-        let range = PhysicalRange::default();
+        let bounds = RowBounds::new(&PhysicalRange::default(), 2);
         let row = [0.5, 1.0, 2.0, 0.1, 0.2, 3.0, 4.0];
-        assert!(check_range(&row, 2, &range).is_ok());
+        assert!(bounds.check(&row).is_ok());
         let mut fast = row;
         fast[4] = -2e3; // the second coordinate's rate
-        let e = check_range(&fast, 2, &range).unwrap_err();
+        let e = bounds.check(&fast).unwrap_err();
         assert_eq!((e.block, e.coordinate, e.value, e.bound), (1, 1, -2e3, 1e3));
+        let mut far = row;
+        far[1] = 2e6; // the first coordinate
+        let e = bounds.check(&far).unwrap_err();
+        assert_eq!((e.block, e.coordinate, e.value, e.bound), (0, 0, 2e6, 1e6));
         let mut nan = row;
         nan[6] = f64::NAN;
-        let e = check_range(&nan, 2, &range).unwrap_err();
+        let e = bounds.check(&nan).unwrap_err();
         assert_eq!((e.block, e.coordinate, e.time), (2, 1, 0.5));
     }
 
