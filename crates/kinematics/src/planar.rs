@@ -135,16 +135,16 @@ impl PlanarTree {
         let links = (0..tree.len())
             .map(|i| {
                 let f = &frames[i];
+                let mass_centre = planar(f.rotation * tree.mass_centre(i));
                 let mut link = PlanarLink {
                     parent: 0,
                     kind: JointKind::Revolute,
                     sign: 1.0,
                     attachment: Vector2::zeros(),
                     axis: Vector2::zeros(),
-                    mass_centre: planar(f.rotation * tree.mass_centre(i)),
-                    centred: false,
+                    mass_centre,
+                    centred: mass_centre == Vector2::zeros(),
                 };
-                link.centred = link.mass_centre == Vector2::zeros();
                 if let Some(p) = tree.topology().parent(i) {
                     link.parent = p;
                     link.kind = tree.joint(i).kind;

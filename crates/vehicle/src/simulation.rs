@@ -491,7 +491,6 @@ impl OutOfRange {
     }
 }
 
-/// Checks the `q, q̇, q̈` of one row against `range` (a NaN fails too).
 /// The bound of each of a row's `q, q̇, q̈` columns, laid out once per run
 /// so that the check of a row is one branch-free pass over two slices.
 struct RowBounds {
