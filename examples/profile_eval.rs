@@ -8,6 +8,12 @@
 //! instead (`vehsim::simulate`: equilibrium, 4000 RK4 steps, recording), for
 //! what a run spends outside the evaluations; `run hand-coded` the
 //! full-run benchmark's loop of the hand-coded equations.
+//!
+//! `profile_eval ratio METHOD ROUNDS COUNT` times `COUNT` runs of `METHOD`
+//! and `COUNT` runs of the hand-coded loop in turn, `ROUNDS` times in one
+//! process, and prints each round's ratio and their median: the full-run
+//! target of issue 6 measured so that a slow phase of the machine lands on
+//! both sides of a round.
 
 use std::sync::Arc;
 
@@ -88,8 +94,46 @@ fn run_hand_coded(count: usize) -> f64 {
     sum
 }
 
+/// Seconds per run of `f`, over `count` runs.
+fn per_run(count: usize, f: impl FnOnce(usize) -> f64) -> f64 {
+    let started = std::time::Instant::now();
+    std::hint::black_box(f(count));
+    started.elapsed().as_secs_f64() / count as f64
+}
+
+/// `rounds` rounds of `count` runs of `method`, then `count` runs of the
+/// hand-coded loop; prints each round and the median ratio.
+fn ratio(method: Method, rounds: usize, count: usize) {
+    let mut ratios = Vec::with_capacity(rounds);
+    for round in 1..=rounds {
+        let generic = per_run(count, |n| run_method(method, n));
+        let hand = per_run(count, run_hand_coded);
+        ratios.push(generic / hand);
+        println!(
+            "round {round}: {method} {:.3} ms, hand-coded {:.3} ms, ratio {:.3}",
+            generic * 1e3,
+            hand * 1e3,
+            generic / hand
+        );
+    }
+    ratios.sort_by(f64::total_cmp);
+    let (min, max) = (ratios[0], ratios[rounds - 1]);
+    println!(
+        "{method} / hand-coded per full run: median {:.3} (min {min:.3}, max {max:.3}, {rounds} rounds of {count} runs)",
+        ratios[rounds / 2]
+    );
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().is_some_and(|a| a == "ratio") {
+        let method = args.get(1).map_or(Method::Recursive, |s| s.parse().expect("method"));
+        let number =
+            |k: usize, default| args.get(k).map_or(default, |s| s.parse().expect("number"));
+        let (rounds, count) = (number(2, 9).max(1), number(3, 20).max(1));
+        ratio(method, rounds, count);
+        return;
+    }
     let runs = args.first().is_some_and(|a| a == "run");
     if runs {
         args.remove(0);
