@@ -66,6 +66,7 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), SingularMatrix> 
         }
         let d = column[0];
         if d.is_nan() || d <= 0.0 {
+            std::hint::cold_path();
             return Err(SingularMatrix { pivot: j });
         }
         let d = d.sqrt();
@@ -113,6 +114,7 @@ pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), 
         pivots[k] = p;
         let pivot = column[p];
         if pivot == 0.0 || !pivot.is_finite() {
+            std::hint::cold_path();
             return Err(SingularMatrix { pivot: k });
         }
         if p != k {
@@ -278,6 +280,7 @@ impl BranchFactor {
         for k in (0..n).rev() {
             let d = h[k * n + k];
             if d.is_nan() || d <= 0.0 {
+                std::hint::cold_path();
                 return Err(SingularMatrix { pivot: k });
             }
             let mut i = self.parent[k];

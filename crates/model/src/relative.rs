@@ -53,6 +53,7 @@ pub fn complete_derivative(
     let (dq, dv) = rate.split_at_mut(nq);
     // `a * 0` is 0 for a finite `a` and NaN otherwise: one branch for all.
     if dv.iter().fold(0.0, |probe, a| probe + a * 0.0) != 0.0 {
+        std::hint::cold_path();
         return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
     }
     model.tree().configuration_rate(q, v, dq);

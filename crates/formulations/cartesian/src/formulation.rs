@@ -258,6 +258,7 @@ impl Cartesian {
             self.body_rhs[j.child] += on_child;
         }
         if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+            std::hint::cold_path();
             return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
         }
         for (i, a) in self.body_rhs.iter().enumerate() {
@@ -373,6 +374,7 @@ impl OdeSystem for Cartesian {
         };
         let violation = phi.max(phi_dot);
         if limit > 0.0 && (violation.is_nan() || violation > limit) {
+            std::hint::cold_path();
             return Err(DynamicsError::ConstraintViolation { violation, tolerance: limit });
         }
         Ok(())

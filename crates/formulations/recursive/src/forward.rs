@@ -275,17 +275,20 @@ pub(crate) fn net_wrench(
 fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
     let d0 = k.xx;
     if d0.is_nan() || d0 <= 0.0 {
+        std::hint::cold_path();
         return None;
     }
     let l10 = k.xy / d0;
     let l20 = k.xz / d0;
     let d1 = k.yy - l10 * k.xy;
     if d1.is_nan() || d1 <= 0.0 {
+        std::hint::cold_path();
         return None;
     }
     let l21 = (k.yz - l20 * k.xy) / d1;
     let d2 = k.zz - l20 * k.xz - l21 * l21 * d1;
     if d2.is_nan() || d2 <= 0.0 {
+        std::hint::cold_path();
         return None;
     }
     let y1 = b.y - l10 * b.x;

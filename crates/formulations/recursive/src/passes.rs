@@ -82,6 +82,7 @@ impl<A: Algebra> Passes<A> {
             let u = A::apply_motion(&link.inertia, &s);
             let d = A::power(&s, &u);
             if d.is_nan() || d <= 0.0 {
+                std::hint::cold_path();
                 return Err(DynamicsError::Singular { matrix: "articulated inertia of a joint" });
             }
             let d_inv = 1.0 / d;

@@ -279,6 +279,7 @@ impl Superelement {
         let mut rhs = rhs_b;
         for t in &self.terms {
             if t.mass.is_nan() || t.mass <= 0.0 {
+                std::hint::cold_path();
                 return Err(DynamicsError::Singular { matrix: "superelement mass" });
             }
             condensed -= t.coupling * t.coupling.transpose() / t.mass;
