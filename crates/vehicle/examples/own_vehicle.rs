@@ -6,9 +6,9 @@
 //! cargo run --release -p vehsim --example own_vehicle
 //! ```
 //!
-//! The same file works from the command line: save `TRUCK` as
-//! `truck.toml`, then `vehsim model check truck.toml` and
-//! `vehsim compare --model truck.toml`.
+//! The same file works from the command line:
+//! `vehsim model check models/three-axle-truck.toml` and
+//! `vehsim compare --model models/three-axle-truck.toml`.
 
 use std::error::Error;
 use std::path::Path;
@@ -17,130 +17,8 @@ use std::sync::Arc;
 use vehsim::model::Model;
 use vehsim::{Method, RunOptions, simulate};
 
-/// A chassis on three translational struts (geometry in the chassis frame,
-/// origin at its mass centre; every joint variable zero in this pose).
-const TRUCK: &str = r#"
-name = "three-axle-truck"
-description = "A chassis on three wheel assemblies, over the paper's bump"
-gravity = 9.81
-
-[[bodies]]
-name = "chassis"
-basebody = true
-mass = 4500.0
-inertia = 32000.0
-
-[[bodies]]
-name = "front_wheel"
-mass = 180.0
-inertia = 2.4
-
-[[bodies]]
-name = "middle_wheel"
-mass = 180.0
-inertia = 2.4
-
-[[bodies]]
-name = "rear_wheel"
-mass = 180.0
-inertia = 2.4
-
-[[joints]]
-name = "front_strut"
-kind = "translational"
-parent = "chassis"
-child = "front_wheel"
-point = [2.4, -0.3]
-axis = [0.0, -1.0]
-
-[[joints]]
-name = "middle_strut"
-kind = "translational"
-parent = "chassis"
-child = "middle_wheel"
-point = [-0.8, -0.3]
-axis = [0.0, -1.0]
-
-[[joints]]
-name = "rear_strut"
-kind = "translational"
-parent = "chassis"
-child = "rear_wheel"
-point = [-2.2, -0.3]
-axis = [0.0, -1.0]
-
-[[springs]]
-name = "front_spring"
-joint = "front_strut"
-stiffness = 4.0e5
-free_length = 0.5
-knee = 0.15
-stiffness_ratio = 3.0
-
-[[springs]]
-name = "middle_spring"
-joint = "middle_strut"
-stiffness = 4.0e5
-free_length = 0.5
-
-[[springs]]
-name = "rear_spring"
-joint = "rear_strut"
-stiffness = 4.0e5
-free_length = 0.5
-
-[[dampers]]
-name = "front_damper"
-joint = "front_strut"
-rebound = 4000.0
-compression = 12000.0
-
-[[dampers]]
-name = "middle_damper"
-joint = "middle_strut"
-rebound = 4000.0
-compression = 12000.0
-
-[[dampers]]
-name = "rear_damper"
-joint = "rear_strut"
-rebound = 4000.0
-compression = 12000.0
-
-[[tires]]
-name = "front_tire"
-body = "front_wheel"
-radius = 0.55
-stiffness = 8.0e5
-damping = 1500.0
-
-[[tires]]
-name = "middle_tire"
-body = "middle_wheel"
-radius = 0.55
-stiffness = 8.0e5
-damping = 1500.0
-
-[[tires]]
-name = "rear_tire"
-body = "rear_wheel"
-radius = 0.55
-stiffness = 8.0e5
-damping = 1500.0
-
-[road]
-kind = "bump"
-height = 0.1
-length = 1.2
-start = 3.2
-
-[run]
-speed = 4.0
-start_x = 0.0
-step = 0.001
-end_time = 3.0
-integrator = "rk4"
-"#;
+/// The model file, as a user would write it: `models/three-axle-truck.toml`.
+const TRUCK: &str = include_str!("../models/three-axle-truck.toml");
 
 fn main() -> Result<(), Box<dyn Error>> {
     // Parse and validate: topology, parameters, force elements, road.

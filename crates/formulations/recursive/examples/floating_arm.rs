@@ -20,63 +20,9 @@ use vehsim_integrate::{OdeSystem, Rk4};
 use vehsim_model::Model;
 use vehsim_recursive::Recursive;
 
-/// A 20 kg base with a shoulder and an elbow, torsion springs on both.
-const ARM: &str = r#"
-name = "floating-arm"
-gravity = 9.81
-
-[[bodies]]
-name = "base"
-basebody = true
-mass = 20.0
-inertia = 0.8
-
-[[bodies]]
-name = "upper_arm"
-mass = 3.0
-inertia = 0.06
-mass_centre = [0.45, 0.1]
-
-[[bodies]]
-name = "forearm"
-mass = 2.0
-inertia = 0.03
-mass_centre = [1.05, 0.1]
-
-[[joints]]
-name = "shoulder"
-kind = "revolute"
-parent = "base"
-child = "upper_arm"
-point = [0.2, 0.1]
-
-[[joints]]
-name = "elbow"
-kind = "revolute"
-parent = "upper_arm"
-child = "forearm"
-point = [0.7, 0.1]
-
-[[springs]]
-name = "shoulder_spring"
-joint = "shoulder"
-stiffness = 120.0
-free_length = 0.0
-
-[[springs]]
-name = "elbow_spring"
-joint = "elbow"
-stiffness = 60.0
-free_length = 0.0
-
-[road]
-kind = "flat"
-
-[run]
-speed = 0.0
-step = 0.001
-end_time = 2.0
-"#;
+/// The model file: a 20 kg base with a shoulder and an elbow, torsion
+/// springs on both.
+const ARM: &str = include_str!("floating-arm.toml");
 
 fn main() -> Result<(), Box<dyn Error>> {
     let model = Model::from_toml(ARM, Path::new("."))?;
