@@ -17,7 +17,7 @@
 
 use std::sync::Arc;
 
-use vehsim::model::Formulation;
+use vehsim::model::{Formulation, Model};
 use vehsim::{Method, RunOptions, simulate};
 
 fn evaluate<F: Formulation>(mut f: F, count: usize) -> f64 {
@@ -68,30 +68,45 @@ fn evaluate_method(method: Method, count: usize) -> f64 {
     }
 }
 
-/// `count` whole runs of the spec with `method`.
-fn run_method(method: Method, count: usize) -> f64 {
-    let model = Arc::new(vehsim::paper_vehicle());
-    let options = RunOptions::from_model(&model);
-    let mut sum = 0.0;
-    for _ in 0..count {
-        let run = simulate(&model, method, &options).expect("run");
-        sum += run.row(run.len() - 1)[1];
-    }
-    sum
+/// The paper vehicle and its run settings, read once, outside any timing.
+struct Spec {
+    model: Arc<Model>,
+    options: RunOptions,
+    /// The static equilibrium's positions and the start rates.
+    q0: Vec<f64>,
+    v0: Vec<f64>,
 }
 
-/// `count` runs of the hand-coded equations in the full-run benchmark's
-/// RK4 loop (no equilibrium, no recording).
-fn run_hand_coded(count: usize) -> f64 {
-    let model = vehsim::paper_vehicle();
-    let options = RunOptions::from_model(&model);
-    let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
-    let mut sum = 0.0;
-    for _ in 0..count {
-        let x = vehsim_suite::hand_coded::run(&eq.q, &v, options.steps(), options.step);
-        sum += std::hint::black_box(x)[1];
+impl Spec {
+    fn new() -> Self {
+        let model = Arc::new(vehsim::paper_vehicle());
+        let options = RunOptions::from_model(&model);
+        let (eq, v0) = vehsim::initial_state(&model).expect("equilibrium");
+        Self { model, options, q0: eq.q, v0 }
     }
-    sum
+
+    /// `count` whole runs with `method` (each finds its equilibrium, as
+    /// `vehsim::simulate` does).
+    fn run_method(&self, method: Method, count: usize) -> f64 {
+        let mut sum = 0.0;
+        for _ in 0..count {
+            let run = simulate(&self.model, method, &self.options).expect("run");
+            sum += run.row(run.len() - 1)[1];
+        }
+        sum
+    }
+
+    /// `count` runs of the hand-coded equations in the full-run benchmark's
+    /// RK4 loop (no equilibrium, no recording).
+    fn run_hand_coded(&self, count: usize) -> f64 {
+        let (steps, h) = (self.options.steps(), self.options.step);
+        let mut sum = 0.0;
+        for _ in 0..count {
+            let x = vehsim_suite::hand_coded::run(&self.q0, &self.v0, steps, h);
+            sum += std::hint::black_box(x)[1];
+        }
+        sum
+    }
 }
 
 /// Seconds per run of `f`, over `count` runs.
@@ -104,10 +119,11 @@ fn per_run(count: usize, f: impl FnOnce(usize) -> f64) -> f64 {
 /// `rounds` rounds of `count` runs of `method`, then `count` runs of the
 /// hand-coded loop; prints each round and the median ratio.
 fn ratio(method: Method, rounds: usize, count: usize) {
+    let spec = Spec::new();
     let mut ratios = Vec::with_capacity(rounds);
     for round in 1..=rounds {
-        let generic = per_run(count, |n| run_method(method, n));
-        let hand = per_run(count, run_hand_coded);
+        let generic = per_run(count, |n| spec.run_method(method, n));
+        let hand = per_run(count, |n| spec.run_hand_coded(n));
         ratios.push(generic / hand);
         println!(
             "round {round}: {method} {:.3} ms, hand-coded {:.3} ms, ratio {:.3}",
@@ -141,11 +157,14 @@ fn main() {
     let name = args.first().cloned().unwrap_or_else(|| "recursive".into());
     let count: usize =
         args.get(1).map_or(if runs { 10 } else { 16_000 }, |s| s.parse().expect("count"));
+    let spec = runs.then(Spec::new);
     let started = std::time::Instant::now();
-    let sum = if runs && name == "hand-coded" {
-        run_hand_coded(count)
-    } else if runs {
-        run_method(name.parse().expect("method"), count)
+    let sum = if let Some(spec) = &spec {
+        if name == "hand-coded" {
+            spec.run_hand_coded(count)
+        } else {
+            spec.run_method(name.parse().expect("method"), count)
+        }
     } else if name == "hand-coded" {
         evaluate_hand_coded(count)
     } else {

@@ -494,7 +494,6 @@ impl OutOfRange {
 /// The bound of each of a row's `q, q̇, q̈` columns, laid out once per run
 /// so that the check of a row is one branch-free pass over two slices.
 struct RowBounds {
-    n: usize,
     bounds: Vec<f64>,
 }
 
@@ -503,7 +502,7 @@ impl RowBounds {
     /// bounds, `n` acceleration bounds.
     fn new(range: &PhysicalRange, n: usize) -> Self {
         let blocks = [range.position, range.velocity, range.acceleration];
-        Self { n, bounds: blocks.iter().flat_map(|&b| std::iter::repeat_n(b, n)).collect() }
+        Self { bounds: blocks.iter().flat_map(|&b| std::iter::repeat_n(b, n)).collect() }
     }
 
     /// Checks the `q, q̇, q̈` of one row (a NaN fails too: its comparison
@@ -515,10 +514,11 @@ impl RowBounds {
             return Ok(());
         }
         let k = values.iter().zip(&self.bounds).position(|pair| !within(pair)).unwrap_or(0);
+        let n = self.bounds.len() / 3;
         Err(OutOfRange {
             time: row[0],
-            block: k / self.n,
-            coordinate: k % self.n,
+            block: k / n,
+            coordinate: k % n,
             value: values[k],
             bound: self.bounds[k],
         })
