@@ -202,6 +202,10 @@ fn usage_errors_exit_with_2() {
             &["simulate", "--dt", "1e-9"],
             "4000000000 steps of 1e-9 s over 4 s is more than the 50000000",
         ),
+        (
+            &["simulate", "--t-end", "1e300"],
+            "1.00e303 steps of 0.001 s over 1e300 s is more than the 50000000",
+        ),
         (&["simulate", "--format", "xml"], "invalid value 'xml' for '--format <FORMAT>'"),
         (&["simulate", "--frobnicate"], "unexpected argument '--frobnicate'"),
         (
@@ -410,6 +414,15 @@ fn numerical_failures_stop_the_run_and_name_the_time_method_and_cause() {
     }
     let out = simulate_model(&dir, &feather, &[]);
     fails(&out, 1, "stability limit 0.00e0 s");
+    // A start beyond the physical range is named as such, not as a step
+    // too large.
+    let fast = edited("speed = 4.0", "speed = 1e200");
+    fails(
+        &simulate_model(&dir, &fast, &[]),
+        1,
+        "recursive diverged at t = 0 s: x_B_dot = 1.000e200 is beyond ±1e3; the run starts out of \
+         range: check the model's initial speed and its forces",
+    );
 }
 
 #[test]

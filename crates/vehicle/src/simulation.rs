@@ -143,7 +143,7 @@ impl RunOptions {
         if self.steps() > MAX_STEPS {
             return settings(format!(
                 "{} steps of {} s over {} s is more than the {MAX_STEPS} a run may take",
-                self.steps(),
+                step_count(self.end_time / self.step),
                 seconds(self.step),
                 seconds(self.end_time)
             ));
@@ -228,9 +228,9 @@ pub enum SimulationError {
     /// The state left the physical range (or went non-finite): the run
     /// diverged and was stopped.
     #[error(
-        "{method} diverged at t = {} s: {column} = {value:.3e} is beyond ±{bound:.0e}; \
-         the step is too large for the model or a force feeds energy in",
-        instant(.time)
+        "{method} diverged at t = {} s: {column} = {value:.3e} is beyond ±{bound:.0e}; {}",
+        instant(.time),
+        divergence_cause(.time)
     )]
     Diverged {
         /// The method.
@@ -362,6 +362,23 @@ pub fn simulate(
 /// `0.7`, not `0.7000000000000001`.
 fn instant(time: &f64) -> f64 {
     (time * 1e9).round() / 1e9
+}
+
+/// What a divergence at `time` points to: at the start, the initial state
+/// itself (the model's speed, or forces far out of balance); later, the
+/// step or a force element.
+fn divergence_cause(time: &f64) -> &'static str {
+    if *time == 0.0 {
+        "the run starts out of range: check the model's initial speed and its forces"
+    } else {
+        "the step is too large for the model or a force feeds energy in"
+    }
+}
+
+/// A step count as a whole number up to 10^15, beyond in exponent notation
+/// (a `usize` would saturate).
+fn step_count(n: f64) -> String {
+    if n < 1e15 { format!("{}", n.round()) } else { format!("{n:.2e}") }
 }
 
 /// A time as given, in plain notation from 1e-4 s to 1e7 s (`0.001`, not
@@ -556,6 +573,10 @@ mod tests {
         assert_eq!(three_digits(0.0), "0.00e0");
         assert_eq!(seconds(0.001), "0.001");
         assert_eq!(seconds(1e-9), "1e-9");
+        assert_eq!(step_count(4000.0), "4000");
+        assert_eq!(step_count(1e300), "1.00e300");
+        assert!(divergence_cause(&0.0).contains("starts out of range"));
+        assert!(divergence_cause(&0.5).contains("step is too large"));
     }
 
     #[test]
