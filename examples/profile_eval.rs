@@ -20,54 +20,6 @@ use std::sync::Arc;
 use vehsim::model::{Formulation, Model};
 use vehsim::{Method, RunOptions, simulate};
 
-fn evaluate<F: Formulation>(mut f: F, count: usize) -> f64 {
-    let model = vehsim::paper_vehicle();
-    let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
-    let mut x = vec![0.0; f.dimension()];
-    f.initial_state(&eq.q, &v, &mut x).expect("initial state");
-    x[1] += 0.01; // away from equilibrium
-    let mut dx = vec![0.0; x.len()];
-    let mut sum = 0.0;
-    for _ in 0..count {
-        f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
-        sum += dx[dx.len() - 1];
-    }
-    sum
-}
-
-/// The hand-coded reference at the state [`evaluate`] uses.
-fn evaluate_hand_coded(count: usize) -> f64 {
-    let model = vehsim::paper_vehicle();
-    let (eq, v) = vehsim::initial_state(&model).expect("equilibrium");
-    let mut x = vehsim_suite::hand_coded::state(&eq.q, &v);
-    x[1] += 0.01;
-    let mut dx = [0.0; 10];
-    let mut sum = 0.0;
-    for _ in 0..count {
-        vehsim_suite::hand_coded::derivative(std::hint::black_box(&x), &mut dx);
-        sum += dx[9];
-    }
-    sum
-}
-
-/// `count` evaluations of `method`'s equations of motion.
-fn evaluate_method(method: Method, count: usize) -> f64 {
-    let model = Arc::new(vehsim::paper_vehicle());
-    let options = RunOptions::from_model(&model);
-    match method {
-        Method::Recursive => evaluate(vehsim::recursive::Recursive::new(model), count),
-        Method::VelocityTransform => {
-            evaluate(vehsim::velocity_transform::VelocityTransform::new(model), count)
-        }
-        Method::Superelement => {
-            evaluate(vehsim::superelement::Superelement::new(model).unwrap(), count)
-        }
-        Method::Cartesian => {
-            evaluate(vehsim::cartesian::Cartesian::new(model, options.cartesian()).unwrap(), count)
-        }
-    }
-}
-
 /// The paper vehicle and its run settings, read once, outside any timing.
 struct Spec {
     model: Arc<Model>,
@@ -83,6 +35,55 @@ impl Spec {
         let options = RunOptions::from_model(&model);
         let (eq, v0) = vehsim::initial_state(&model).expect("equilibrium");
         Self { model, options, q0: eq.q, v0 }
+    }
+
+    /// The state the evaluations are timed at: the equilibrium, `y_B`
+    /// raised by 1 cm.
+    const RAISED: f64 = 0.01;
+
+    /// `count` evaluations of `f`'s equations of motion.
+    fn evaluate<F: Formulation>(&self, mut f: F, count: usize) -> f64 {
+        let mut x = vec![0.0; f.dimension()];
+        f.initial_state(&self.q0, &self.v0, &mut x).expect("initial state");
+        x[1] += Self::RAISED;
+        let mut dx = vec![0.0; x.len()];
+        let mut sum = 0.0;
+        for _ in 0..count {
+            f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
+            sum += dx[dx.len() - 1];
+        }
+        sum
+    }
+
+    /// `count` evaluations of `method`'s equations of motion.
+    fn evaluate_method(&self, method: Method, count: usize) -> f64 {
+        let model = self.model.clone();
+        match method {
+            Method::Recursive => self.evaluate(vehsim::recursive::Recursive::new(model), count),
+            Method::VelocityTransform => {
+                self.evaluate(vehsim::velocity_transform::VelocityTransform::new(model), count)
+            }
+            Method::Superelement => {
+                self.evaluate(vehsim::superelement::Superelement::new(model).unwrap(), count)
+            }
+            Method::Cartesian => self.evaluate(
+                vehsim::cartesian::Cartesian::new(model, self.options.cartesian()).unwrap(),
+                count,
+            ),
+        }
+    }
+
+    /// The hand-coded reference at the state [`evaluate`](Self::evaluate) uses.
+    fn evaluate_hand_coded(&self, count: usize) -> f64 {
+        let mut x = vehsim_suite::hand_coded::state(&self.q0, &self.v0);
+        x[1] += Self::RAISED;
+        let mut dx = [0.0; 10];
+        let mut sum = 0.0;
+        for _ in 0..count {
+            vehsim_suite::hand_coded::derivative(std::hint::black_box(&x), &mut dx);
+            sum += dx[9];
+        }
+        sum
     }
 
     /// `count` whole runs with `method` (each finds its equilibrium, as
@@ -157,18 +158,13 @@ fn main() {
     let name = args.first().cloned().unwrap_or_else(|| "recursive".into());
     let count: usize =
         args.get(1).map_or(if runs { 10 } else { 16_000 }, |s| s.parse().expect("count"));
-    let spec = runs.then(Spec::new);
+    let spec = Spec::new();
     let started = std::time::Instant::now();
-    let sum = if let Some(spec) = &spec {
-        if name == "hand-coded" {
-            spec.run_hand_coded(count)
-        } else {
-            spec.run_method(name.parse().expect("method"), count)
-        }
-    } else if name == "hand-coded" {
-        evaluate_hand_coded(count)
-    } else {
-        evaluate_method(name.parse().expect("method"), count)
+    let sum = match (runs, name.as_str()) {
+        (true, "hand-coded") => spec.run_hand_coded(count),
+        (true, _) => spec.run_method(name.parse().expect("method"), count),
+        (false, "hand-coded") => spec.evaluate_hand_coded(count),
+        (false, _) => spec.evaluate_method(name.parse().expect("method"), count),
     };
     let elapsed = started.elapsed();
     let what = if runs { "runs" } else { "evaluations" };
