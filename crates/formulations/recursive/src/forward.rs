@@ -268,35 +268,33 @@ pub(crate) fn net_wrench(
     Pair { linear: f, angular: n }
 }
 
-/// Solves the 3 × 3 symmetric positive definite `k x = b` by `L D Lᵀ`
-/// without square roots (`None` when a pivot is not positive): the planar
-/// basebody's equation, in a few dozen operations.
+/// Solves the 3 × 3 symmetric positive definite `k x = b` by its adjugate,
+/// `x = adj(k) b / det k` (`None` when `k` is not positive definite: a
+/// leading minor `k_xx`, `k_xx k_yy - k_xy²` or `det k` not positive).
+/// One division, off the chain of the right-hand side: the planar
+/// basebody's equation.
 #[inline]
 fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
-    let d0 = k.xx;
-    if d0.is_nan() || d0 <= 0.0 {
+    let PlanarInertia { xx, xy, xz, yy, yz, zz } = *k;
+    // The cofactors (symmetric).
+    let c_xx = yy * zz - yz * yz;
+    let c_xy = xz * yz - xy * zz;
+    let c_xz = xy * yz - xz * yy;
+    let c_yy = xx * zz - xz * xz;
+    let c_yz = xy * xz - xx * yz;
+    let c_zz = xx * yy - xy * xy;
+    let det = xx * c_xx + xy * c_xy + xz * c_xz;
+    // Sylvester's criterion; a NaN fails every comparison.
+    if !(xx > 0.0 && c_zz > 0.0 && det > 0.0) {
         std::hint::cold_path();
         return None;
     }
-    let l10 = k.xy / d0;
-    let l20 = k.xz / d0;
-    let d1 = k.yy - l10 * k.xy;
-    if d1.is_nan() || d1 <= 0.0 {
-        std::hint::cold_path();
-        return None;
-    }
-    let l21 = (k.yz - l20 * k.xy) / d1;
-    let d2 = k.zz - l20 * k.xz - l21 * l21 * d1;
-    if d2.is_nan() || d2 <= 0.0 {
-        std::hint::cold_path();
-        return None;
-    }
-    let y1 = b.y - l10 * b.x;
-    let y2 = b.z - l20 * b.x - l21 * y1;
-    let x2 = y2 / d2;
-    let x1 = y1 / d1 - l21 * x2;
-    let x0 = b.x / d0 - l10 * x1 - l20 * x2;
-    Some(Vector3::new(x0, x1, x2))
+    let inv = 1.0 / det;
+    Some(Vector3::new(
+        (c_xx * b.x + c_xy * b.y + c_xz * b.z) * inv,
+        (c_xy * b.x + c_yy * b.y + c_yz * b.z) * inv,
+        (c_xz * b.x + c_yz * b.y + c_zz * b.z) * inv,
+    ))
 }
 
 /// Solves the basebody's equation `(S_Bᵀ I^A S_B) q̈_B = -S_Bᵀ p^A` and
@@ -363,5 +361,62 @@ impl Formulation for Recursive {
 
     fn model(&self) -> &Model {
         &self.model
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Matrix3;
+    use proptest::prelude::*;
+
+    use super::*;
+
+    fn dense(k: &PlanarInertia) -> Matrix3<f64> {
+        Matrix3::new(k.xx, k.xy, k.xz, k.xy, k.yy, k.yz, k.xz, k.yz, k.zz)
+    }
+
+    fn inertia(m: &Matrix3<f64>) -> PlanarInertia {
+        PlanarInertia {
+            xx: m[(0, 0)],
+            xy: m[(0, 1)],
+            xz: m[(0, 2)],
+            yy: m[(1, 1)],
+            yz: m[(1, 2)],
+            zz: m[(2, 2)],
+        }
+    }
+
+    proptest! {
+        /// On symmetric positive definite matrices (`AᵀA + I`, entries of
+        /// `A` up to 100) the adjugate solve agrees with a Cholesky solve.
+        #[test]
+        fn solves_positive_definite_systems(
+            a in proptest::array::uniform9(-100.0..100.0f64),
+            b in proptest::array::uniform3(-1e4..1e4f64),
+        ) {
+            let a = Matrix3::from_row_slice(&a);
+            let k = a.transpose() * a + Matrix3::identity();
+            let b = Vector3::from(b);
+            let x = solve_spd3(&inertia(&k), &b).expect("positive definite");
+            let expected = k.cholesky().expect("positive definite").solve(&b);
+            let scale = k.norm() * expected.norm() + b.norm();
+            prop_assert!((k * x - b).norm() <= 1e-9 * scale, "residual {}", (k * x - b).norm());
+        }
+    }
+
+    #[test]
+    fn rejects_what_is_not_positive_definite() {
+        // det > 0 with two negative eigenvalues; indefinite; singular; NaN.
+        for diagonal in [[-1.0, -1.0, 1.0], [1.0, -1.0, -1.0], [1.0, 1.0, -1.0], [1.0, 1.0, 0.0]] {
+            let k = inertia(&Matrix3::from_diagonal(&Vector3::from(diagonal)));
+            assert_eq!(solve_spd3(&k, &Vector3::new(1.0, 2.0, 3.0)), None, "{diagonal:?}");
+        }
+        let nan = PlanarInertia { xy: f64::NAN, ..PlanarInertia::centred(1.0, 1.0) };
+        assert_eq!(solve_spd3(&nan, &Vector3::new(1.0, 2.0, 3.0)), None);
+        // The paper vehicle's chassis alone: diag(m, m, J).
+        let k = PlanarInertia::centred(1427.25, 6917.6);
+        let x = solve_spd3(&k, &Vector3::new(1427.25, -2.0 * 1427.25, 6917.6)).unwrap();
+        assert!((dense(&k) * x - Vector3::new(1427.25, -2.0 * 1427.25, 6917.6)).norm() < 1e-9);
+        assert!((x - Vector3::new(1.0, -2.0, 1.0)).norm() < 1e-15);
     }
 }
