@@ -103,7 +103,8 @@ impl Recursive {
     /// model's applied forces, written into `qdd`.
     ///
     /// # Errors
-    /// When a joint or the basebody has no inertia to accelerate.
+    /// When a joint or the basebody has no inertia to accelerate, or an
+    /// acceleration comes out NaN or infinite.
     pub fn forward_dynamics(
         &mut self,
         q: &[f64],
@@ -171,8 +172,8 @@ impl PlanarEngine {
             .ok_or(DynamicsError::Singular { matrix: "articulated inertia of the basebody" })?;
         base.acceleration = a0;
         qdd[..3].copy_from_slice(a0.as_slice());
-        self.passes.outward(&joints, &mut qdd[3..]);
-        Ok(())
+        let probe = self.passes.outward(&joints, &mut qdd[3..]);
+        finite(probe + a0.x * 0.0 + a0.y * 0.0 + a0.z * 0.0)
     }
 }
 
@@ -202,7 +203,18 @@ fn spatial_forward_dynamics(
     p.inward(&joints, &applied.joints)?;
     let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
     p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
-    p.outward(&joints, &mut qdd[base.nv()..]);
+    let probe = p.outward(&joints, &mut qdd[base.nv()..]);
+    finite(qdd[..base.nv()].iter().fold(probe, |sum, a| sum + a * 0.0))
+}
+
+/// The finiteness check of the accelerations, from the sum of each one
+/// times zero (zero when all are finite, NaN otherwise): one branch.
+#[inline]
+fn finite(probe: f64) -> Result<(), DynamicsError> {
+    if probe != 0.0 {
+        std::hint::cold_path();
+        return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
+    }
     Ok(())
 }
 
@@ -350,7 +362,14 @@ impl OdeSystem for Recursive {
     }
 
     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::derivative(self, x, dx, Self::forward_dynamics)
+        // `forward_dynamics` checks the accelerations itself, in its
+        // outward pass: what is left of `relative::derivative` is `q̇`.
+        let nq = self.model.nq();
+        let (q, v) = x.split_at(nq);
+        let (dq, qdd) = dx.split_at_mut(nq);
+        self.forward_dynamics(q, v, qdd)?;
+        self.model.tree().configuration_rate(q, v, dq);
+        Ok(())
     }
 }
 

@@ -106,8 +106,12 @@ impl<A: Algebra> Passes<A> {
     /// Outward from the basebody's acceleration (`links[0].acceleration`):
     /// `a_i = X a_p + c_i`, `q̈_i = (u_i - U_iᵀ a_i)/D_i`, `a_i += S_i q̈_i`;
     /// `q̈_i` goes to `qdd[i - 1]`.
-    pub(crate) fn outward(&mut self, joints: &impl Joints<A>, qdd: &mut [f64]) {
+    ///
+    /// Returns `Σ q̈_i · 0`: zero when every `q̈_i` is finite, NaN otherwise
+    /// (the finiteness check folded into the pass, one operation per link).
+    pub(crate) fn outward(&mut self, joints: &impl Joints<A>, qdd: &mut [f64]) -> f64 {
         let qdd = &mut qdd[..self.links.len() - 1];
+        let mut probe = 0.0;
         for i in 1..self.links.len() {
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
@@ -118,6 +122,8 @@ impl<A: Algebra> Passes<A> {
             a += A::along(&joint.motion, qdd_i);
             link.acceleration = a;
             qdd[i - 1] = qdd_i;
+            probe += qdd_i * 0.0;
         }
+        probe
     }
 }
