@@ -183,6 +183,13 @@ impl PlanarTree {
         self.links[i].kind
     }
 
+    /// Whether body `i`'s mass centre is its origin (`ρ_i = 0`, so its
+    /// [`PlanarBody::mass_centre_offset`] is exactly zero).
+    #[inline]
+    pub fn is_centred(&self, i: usize) -> bool {
+        self.links[i].centred
+    }
+
     /// `σ_i`: +1 when the revolute axis of body `i` is +Z, -1 when it is -Z.
     #[inline]
     pub fn sign(&self, i: usize) -> f64 {

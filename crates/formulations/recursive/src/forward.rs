@@ -19,6 +19,7 @@ use vehsim_model::{
 use crate::algebra::{Planar, PlanarInertia, PlanarMotion, Spatial};
 use crate::passes::{JointTerms, Joints, Passes};
 use crate::spatial::{Inertia, Pair};
+use crate::strut::Strut;
 
 /// The recursive formula of a [`Model`]: forward dynamics of a moving
 /// basebody carrying trees of links, in O(n) operations, with its workspace.
@@ -56,6 +57,8 @@ struct PlanarEngine {
     reference: Vec<Matrix3<f64>>,
     /// Each body's moment of inertia about its mass centre, about Z.
     inertia: Vec<f64>,
+    /// The links articulated in closed form, in body order.
+    struts: Vec<Strut>,
     passes: Passes<Planar>,
 }
 
@@ -69,18 +72,31 @@ impl Recursive {
         let engine = match PlanarTree::new(tree) {
             Some(planar) => {
                 let frames = tree.reference_frames();
-                let inertia = model
+                let inertia: Vec<f64> = model
                     .bodies()
                     .iter()
                     .zip(&frames)
                     .map(|(b, f)| b.moment_about_z(&f.rotation))
                     .collect();
+                let mut passes = Passes::new(&parent, PlanarInertia::default());
+                let struts: Vec<Strut> = (1..n)
+                    .filter(|&i| {
+                        planar.kind(i) == JointKind::Translational
+                            && planar.is_centred(i)
+                            && tree.topology().children(i).is_empty()
+                    })
+                    .map(|i| Strut::new(i, parent[i], model.bodies()[i].mass, inertia[i]))
+                    .collect();
+                for s in &struts {
+                    passes.condense(s.body);
+                }
                 Engine::Planar(Box::new(PlanarEngine {
                     tree: planar,
                     state: vec![PlanarBody::default(); n],
                     reference: frames.iter().map(|f| f.rotation).collect(),
                     inertia,
-                    passes: Passes::new(&parent, PlanarInertia::default()),
+                    struts,
+                    passes,
                 }))
             }
             None => {
@@ -164,6 +180,12 @@ impl PlanarEngine {
                 );
             }
         }
+        // Inward: the struts in closed form, then the other links.
+        for s in &mut self.struts {
+            let i = s.body;
+            let bias = self.passes.links[i].bias;
+            s.articulate(&self.state[i], &bias, applied.joints[i - 1], &mut self.passes);
+        }
         let joints = PlanarJoints { tree: &self.tree, state: &self.state };
         self.passes.inward(&joints, &applied.joints)?;
         // The basebody: all three planar freedoms, I^A a = -p^A.
@@ -172,7 +194,12 @@ impl PlanarEngine {
             .ok_or(DynamicsError::Singular { matrix: "articulated inertia of the basebody" })?;
         base.acceleration = a0;
         qdd[..3].copy_from_slice(a0.as_slice());
-        let probe = self.passes.outward(&joints, &mut qdd[3..]);
+        let mut probe = self.passes.outward(&joints, &mut qdd[3..]);
+        for s in &self.struts {
+            let qdd_i = s.accelerate(&self.state[s.body], &self.passes);
+            qdd[2 + s.body] = qdd_i;
+            probe += qdd_i * 0.0;
+        }
         finite(probe + a0.x * 0.0 + a0.y * 0.0 + a0.z * 0.0)
     }
 }

@@ -39,6 +39,9 @@ pub(crate) struct Link<A: Algebra> {
     u: A::Vector,
     d_inv: f64,
     effort: f64,
+    /// Articulated by the engine itself (in closed form), skipped by the
+    /// passes.
+    condensed: bool,
 }
 
 /// The links of a tree, parents first, and the two passes over them.
@@ -59,12 +62,21 @@ impl<A: Algebra> Passes<A> {
                 u: A::zero(),
                 d_inv: 0.0,
                 effort: 0.0,
+                condensed: false,
             })
             .collect();
         Self { links }
     }
 
-    /// Inward, leaves first: `U = I^A S`, `D = Sᵀ U`, `u = τ - Sᵀ p^A`;
+    /// Marks link `i` as condensed: the engine passes its articulated
+    /// inertia and bias force to its parent before [`inward`](Self::inward)
+    /// and finds its acceleration after [`outward`](Self::outward); the two
+    /// passes skip it.
+    pub(crate) fn condense(&mut self, i: usize) {
+        self.links[i].condensed = true;
+    }
+
+    /// Inward, leaves first, over the links that are not condensed: `U = I^A S`, `D = Sᵀ U`, `u = τ - Sᵀ p^A`;
     /// the parent gets `Xᵀ (I^A - U Uᵀ/D) X` and `Xᵀ (p^A + I^a c + U u/D)`.
     /// `tau[i - 1]` is `τ_i`, the generalized force of the springs and
     /// dampers on joint `i`.
@@ -78,6 +90,9 @@ impl<A: Algebra> Passes<A> {
             let tau = tau[i - 1];
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
+            if link.condensed {
+                continue;
+            }
             let JointTerms { motion: s, velocity_product: c, offset: r } = joints.joint(i);
             let u = A::apply_motion(&link.inertia, &s);
             let d = A::power(&s, &u);
@@ -103,7 +118,8 @@ impl<A: Algebra> Passes<A> {
         Ok(())
     }
 
-    /// Outward from the basebody's acceleration (`links[0].acceleration`):
+    /// Outward from the basebody's acceleration (`links[0].acceleration`),
+    /// over the links that are not condensed:
     /// `a_i = X a_p + c_i`, `q̈_i = (u_i - U_iᵀ a_i)/D_i`, `a_i += S_i q̈_i`;
     /// `q̈_i` goes to `qdd[i - 1]`.
     ///
@@ -115,6 +131,9 @@ impl<A: Algebra> Passes<A> {
         for i in 1..self.links.len() {
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
+            if link.condensed {
+                continue;
+            }
             let joint = joints.joint(i);
             let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
             A::add_product(&mut a, &joint.velocity_product);
