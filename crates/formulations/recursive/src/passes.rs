@@ -39,15 +39,15 @@ pub(crate) struct Link<A: Algebra> {
     u: A::Vector,
     d_inv: f64,
     effort: f64,
-    /// Articulated by the engine itself (in closed form), skipped by the
-    /// passes.
-    condensed: bool,
 }
 
 /// The links of a tree, parents first, and the two passes over them.
 #[derive(Debug, Clone)]
 pub(crate) struct Passes<A: Algebra> {
     pub(crate) links: Vec<Link<A>>,
+    /// The links the passes visit (all but the basebody and the condensed
+    /// ones), parents first.
+    general: Vec<usize>,
 }
 
 impl<A: Algebra> Passes<A> {
@@ -62,10 +62,9 @@ impl<A: Algebra> Passes<A> {
                 u: A::zero(),
                 d_inv: 0.0,
                 effort: 0.0,
-                condensed: false,
             })
             .collect();
-        Self { links }
+        Self { general: (1..parents.len()).collect(), links }
     }
 
     /// Marks link `i` as condensed: the engine passes its articulated
@@ -73,11 +72,12 @@ impl<A: Algebra> Passes<A> {
     /// and finds its acceleration after [`outward`](Self::outward); the two
     /// passes skip it.
     pub(crate) fn condense(&mut self, i: usize) {
-        self.links[i].condensed = true;
+        self.general.retain(|&k| k != i);
     }
 
-    /// Inward, leaves first, over the links that are not condensed: `U = I^A S`, `D = Sᵀ U`, `u = τ - Sᵀ p^A`;
-    /// the parent gets `Xᵀ (I^A - U Uᵀ/D) X` and `Xᵀ (p^A + I^a c + U u/D)`.
+    /// Inward, leaves first, over the links that are not condensed:
+    /// `U = I^A S`, `D = Sᵀ U`, `u = τ - Sᵀ p^A`; the parent gets
+    /// `Xᵀ (I^A - U Uᵀ/D) X` and `Xᵀ (p^A + I^a c + U u/D)`.
     /// `tau[i - 1]` is `τ_i`, the generalized force of the springs and
     /// dampers on joint `i`.
     pub(crate) fn inward(
@@ -85,14 +85,10 @@ impl<A: Algebra> Passes<A> {
         joints: &impl Joints<A>,
         tau: &[f64],
     ) -> Result<(), DynamicsError> {
-        let tau = &tau[..self.links.len() - 1];
-        for i in (1..self.links.len()).rev() {
+        for &i in self.general.iter().rev() {
             let tau = tau[i - 1];
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
-            if link.condensed {
-                continue;
-            }
             let JointTerms { motion: s, velocity_product: c, offset: r } = joints.joint(i);
             let u = A::apply_motion(&link.inertia, &s);
             let d = A::power(&s, &u);
@@ -126,14 +122,10 @@ impl<A: Algebra> Passes<A> {
     /// Returns `Σ q̈_i · 0`: zero when every `q̈_i` is finite, NaN otherwise
     /// (the finiteness check folded into the pass, one operation per link).
     pub(crate) fn outward(&mut self, joints: &impl Joints<A>, qdd: &mut [f64]) -> f64 {
-        let qdd = &mut qdd[..self.links.len() - 1];
         let mut probe = 0.0;
-        for i in 1..self.links.len() {
+        for &i in &self.general {
             let (head, tail) = self.links.split_at_mut(i);
             let link = &mut tail[0];
-            if link.condensed {
-                continue;
-            }
             let joint = joints.joint(i);
             let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
             A::add_product(&mut a, &joint.velocity_product);
