@@ -17,7 +17,7 @@ use vehsim_model::{
 };
 
 use crate::algebra::{Planar, PlanarInertia, PlanarMotion, Spatial};
-use crate::passes::{JointTerms, Joints, Passes};
+use crate::passes::{JointTerms, Joints, Link, Passes};
 use crate::spatial::{Inertia, Pair};
 use crate::strut::Strut;
 
@@ -142,6 +142,31 @@ impl Recursive {
     }
 }
 
+impl Link<Planar> {
+    /// A body's rigid inertia about its origin, and its bias force: the
+    /// velocity products (`-m ω² ρ`, no moment about the origin) minus the
+    /// applied wrench `w` taken about the origin. A body whose origin is
+    /// its mass centre (`ρ = 0`, which the kinematics writes exactly) has
+    /// no offset terms to compute.
+    #[inline]
+    fn set_rigid(&mut self, mass: f64, moment: f64, b: &PlanarBody, w: &Wrench) {
+        let rho = b.mass_centre_offset;
+        let f = Vector2::new(w.force.x, w.force.y);
+        if rho == Vector2::zeros() {
+            self.inertia = PlanarInertia::centred(mass, moment);
+            self.bias = Vector3::new(-f.x, -f.y, -w.moment.z);
+        } else {
+            self.inertia = PlanarInertia::rigid(mass, moment, &rho);
+            let centripetal = -rho * (mass * b.omega * b.omega);
+            self.bias = Vector3::new(
+                centripetal.x - f.x,
+                centripetal.y - f.y,
+                -(w.moment.z + cross(&rho, &f)),
+            );
+        }
+    }
+}
+
 /// A planar state as the force elements see it.
 impl PlanarEngine {
     fn forward_dynamics(
@@ -156,35 +181,30 @@ impl PlanarEngine {
         self.tree.update(&mut self.state, q, v);
         let motions = PlanarBodies { state: &self.state, reference: &self.reference };
         model.applied_forces(&motions, &q[3..], &v[3..], applied);
-        // Each body's rigid inertia about its origin, and its velocity
-        // products (-m ω² ρ, no moment about the origin) minus the applied
-        // wrench taken about the origin. A body whose origin is its mass
-        // centre (ρ = 0, the kinematics writes it exactly) has no offset
-        // terms to compute.
-        let bodies = self.state.iter().zip(model.bodies()).zip(&self.inertia);
-        for ((link, ((b, body), &j)), w) in
-            self.passes.links.iter_mut().zip(bodies).zip(&applied.bodies)
-        {
-            let rho = b.mass_centre_offset;
-            let f = Vector2::new(w.force.x, w.force.y);
-            if rho == Vector2::zeros() {
-                link.inertia = PlanarInertia::centred(body.mass, j);
-                link.bias = Vector3::new(-f.x, -f.y, -w.moment.z);
-            } else {
-                link.inertia = PlanarInertia::rigid(body.mass, j, &rho);
-                let centripetal = -rho * (body.mass * b.omega * b.omega);
-                link.bias = Vector3::new(
-                    centripetal.x - f.x,
-                    centripetal.y - f.y,
-                    -(w.moment.z + cross(&rho, &f)),
-                );
-            }
+        // The links the passes articulate (the basebody and the links that
+        // are not struts) start from their rigid terms; the struts take
+        // theirs straight from the applied wrench, in closed form.
+        let rigid = |i: usize, links: &mut [Link<Planar>]| {
+            let link = &mut links[i];
+            link.set_rigid(
+                model.bodies()[i].mass,
+                self.inertia[i],
+                &self.state[i],
+                &applied.bodies[i],
+            );
+        };
+        rigid(0, &mut self.passes.links);
+        for k in 0..self.passes.general().len() {
+            rigid(self.passes.general()[k], &mut self.passes.links);
         }
-        // Inward: the struts in closed form, then the other links.
         for s in &mut self.struts {
             let i = s.body;
-            let bias = self.passes.links[i].bias;
-            s.articulate(&self.state[i], &bias, applied.joints[i - 1], &mut self.passes);
+            s.articulate(
+                &self.state[i],
+                &applied.bodies[i],
+                applied.joints[i - 1],
+                &mut self.passes,
+            );
         }
         let joints = PlanarJoints { tree: &self.tree, state: &self.state };
         self.passes.inward(&joints, &applied.joints)?;

@@ -67,6 +67,12 @@ impl<A: Algebra> Passes<A> {
         Self { general: (1..parents.len()).collect(), links }
     }
 
+    /// The links the passes articulate, parents first.
+    #[inline]
+    pub(crate) fn general(&self) -> &[usize] {
+        &self.general
+    }
+
     /// Marks link `i` as condensed: the engine passes its articulated
     /// inertia and bias force to its parent before [`inward`](Self::inward)
     /// and finds its acceleration after [`outward`](Self::outward); the two

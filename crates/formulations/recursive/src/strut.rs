@@ -25,6 +25,7 @@
 
 use nalgebra::{Vector2, Vector3};
 use vehsim_kinematics::planar::PlanarBody;
+use vehsim_model::Wrench;
 
 use crate::algebra::{Algebra, Planar, PlanarInertia};
 use crate::passes::Passes;
@@ -52,17 +53,19 @@ impl Strut {
         Self { body, parent, mass, inverse_mass: 1.0 / mass, moment, effort: 0.0 }
     }
 
-    /// The inward step: with `b` the body's kinematics, `bias` its rigid
-    /// bias force `p` and `tau` the force of the springs and dampers on its
-    /// joint, adds `Xᵀ I^a X` and `Xᵀ p^a` to the parent's link.
+    /// The inward step: with `b` the body's kinematics, `w` the applied
+    /// wrench on it and `tau` the force of the springs and dampers on its
+    /// joint, adds `Xᵀ I^a X` and `Xᵀ p^a` to the parent's link. The bias
+    /// force is `p = -w` (no velocity products: `ρ = 0`).
     #[inline]
     pub(crate) fn articulate(
         &mut self,
         b: &PlanarBody,
-        bias: &Vector3<f64>,
+        w: &Wrench,
         tau: f64,
         passes: &mut Passes<Planar>,
     ) {
+        let bias = Vector3::new(-w.force.x, -w.force.y, -w.moment.z);
         let (u, c, m) = (b.axis, b.bias, self.mass);
         self.effort = tau - (u.x * bias.x + u.y * bias.y);
         let reduced = PlanarInertia {
@@ -135,7 +138,8 @@ mod tests {
                 ..PlanarBody::default()
             };
             let bias = Vector3::from(bias);
-            // The general passes on a basebody and the strut.
+            // The general passes on a basebody and the strut, whose bias
+            // force is minus the applied wrench.
             let mut general = Passes::new(&[0, 0], PlanarInertia::default());
             general.links[1].inertia = PlanarInertia::centred(m, j);
             general.links[1].bias = bias;
@@ -143,7 +147,11 @@ mod tests {
             // The closed form.
             let mut closed = Passes::new(&[0, 0], PlanarInertia::default());
             let mut strut = Strut::new(1, 0, m, j);
-            strut.articulate(&b, &bias, tau, &mut closed);
+            let w = Wrench {
+                force: Vector3::new(-bias.x, -bias.y, 0.0),
+                moment: Vector3::new(0.0, 0.0, -bias.z),
+            };
+            strut.articulate(&b, &w, tau, &mut closed);
             let (g, k) = (&general.links[0], &closed.links[0]);
             let pairs = [
                 (g.inertia.xx, k.inertia.xx), (g.inertia.xy, k.inertia.xy),
