@@ -67,6 +67,8 @@ pub(crate) struct JointRows {
     pub(crate) d_parent: Matrix2x3<f64>,
     /// `∂Φ/∂Q_child`.
     pub(crate) d_child: Matrix2x3<f64>,
+    /// The joint variable and its rate (from the same geometry).
+    pub(crate) value: JointValue,
 }
 
 /// The joint variable, its rate and (when asked) its acceleration.
@@ -106,16 +108,18 @@ impl JointConstraint {
     /// axis, `Φ₂ = n_p · (P_c - P_p)` with `n_p = e_z × u_p`.
     pub(crate) fn rows(&self, p: &Planar, c: &Planar) -> JointRows {
         let g = self.geometry(p, c);
+        let (phi, phi_dot) = self.residual_of(&g, p, c);
         match self.kind {
             JointKind::Revolute => {
                 let (pp, pc) = (perp(&g.arm_p), perp(&g.arm_c));
                 JointRows {
-                    phi: -g.w,
-                    phi_dot: -g.w_dot,
+                    phi,
+                    phi_dot,
                     // γ = -(Φ_Q Q̇)_Q Q̇ = ω_p² A_p s_p - ω_c² A_c s_c
                     gamma: g.arm_p * (p.omega * p.omega) - g.arm_c * (c.omega * c.omega),
                     d_parent: Matrix2x3::new(1.0, 0.0, pp.x, 0.0, 1.0, pp.y),
                     d_child: Matrix2x3::new(-1.0, 0.0, -pc.x, 0.0, -1.0, -pc.y),
+                    value: Self::revolute_value(p, c),
                 }
             }
             JointKind::Translational => {
@@ -127,12 +131,32 @@ impl JointConstraint {
                 let gamma = p.omega * p.omega * n.dot(&g.w) - 2.0 * n_dot.dot(&g.w_dot)
                     + n.dot(&(g.arm_c * (c.omega * c.omega) - g.arm_p * (p.omega * p.omega)));
                 JointRows {
-                    phi: Vector2::new(c.theta - p.theta, n.dot(&g.w)),
-                    phi_dot: Vector2::new(c.omega - p.omega, n_dot.dot(&g.w) + n.dot(&g.w_dot)),
+                    phi,
+                    phi_dot,
                     gamma: Vector2::new(0.0, gamma),
                     d_parent: Matrix2x3::new(0.0, 0.0, -1.0, -n.x, -n.y, dtheta_p),
                     d_child: Matrix2x3::new(0.0, 0.0, 1.0, n.x, n.y, n.dot(&pc)),
+                    value: Self::translational_value(&g),
                 }
+            }
+        }
+    }
+
+    /// `Φ` and `Φ̇ = Φ_Q Q̇` of the joint, without the Jacobian (the
+    /// constraint violation of a state).
+    pub(crate) fn residual(&self, p: &Planar, c: &Planar) -> (Vector2<f64>, Vector2<f64>) {
+        self.residual_of(&self.geometry(p, c), p, c)
+    }
+
+    fn residual_of(&self, g: &Geometry, p: &Planar, c: &Planar) -> (Vector2<f64>, Vector2<f64>) {
+        match self.kind {
+            JointKind::Revolute => (-g.w, -g.w_dot),
+            JointKind::Translational => {
+                let (n, n_dot) = (perp(&g.u), perp(&g.u_dot));
+                (
+                    Vector2::new(c.theta - p.theta, n.dot(&g.w)),
+                    Vector2::new(c.omega - p.omega, n_dot.dot(&g.w) + n.dot(&g.w_dot)),
+                )
             }
         }
     }
@@ -141,12 +165,17 @@ impl JointConstraint {
     /// `d = u_p · (P_c - P_p)` (translational).
     pub(crate) fn value(&self, p: &Planar, c: &Planar) -> JointValue {
         match self.kind {
-            JointKind::Revolute => JointValue { q: c.theta - p.theta, qd: c.omega - p.omega },
-            JointKind::Translational => {
-                let g = self.geometry(p, c);
-                JointValue { q: g.u.dot(&g.w), qd: g.u_dot.dot(&g.w) + g.u.dot(&g.w_dot) }
-            }
+            JointKind::Revolute => Self::revolute_value(p, c),
+            JointKind::Translational => Self::translational_value(&self.geometry(p, c)),
         }
+    }
+
+    fn revolute_value(p: &Planar, c: &Planar) -> JointValue {
+        JointValue { q: c.theta - p.theta, qd: c.omega - p.omega }
+    }
+
+    fn translational_value(g: &Geometry) -> JointValue {
+        JointValue { q: g.u.dot(&g.w), qd: g.u_dot.dot(&g.w) + g.u.dot(&g.w_dot) }
     }
 
     /// The joint acceleration from the bodies' accelerations `(ẍ, ÿ, θ̈)`.

@@ -176,13 +176,14 @@ impl Cartesian {
             d_parent: vec![Default::default(); n],
             d_child: vec![Default::default(); n],
         };
+        let kkt = Kkt::new(options.solver, &blocks);
         Ok(Self {
             options,
             joints,
             reference: frames.iter().map(|f| f.rotation).collect(),
             heights: (0..n).map(|i| centre(i).z).collect(),
             blocks,
-            kkt: Kkt::new(options.solver, n),
+            kkt,
             applied: model.new_applied_forces(),
             states: vec![Planar::default(); n],
             joint_q: vec![0.0; n - 1],
@@ -206,10 +207,15 @@ impl Cartesian {
 
     /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
     /// `|Φ|` and `|Φ_Q Q̇|`.
-    fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
+    /// Every body's pose and motion from `Q`, `Q̇`, into the workspace.
+    fn poses(&mut self, q: &[f64], qd: &[f64]) {
         for (i, s) in self.states.iter_mut().enumerate() {
             *s = Planar::at(q, qd, i);
         }
+    }
+
+    fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
+        self.poses(q, qd);
         let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
         for j in &self.joints {
             let (p, c) = (&self.states[j.parent], &self.states[j.child]);
@@ -224,9 +230,8 @@ impl Cartesian {
             };
             self.joint_rhs[j.child] = gamma;
             self.phi[j.child] = rows.phi;
-            let value = j.value(p, c);
-            self.joint_q[j.child - 1] = value.q;
-            self.joint_qd[j.child - 1] = value.qd;
+            self.joint_q[j.child - 1] = rows.value.q;
+            self.joint_qd[j.child - 1] = rows.value.qd;
             phi = phi.max(rows.phi.amax());
             phi_dot = phi_dot.max(rows.phi_dot.amax());
         }
@@ -429,8 +434,9 @@ impl Formulation for Cartesian {
         let (sq, sqd) = state.split_at(n3);
         q[..3].copy_from_slice(&sq[..3]);
         v[..3].copy_from_slice(&sqd[..3]);
+        self.poses(sq, sqd);
         for j in &self.joints {
-            let value = j.value(&Planar::at(sq, sqd, j.parent), &Planar::at(sq, sqd, j.child));
+            let value = j.value(&self.states[j.parent], &self.states[j.child]);
             q[2 + j.child] = value.q;
             v[2 + j.child] = value.qd;
         }
@@ -442,9 +448,10 @@ impl Formulation for Cartesian {
         let qdd = &derivative[n3..];
         a[..3].copy_from_slice(&qdd[..3]);
         let acc = |i: usize| Vector3::new(qdd[3 * i], qdd[3 * i + 1], qdd[3 * i + 2]);
+        self.poses(sq, sqd);
         for j in &self.joints {
-            let (p, c) = (Planar::at(sq, sqd, j.parent), Planar::at(sq, sqd, j.child));
-            a[2 + j.child] = j.acceleration(&p, &c, &acc(j.parent), &acc(j.child));
+            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
+            a[2 + j.child] = j.acceleration(p, c, &acc(j.parent), &acc(j.child));
         }
     }
 
@@ -455,7 +462,13 @@ impl Formulation for Cartesian {
     fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
         let n3 = 3 * self.bodies();
         let (q, qd) = state.split_at(n3);
-        let (phi, phi_dot) = self.constraints(q, qd);
+        self.poses(q, qd);
+        let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
+        for j in &self.joints {
+            let (r, r_dot) = j.residual(&self.states[j.parent], &self.states[j.child]);
+            phi = phi.max(r.amax());
+            phi_dot = phi_dot.max(r_dot.amax());
+        }
         out[0] = phi;
         out[1] = phi_dot;
     }

@@ -46,10 +46,12 @@ pub(crate) enum Kkt {
 }
 
 impl Kkt {
-    pub(crate) fn new(solver: KktSolver, bodies: usize) -> Self {
+    /// The solver's workspace for the system of `blocks` (its tree and
+    /// masses; the Jacobian blocks are read at each solve).
+    pub(crate) fn new(solver: KktSolver, blocks: &Blocks) -> Self {
         match solver {
-            KktSolver::Tree => Self::Tree(TreeFactor::new(bodies)),
-            KktSolver::Dense => Self::Dense(DenseFactor::new(bodies)),
+            KktSolver::Tree => Self::Tree(TreeFactor::new(blocks)),
+            KktSolver::Dense => Self::Dense(DenseFactor::new(blocks.mass.len())),
         }
     }
 
@@ -78,7 +80,10 @@ impl Kkt {
 #[derive(Debug, Clone)]
 pub(crate) struct TreeFactor {
     body_schur: Vec<Matrix3<f64>>,
+    /// `D_b⁻¹`; constant, `M_b⁻¹`, for a leaf body (no child joints: its
+    /// Schur complement is its diagonal mass).
     body_inv: Vec<Matrix3<f64>>,
+    leaf: Vec<bool>,
     /// `D_b⁻¹ H_{b,joint}` of body `i` toward its joint.
     body_link: Vec<Matrix3x2<f64>>,
     joint_inv: Vec<Matrix2<f64>>,
@@ -87,10 +92,16 @@ pub(crate) struct TreeFactor {
 }
 
 impl TreeFactor {
-    fn new(n: usize) -> Self {
+    fn new(b: &Blocks) -> Self {
+        let n = b.mass.len();
+        let mut leaf = vec![true; n];
+        for &p in b.parent.iter().skip(1) {
+            leaf[p] = false;
+        }
         Self {
             body_schur: vec![Matrix3::zeros(); n],
-            body_inv: vec![Matrix3::zeros(); n],
+            body_inv: b.mass.iter().map(|m| Matrix3::from_diagonal(&m.map(|x| 1.0 / x))).collect(),
+            leaf,
             body_link: vec![Matrix3x2::zeros(); n],
             joint_inv: vec![Matrix2::zeros(); n],
             joint_link: vec![Matrix2x3::zeros(); n],
@@ -104,9 +115,16 @@ impl TreeFactor {
             *s = Matrix3::from_diagonal(m);
         }
         for i in (1..n).rev() {
-            let Some(inv) = self.body_schur[i].try_inverse() else { return false };
-            self.body_inv[i] = inv;
-            self.body_link[i] = inv * b.d_child[i].transpose();
+            if self.leaf[i] {
+                // D_b = M_b: its inverse is the constant diagonal, so
+                // D_b⁻¹ H_{b,j} scales the rows of H_{b,j}.
+                let (inv, h) = (&self.body_inv[i], b.d_child[i].transpose());
+                self.body_link[i] = Matrix3x2::from_fn(|r, c| inv[(r, r)] * h[(r, c)]);
+            } else {
+                let Some(inv) = self.body_schur[i].try_inverse() else { return false };
+                self.body_inv[i] = inv;
+                self.body_link[i] = inv * b.d_child[i].transpose();
+            }
             // D_joint = 0 - H_{b,j}ᵀ D_b⁻¹ H_{b,j}
             let d_joint = -(b.d_child[i] * self.body_link[i]);
             let Some(jinv) = d_joint.try_inverse() else { return false };
