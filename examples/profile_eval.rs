@@ -9,6 +9,11 @@
 //! what a run spends outside the evaluations; `run hand-coded` the
 //! full-run benchmark's loop of the hand-coded equations.
 //!
+//! `profile_eval tree-N COUNT` (or `chain-N`) evaluates the recursive
+//! formula on the scaling benchmark's tree (chain) of `N` links
+//! (`vehsim_suite::scaling`) at `q = 0`, `q̇ = 0.1`, for the cost of the
+//! general passes on a model without struts.
+//!
 //! `profile_eval ratio METHOD ROUNDS COUNT` times `COUNT` runs of `METHOD`
 //! and `COUNT` runs of the hand-coded loop in turn, `ROUNDS` times in one
 //! process, and prints each round's ratio and their median: the full-run
@@ -141,6 +146,30 @@ fn ratio(method: Method, rounds: usize, count: usize) {
     );
 }
 
+/// `count` evaluations of the recursive formula on the scaling model
+/// `name` (`tree-N` or `chain-N`), or `None` for another name.
+fn evaluate_scaling(name: &str, count: usize) -> Option<f64> {
+    use vehsim::integrate::OdeSystem;
+    use vehsim_suite::scaling::{Shape, model};
+    let (shape, n) = name.split_once('-')?;
+    let shape = match shape {
+        "tree" => Shape::Tree,
+        "chain" => Shape::Chain,
+        _ => return None,
+    };
+    let mut f = vehsim::recursive::Recursive::new(model(shape, n.parse().ok()?));
+    let nq = f.dimension() / 2;
+    let mut x = vec![0.0; 2 * nq];
+    x[nq..].fill(0.1);
+    let mut dx = vec![0.0; x.len()];
+    let mut sum = 0.0;
+    for _ in 0..count {
+        f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
+        sum += dx[dx.len() - 1];
+    }
+    Some(sum)
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().is_some_and(|a| a == "ratio") {
@@ -160,7 +189,9 @@ fn main() {
         args.get(1).map_or(if runs { 10 } else { 16_000 }, |s| s.parse().expect("count"));
     let spec = Spec::new();
     let started = std::time::Instant::now();
+    let scaling = if runs { None } else { evaluate_scaling(&name, count) };
     let sum = match (runs, name.as_str()) {
+        (false, _) if let Some(sum) = scaling => sum,
         (true, "hand-coded") => spec.run_hand_coded(count),
         (true, _) => spec.run_method(name.parse().expect("method"), count),
         (false, "hand-coded") => spec.evaluate_hand_coded(count),

@@ -59,6 +59,8 @@ struct PlanarEngine {
     inertia: Vec<f64>,
     /// The links articulated in closed form, in body order.
     struts: Vec<Strut>,
+    /// Body by body, whether it is one of `struts`.
+    is_strut: Vec<bool>,
     passes: Passes<Planar>,
 }
 
@@ -87,8 +89,10 @@ impl Recursive {
                     })
                     .map(|i| Strut::new(i, parent[i], model.bodies()[i].mass, inertia[i]))
                     .collect();
+                let mut is_strut = vec![false; n];
                 for s in &struts {
                     passes.condense(s.body);
+                    is_strut[s.body] = true;
                 }
                 Engine::Planar(Box::new(PlanarEngine {
                     tree: planar,
@@ -96,6 +100,7 @@ impl Recursive {
                     reference: frames.iter().map(|f| f.rotation).collect(),
                     inertia,
                     struts,
+                    is_strut,
                     passes,
                 }))
             }
@@ -181,21 +186,14 @@ impl PlanarEngine {
         self.tree.update(&mut self.state, q, v);
         let motions = PlanarBodies { state: &self.state, reference: &self.reference };
         model.applied_forces(&motions, &q[3..], &v[3..], applied);
-        // The links the passes articulate (the basebody and the links that
-        // are not struts) start from their rigid terms; the struts take
-        // theirs straight from the applied wrench, in closed form.
-        let rigid = |i: usize, links: &mut [Link<Planar>]| {
-            let link = &mut links[i];
-            link.set_rigid(
-                model.bodies()[i].mass,
-                self.inertia[i],
-                &self.state[i],
-                &applied.bodies[i],
-            );
-        };
-        rigid(0, &mut self.passes.links);
-        for k in 0..self.passes.general().len() {
-            rigid(self.passes.general()[k], &mut self.passes.links);
+        // The rigid terms of the links the passes articulate (a strut takes
+        // its bias straight from the applied wrench, in closed form).
+        let bodies = self.state.iter().zip(model.bodies()).zip(&self.inertia);
+        let links = self.passes.links.iter_mut().zip(&self.is_strut);
+        for (((link, &strut), ((b, body), &j)), w) in links.zip(bodies).zip(&applied.bodies) {
+            if !strut {
+                link.set_rigid(body.mass, j, b, w);
+            }
         }
         for s in &mut self.struts {
             let i = s.body;

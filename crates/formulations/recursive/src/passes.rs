@@ -67,18 +67,20 @@ impl<A: Algebra> Passes<A> {
         Self { general: (1..parents.len()).collect(), links }
     }
 
-    /// The links the passes articulate, parents first.
-    #[inline]
-    pub(crate) fn general(&self) -> &[usize] {
-        &self.general
-    }
-
     /// Marks link `i` as condensed: the engine passes its articulated
     /// inertia and bias force to its parent before [`inward`](Self::inward)
     /// and finds its acceleration after [`outward`](Self::outward); the two
     /// passes skip it.
     pub(crate) fn condense(&mut self, i: usize) {
         self.general.retain(|&k| k != i);
+    }
+
+    /// Whether no link is condensed: the passes then walk the plain range
+    /// of links, whose bounds the compiler sees (a list of indices costs
+    /// some 13 instructions per link and pass in bounds checks: 28 455
+    /// against 30 120 per evaluation of a 64-link tree).
+    fn all_general(&self) -> bool {
+        self.general.len() + 1 == self.links.len()
     }
 
     /// Inward, leaves first, over the links that are not condensed:
@@ -91,32 +93,51 @@ impl<A: Algebra> Passes<A> {
         joints: &impl Joints<A>,
         tau: &[f64],
     ) -> Result<(), DynamicsError> {
-        for &i in self.general.iter().rev() {
-            let tau = tau[i - 1];
-            let (head, tail) = self.links.split_at_mut(i);
-            let link = &mut tail[0];
-            let JointTerms { motion: s, velocity_product: c, offset: r } = joints.joint(i);
-            let u = A::apply_motion(&link.inertia, &s);
-            let d = A::power(&s, &u);
-            if d.is_nan() || d <= 0.0 {
-                std::hint::cold_path();
-                return Err(DynamicsError::Singular { matrix: "articulated inertia of a joint" });
+        let tau = &tau[..self.links.len() - 1];
+        if self.all_general() {
+            for i in (1..self.links.len()).rev() {
+                self.articulate(i, joints, tau)?;
             }
-            let d_inv = 1.0 / d;
-            let effort = tau - A::power(&s, &link.bias);
-            // I^a = I^A - U Uᵀ / D, then p^a = p^A + I^a c + U u / D, in
-            // registers: written back and read again, they would wait on
-            // the stores.
-            let mut inertia = link.inertia;
-            A::remove(&mut inertia, &u, d_inv);
-            let mut passed = link.bias;
-            passed += A::apply_product(&inertia, &c);
-            passed += u * (effort * d_inv);
-            (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
-            let parent = &mut head[link.parent];
-            parent.bias += A::force_to_parent(&passed, &r);
-            A::add_shifted(&mut parent.inertia, &inertia, &r);
+        } else {
+            for k in (0..self.general.len()).rev() {
+                self.articulate(self.general[k], joints, tau)?;
+            }
         }
+        Ok(())
+    }
+
+    /// Link `i`'s step of [`inward`](Self::inward).
+    #[inline(always)]
+    fn articulate(
+        &mut self,
+        i: usize,
+        joints: &impl Joints<A>,
+        tau: &[f64],
+    ) -> Result<(), DynamicsError> {
+        let tau = tau[i - 1];
+        let (head, tail) = self.links.split_at_mut(i);
+        let link = &mut tail[0];
+        let JointTerms { motion: s, velocity_product: c, offset: r } = joints.joint(i);
+        let u = A::apply_motion(&link.inertia, &s);
+        let d = A::power(&s, &u);
+        if d.is_nan() || d <= 0.0 {
+            std::hint::cold_path();
+            return Err(DynamicsError::Singular { matrix: "articulated inertia of a joint" });
+        }
+        let d_inv = 1.0 / d;
+        let effort = tau - A::power(&s, &link.bias);
+        // I^a = I^A - U Uᵀ / D, then p^a = p^A + I^a c + U u / D, in
+        // registers: written back and read again, they would wait on the
+        // stores.
+        let mut inertia = link.inertia;
+        A::remove(&mut inertia, &u, d_inv);
+        let mut passed = link.bias;
+        passed += A::apply_product(&inertia, &c);
+        passed += u * (effort * d_inv);
+        (link.u, link.d_inv, link.effort) = (u, d_inv, effort);
+        let parent = &mut head[link.parent];
+        parent.bias += A::force_to_parent(&passed, &r);
+        A::add_shifted(&mut parent.inertia, &inertia, &r);
         Ok(())
     }
 
@@ -128,19 +149,32 @@ impl<A: Algebra> Passes<A> {
     /// Returns `Σ q̈_i · 0`: zero when every `q̈_i` is finite, NaN otherwise
     /// (the finiteness check folded into the pass, one operation per link).
     pub(crate) fn outward(&mut self, joints: &impl Joints<A>, qdd: &mut [f64]) -> f64 {
+        let qdd = &mut qdd[..self.links.len() - 1];
         let mut probe = 0.0;
-        for &i in &self.general {
-            let (head, tail) = self.links.split_at_mut(i);
-            let link = &mut tail[0];
-            let joint = joints.joint(i);
-            let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
-            A::add_product(&mut a, &joint.velocity_product);
-            let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
-            a += A::along(&joint.motion, qdd_i);
-            link.acceleration = a;
-            qdd[i - 1] = qdd_i;
-            probe += qdd_i * 0.0;
+        if self.all_general() {
+            for i in 1..self.links.len() {
+                probe += self.accelerate(i, joints, qdd) * 0.0;
+            }
+        } else {
+            for k in 0..self.general.len() {
+                probe += self.accelerate(self.general[k], joints, qdd) * 0.0;
+            }
         }
         probe
+    }
+
+    /// Link `i`'s step of [`outward`](Self::outward); returns `q̈_i`.
+    #[inline(always)]
+    fn accelerate(&mut self, i: usize, joints: &impl Joints<A>, qdd: &mut [f64]) -> f64 {
+        let (head, tail) = self.links.split_at_mut(i);
+        let link = &mut tail[0];
+        let joint = joints.joint(i);
+        let mut a = A::motion_to_child(&head[link.parent].acceleration, &joint.offset);
+        A::add_product(&mut a, &joint.velocity_product);
+        let qdd_i = (link.effort - A::dot(&link.u, &a)) * link.d_inv;
+        a += A::along(&joint.motion, qdd_i);
+        link.acceleration = a;
+        qdd[i - 1] = qdd_i;
+        qdd_i
     }
 }
