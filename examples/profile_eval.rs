@@ -51,13 +51,7 @@ impl Spec {
         let mut x = vec![0.0; f.dimension()];
         f.initial_state(&self.q0, &self.v0, &mut x).expect("initial state");
         x[1] += Self::RAISED;
-        let mut dx = vec![0.0; x.len()];
-        let mut sum = 0.0;
-        for _ in 0..count {
-            f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
-            sum += dx[dx.len() - 1];
-        }
-        sum
+        evaluate_at(&mut f, &x, count)
     }
 
     /// `count` evaluations of `method`'s equations of motion.
@@ -161,13 +155,22 @@ fn evaluate_scaling(name: &str, count: usize) -> Option<f64> {
     let nq = f.dimension() / 2;
     let mut x = vec![0.0; 2 * nq];
     x[nq..].fill(0.1);
+    Some(evaluate_at(&mut f, &x, count))
+}
+
+/// `count` evaluations of `f`'s state derivative at `x`; the sum of the
+/// last component, so that none is optimized away.
+fn evaluate_at<F: vehsim::integrate::OdeSystem>(f: &mut F, x: &[f64], count: usize) -> f64
+where
+    F::Error: std::fmt::Debug,
+{
     let mut dx = vec![0.0; x.len()];
     let mut sum = 0.0;
     for _ in 0..count {
-        f.derivative(0.0, std::hint::black_box(&x), &mut dx).expect("evaluation");
+        f.derivative(0.0, std::hint::black_box(x), &mut dx).expect("evaluation");
         sum += dx[dx.len() - 1];
     }
-    Some(sum)
+    sum
 }
 
 fn main() {

@@ -205,8 +205,6 @@ impl Cartesian {
         self.blocks.mass.len()
     }
 
-    /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
-    /// `|Φ|` and `|Φ_Q Q̇|`.
     /// Every body's pose and motion from `Q`, `Q̇`, into the workspace.
     fn poses(&mut self, q: &[f64], qd: &[f64]) {
         for (i, s) in self.states.iter_mut().enumerate() {
@@ -214,6 +212,8 @@ impl Cartesian {
         }
     }
 
+    /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
+    /// `|Φ|` and `|Φ_Q Q̇|`.
     fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
         self.poses(q, qd);
         let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);

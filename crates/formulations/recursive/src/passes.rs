@@ -76,9 +76,10 @@ impl<A: Algebra> Passes<A> {
     }
 
     /// Whether no link is condensed: the passes then walk the plain range
-    /// of links, whose bounds the compiler sees (a list of indices costs
-    /// some 13 instructions per link and pass in bounds checks: 28 455
-    /// against 30 120 per evaluation of a 64-link tree).
+    /// of links, whose bounds the compiler sees (walking the list of
+    /// indices costs some 11 instructions per link and pass in bounds
+    /// checks: 29 811 against 28 423 instructions per evaluation of the
+    /// 64-link tree of `profile_eval tree-64`).
     fn all_general(&self) -> bool {
         self.general.len() + 1 == self.links.len()
     }
