@@ -52,11 +52,23 @@ pub fn complete_derivative(
     let (q, v) = state.split_at(nq);
     let (dq, dv) = rate.split_at_mut(nq);
     // `a * 0` is 0 for a finite `a` and NaN otherwise: one branch for all.
-    if dv.iter().fold(0.0, |probe, a| probe + a * 0.0) != 0.0 {
+    finite(dv.iter().fold(0.0, |probe, a| probe + a * 0.0))?;
+    model.tree().configuration_rate(q, v, dq);
+    Ok(())
+}
+
+/// The finiteness check of generalized accelerations from `probe`, the sum
+/// of each acceleration times zero (zero when all are finite, NaN
+/// otherwise), for a formulation that forms the sum in a loop of its own.
+///
+/// # Errors
+/// [`DynamicsError::NonFinite`] when `probe` is not zero.
+#[inline]
+pub fn finite(probe: f64) -> Result<(), DynamicsError> {
+    if probe != 0.0 {
         std::hint::cold_path();
         return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
     }
-    model.tree().configuration_rate(q, v, dq);
     Ok(())
 }
 

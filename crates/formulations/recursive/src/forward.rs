@@ -218,7 +218,7 @@ impl PlanarEngine {
             qdd[2 + s.body] = qdd_i;
             probe += qdd_i * 0.0;
         }
-        finite(probe + a0.x * 0.0 + a0.y * 0.0 + a0.z * 0.0)
+        relative::finite(probe + a0.x * 0.0 + a0.y * 0.0 + a0.z * 0.0)
     }
 }
 
@@ -249,18 +249,7 @@ fn spatial_forward_dynamics(
     let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
     p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
     let probe = p.outward(&joints, &mut qdd[base.nv()..]);
-    finite(qdd[..base.nv()].iter().fold(probe, |sum, a| sum + a * 0.0))
-}
-
-/// The finiteness check of the accelerations, from the sum of each one
-/// times zero (zero when all are finite, NaN otherwise): one branch.
-#[inline]
-fn finite(probe: f64) -> Result<(), DynamicsError> {
-    if probe != 0.0 {
-        std::hint::cold_path();
-        return Err(DynamicsError::NonFinite { what: "generalized acceleration" });
-    }
-    Ok(())
+    relative::finite(qdd[..base.nv()].iter().fold(probe, |sum, a| sum + a * 0.0))
 }
 
 /// The planar joints as the passes see them.
