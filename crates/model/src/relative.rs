@@ -18,8 +18,9 @@ pub fn split<'a>(model: &Model, state: &'a [f64]) -> (&'a [f64], &'a [f64]) {
 /// The state derivative `[q̇, q̈]` of a relative-coordinate formulation:
 /// `forward_dynamics(formulation, q, q̇, q̈)` writes the accelerations, then
 /// [`complete_derivative`] checks them and writes `q̇` in front. The
-/// `OdeSystem::derivative` of the velocity transformation, the recursive
-/// formula and the superelement.
+/// `OdeSystem::derivative` of the velocity transformation and the
+/// superelement (the recursive formula checks its accelerations in its
+/// outward pass, through [`finite`], and writes `q̇` itself).
 ///
 /// # Errors
 /// Those of `forward_dynamics`, and [`DynamicsError::NonFinite`] as
