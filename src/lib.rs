@@ -146,12 +146,13 @@ pub mod scaling {
         let mut d = ModelDescription {
             name: format!("{}-{n}", shape.name()),
             description: String::new(),
+            space: Default::default(),
             gravity: 9.81,
             bodies: vec![BodyDescription {
                 name: body(0),
                 basebody: true,
                 mass: 500.0,
-                inertia: 400.0,
+                inertia: 400.0.into(),
                 mass_centre: None,
             }],
             joints: Vec::new(),
@@ -162,6 +163,7 @@ pub mod scaling {
             run: RunDescription {
                 speed: 0.0,
                 start_x: 0.0,
+                heading: None,
                 step: 1e-3,
                 end_time: 1.0,
                 integrator: Default::default(),
@@ -181,7 +183,7 @@ pub mod scaling {
                 name: body(k),
                 basebody: false,
                 mass: 10.0 + k as f64 % 7.0,
-                inertia: 0.5,
+                inertia: 0.5.into(),
                 mass_centre: Some(vec![point[0] + 0.1, point[1] - 0.05]),
             });
             let joint = format!("j{k}");

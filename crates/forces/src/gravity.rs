@@ -1,14 +1,15 @@
-//! Uniform gravity along -Y.
+//! Uniform gravity, pointing down.
 
 use serde::{Deserialize, Serialize};
 
 use crate::parameter::{ParameterError, non_negative};
 
-/// Uniform gravity of magnitude `acceleration` along -Y (Y points up).
+/// Uniform gravity of magnitude `acceleration`, pointing down: along -Y in
+/// a planar model (Y up), along -Z in a spatial one (ISO 8855, Z up).
 ///
 /// ```
 /// use vehsim_forces::Gravity;
-/// assert_eq!(Gravity::STANDARD.force(2.0), [0.0, -19.62, 0.0]);
+/// assert_eq!(Gravity::STANDARD.weight(2.0), 19.62);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
@@ -21,10 +22,10 @@ impl Gravity {
     /// The paper's `g = 9.81 m/s²`.
     pub const STANDARD: Gravity = Gravity { acceleration: 9.81 };
 
-    /// The weight of a mass `m` at its mass centre, global components.
+    /// The weight `m g` of a mass `m`, N (it acts down, at the mass centre).
     #[inline]
-    pub fn force(&self, mass: f64) -> [f64; 3] {
-        [0.0, -mass * self.acceleration, 0.0]
+    pub fn weight(&self, mass: f64) -> f64 {
+        mass * self.acceleration
     }
 
     /// Potential energy of a mass `m` whose mass centre is at height `y`, J.

@@ -1,7 +1,8 @@
 //! Force laws of vehicle models (the paper's section 4): the
 //! [`BilinearSpring`] and [`AsymmetricDamper`] of the suspension, the
-//! [`PointFollowerTire`], [`Gravity`], and [`Road`] profiles
-//! ([`FlatRoad`], the [`HaversineBump`] of Fig. 9, measured [`RoadTable`]s).
+//! [`PointFollowerTire`], [`Gravity`], [`Road`] profiles ([`FlatRoad`],
+//! the [`HaversineBump`] of Fig. 9, measured [`RoadTable`]s) and the
+//! [`Ground`] of a vehicle (a profile per [`Track`], along a heading).
 //!
 //! Each law is a small `Copy` type with serde parameters (rejecting unknown
 //! fields) and a pure, allocation-free force function; `validate` checks the
@@ -28,6 +29,7 @@
 
 mod damper;
 mod gravity;
+mod ground;
 mod parameter;
 mod road;
 mod spring;
@@ -35,6 +37,7 @@ mod tire;
 
 pub use damper::AsymmetricDamper;
 pub use gravity::Gravity;
+pub use ground::{Ground, Track};
 pub use parameter::ParameterError;
 pub use road::{FlatRoad, HaversineBump, Interpolation, Road, RoadError, RoadProfile, RoadTable};
 pub use spring::BilinearSpring;

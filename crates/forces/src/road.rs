@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::parameter::{ParameterError, finite, positive};
 
-/// A road: height `h(x)` (m, +Y up) and slope `h'(x)` at distance `x` along
+/// A road: height `h(x)` (m, up) and slope `h'(x)` at distance `x` along
 /// the global X axis.
 pub trait Road {
     /// `(h(x), h'(x))` at once (the tire needs both).

@@ -8,9 +8,11 @@ use crate::parameter::{ParameterError, non_negative, positive};
 /// A tire as a radial spring and damper that follows the road directly under
 /// the wheel centre.
 ///
-/// With the wheel centre at `(x, y)`, road height `h(x)`, the penetration is
-/// `pen = R - (y - h(x))` and its rate `pen' = h'(x) ẋ - ẏ`. While
-/// `pen > 0` the road pushes the wheel centre up (+Y) with
+/// With the wheel centre at distance `x` along the road and height `y`
+/// above it (the global X and Y of a planar model; the distance along the
+/// road's heading and Z of a spatial one), road height `h(x)`, the
+/// penetration is `pen = R - (y - h(x))` and its rate `pen' = h'(x) ẋ - ẏ`.
+/// While `pen > 0` the road pushes the wheel centre up with
 /// `F = max(0, k pen + c pen')`; otherwise the force is zero. The tire never
 /// pulls the wheel down and carries no horizontal force.
 ///
@@ -45,7 +47,7 @@ impl PointFollowerTire {
     }
 
     /// Penetration and its rate for a wheel centre at `centre` moving at
-    /// `velocity` (global X, Y components) over `road`.
+    /// `velocity` over `road` (components along the road and up).
     #[inline]
     pub fn penetration<R: Road + ?Sized>(
         &self,
@@ -57,7 +59,8 @@ impl PointFollowerTire {
         (self.radius - (centre[1] - h), slope * velocity[0] - velocity[1])
     }
 
-    /// The vertical (+Y) force on a wheel centre at `centre` moving at `velocity`.
+    /// The vertical (upward) force on a wheel centre at `centre` moving at
+    /// `velocity` (components along the road and up).
     #[inline]
     pub fn vertical_force<R: Road + ?Sized>(
         &self,

@@ -4,7 +4,7 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KinematicsError {
     /// A joint axis of (nearly) zero length.
-    #[error("joint '{joint}': the axis has zero length")]
+    #[error("joint '{}': the axis has zero length", vehsim_topology::escape(.joint))]
     ZeroAxis {
         /// The joint whose axis is degenerate.
         joint: String,

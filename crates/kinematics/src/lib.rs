@@ -67,6 +67,7 @@
 pub mod angle;
 mod basebody;
 mod error;
+pub mod euler;
 mod joint;
 pub mod planar;
 mod state;

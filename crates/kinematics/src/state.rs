@@ -175,8 +175,8 @@ impl KinematicTree {
     pub fn update_velocities(&self, state: &mut KinematicState, v: &[f64]) {
         assert_eq!(v.len(), self.nv(), "generalized velocities");
         let base = self.basebody();
-        let (vb, wb) = base.motion(&v[..base.nv()]);
         let b = &mut state.bodies[0];
+        let (vb, wb) = base.motion(&b.rotation, &v[..base.nv()]);
         b.velocity = vb;
         b.angular_velocity = wb;
         let topology = self.topology();
@@ -244,7 +244,7 @@ impl KinematicTree {
         assert_eq!(out.len(), self.len(), "one acceleration per body");
         out[0] = match vdot {
             Some(vdot) => {
-                let (linear, angular) = self.basebody().motion(vdot);
+                let (linear, angular) = self.basebody().motion(&state.bodies[0].rotation, vdot);
                 BodyAcceleration { linear, angular }
             }
             None => BodyAcceleration::zero(),

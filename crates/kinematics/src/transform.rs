@@ -83,13 +83,13 @@ impl KinematicTree {
         assert_eq!(t.shape(), (self.cartesian_len(layout), self.nv()), "shape of T");
         t.fill(0.0);
         let base = self.basebody();
-        let r0 = state.body(0).origin;
+        let (r0, w0) = (state.body(0).origin, state.body(0).rotation);
         let mut column = [0.0; 6];
         for i in 0..self.len() {
             let bi = state.body(i);
             let c = bi.mass_centre();
             for k in 0..base.nv() {
-                let (lin, ang) = base.motion_column(k);
+                let (lin, ang) = base.motion_column(&w0, k);
                 layout.write(&(lin + ang.cross(&(c - r0))), &ang, &mut column);
                 t.view_mut((rows * i, k), (rows, 1)).copy_from_slice(&column[..rows]);
             }

@@ -58,11 +58,11 @@ impl KinematicTree {
         }
         for i in 1..=n {
             let j = &joints[i - 1];
-            let name = topology.joint_name(i).unwrap_or_default();
+            let name = vehsim_topology::escape(topology.joint_name(i).unwrap_or_default());
             let numbers = j.placement.rotation.iter().chain(j.placement.origin.iter());
             check_finite(&format!("joint '{name}' placement"), numbers)?;
             check_finite(
-                &format!("body '{}' mass centre", topology.body_name(i)),
+                &format!("body '{}' mass centre", vehsim_topology::escape(topology.body_name(i))),
                 mass_centres[i - 1].iter(),
             )?;
         }
@@ -100,7 +100,7 @@ impl KinematicTree {
         let mut placed = Vec::with_capacity(n);
         let mut local_mass_centres = Vec::with_capacity(n);
         for i in 1..=n {
-            let name = topology.joint_name(i).unwrap_or_default();
+            let name = vehsim_topology::escape(topology.joint_name(i).unwrap_or_default());
             let rj = &joints[i - 1];
             check_finite(&format!("joint '{name}' point"), rj.point.iter())?;
             check_finite(&format!("joint '{name}' axis"), rj.axis.iter())?;
@@ -108,7 +108,9 @@ impl KinematicTree {
             let inv = parent.inverse();
             let frame =
                 Placement::from_point_axis(inv.transform_point(&rj.point), inv.rotation * rj.axis)
-                    .ok_or_else(|| KinematicsError::ZeroAxis { joint: name.to_owned() })?;
+                    .ok_or_else(|| KinematicsError::ZeroAxis {
+                        joint: topology.joint_name(i).unwrap_or_default().to_owned(),
+                    })?;
             reference[i] = parent.then(&frame);
             placed.push(Joint { kind: rj.kind, placement: frame });
             local_mass_centres.push(reference[i].inverse().transform_point(&mass_centres[i - 1]));

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use vehsim_kinematics::KinematicState;
 use vehsim_kinematics::planar::{self, PlanarBody};
 
-use crate::{Model, Tire};
+use crate::{Model, Space, Tire};
 
 /// The motion of every body, as a formulation knows it: the seam between a
 /// formulation's own coordinates and the force elements.
@@ -128,8 +128,9 @@ impl Model {
 
     /// Evaluates every force element at a state: weight and tires on the
     /// bodies (the wrench at each mass centre; a tire is the spec's point
-    /// follower pushing the wheel centre up, with a moment when the wheel
-    /// centre is not the mass centre), springs and dampers along the joints
+    /// follower pushing the wheel centre up on its track's profile, with a
+    /// moment when the wheel centre is not the mass centre), springs and
+    /// dampers along the joints
     /// (`τ = -F_s(q - L0) - F_d(q̇)`), and each tire's force in `out.tires`.
     ///
     /// `joint_positions[i - 1]` and `joint_rates[i - 1]` are the variable and
@@ -143,8 +144,9 @@ impl Model {
         joint_rates: &[f64],
         out: &mut AppliedForces,
     ) {
+        let space = self.space();
         for (w, loads) in out.bodies.iter_mut().zip(self.loads()) {
-            *w = Wrench { force: Vector3::new(0.0, -loads.weight, 0.0), moment: Vector3::zeros() };
+            *w = Wrench { force: space.vertical(-loads.weight), moment: Vector3::zeros() };
         }
         for (tire, force) in self.tires().iter().zip(out.tires.iter_mut()) {
             let i = tire.body;
@@ -158,16 +160,16 @@ impl Model {
                 centre += arm;
                 velocity += motions.angular_velocity(i).cross(&arm);
             }
-            let f = tire.law.vertical_force(
-                self.road(),
-                [centre.x, centre.y],
-                [velocity.x, velocity.y],
-            );
+            let (at, rate) = self.on_road(&centre, &velocity);
+            let f = tire.law.vertical_force(self.ground().track(tire.track), at, rate);
             *force = f;
             let w = &mut out.bodies[i];
-            w.force.y += f;
+            match space {
+                Space::Planar => w.force.y += f,
+                Space::Spatial => w.force.z += f,
+            }
             if let Some(arm) = arm {
-                w.moment += arm.cross(&Vector3::new(0.0, f, 0.0));
+                w.moment += arm.cross(&space.vertical(f));
             }
         }
         out.joints.fill(0.0);
@@ -176,6 +178,23 @@ impl Model {
         }
         for d in self.dampers() {
             out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
+        }
+    }
+
+    /// A point and its velocity as a road sees them: `[distance along the
+    /// road, height]` and the rates of both (the global X and Y of a planar
+    /// model; the distance along the heading and Z of a spatial one).
+    #[inline]
+    pub fn on_road(&self, point: &Vector3<f64>, velocity: &Vector3<f64>) -> ([f64; 2], [f64; 2]) {
+        match self.space() {
+            Space::Planar => ([point.x, point.y], [velocity.x, velocity.y]),
+            Space::Spatial => {
+                let g = self.ground();
+                (
+                    [g.distance(point.x, point.y), point.z],
+                    [g.distance(velocity.x, velocity.y), velocity.z],
+                )
+            }
         }
     }
 

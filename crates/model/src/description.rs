@@ -5,16 +5,17 @@
 //! [`Model::new`](crate::Model::new), which names the offending field.
 //!
 //! All geometry is given in the basebody's frame (origin at its mass
-//! centre, X forward, Y up) at the *reference configuration*: the basebody
-//! at the origin and every joint variable zero. Vectors are `[x, y]` or
-//! `[x, y, z]`.
+//! centre, X forward, and Y up in a planar model, Y left and Z up in a
+//! spatial one) at the *reference configuration*: the basebody at the
+//! origin and every joint variable zero. Vectors are `[x, y]` or
+//! `[x, y, z]` in a planar model, `[x, y, z]` in a spatial one.
 
 use serde::{Deserialize, Serialize};
-use vehsim_forces::{AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire};
+use vehsim_forces::{AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire, Track};
 use vehsim_integrate::IntegratorKind;
 use vehsim_kinematics::JointKind;
 
-use crate::ModelError;
+use crate::{ModelError, Space};
 
 /// A whole model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,7 +26,11 @@ pub struct ModelDescription {
     /// Free text.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
-    /// Gravitational acceleration along -Y, m/s².
+    /// A planar model (the default: the X-Y plane, Y up) or a spatial one
+    /// (ISO 8855 axes, Z up, a basebody with six degrees of freedom).
+    #[serde(default, skip_serializing_if = "Space::is_planar")]
+    pub space: Space,
+    /// Gravitational acceleration, pointing down (-Y planar, -Z spatial), m/s².
     #[serde(default = "standard_gravity")]
     pub gravity: f64,
     /// The bodies; exactly one is the basebody.
@@ -85,8 +90,10 @@ pub struct BodyDescription {
     pub basebody: bool,
     /// Mass, kg.
     pub mass: f64,
-    /// Moment of inertia about the mass centre, about Z, kg·m².
-    pub inertia: f64,
+    /// About the mass centre, kg·m²: the moment of inertia about Z (a
+    /// planar model) or the inertia tensor in the basebody's axes (a
+    /// spatial model).
+    pub inertia: InertiaDescription,
     /// The mass centre at the reference configuration (not for the
     /// basebody, whose frame is at its mass centre). Default: the point of
     /// the body's joint.
@@ -96,6 +103,63 @@ pub struct BodyDescription {
 
 fn is_false(b: &bool) -> bool {
     !*b
+}
+
+/// A body's inertia about its mass centre, as a model file gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a moment of inertia about Z (a number, in a planar model) or an inertia tensor \
+                 (in a spatial model: a table { xx, yy, zz, xy, xz, yz } or three rows of three numbers)"
+)]
+pub enum InertiaDescription {
+    /// The moment of inertia about Z, kg·m² (planar models).
+    Moment(f64),
+    /// The tensor by its entries (spatial models).
+    Tensor(InertiaTensor),
+    /// The tensor as three rows (spatial models; checked for symmetry).
+    Rows([[f64; 3]; 3]),
+}
+
+impl From<f64> for InertiaDescription {
+    fn from(moment: f64) -> Self {
+        Self::Moment(moment)
+    }
+}
+
+/// An inertia tensor by its entries, kg·m², in the basebody's axes at the
+/// reference configuration: the moments `xx`, `yy`, `zz` on the diagonal
+/// and the off-diagonal entries `xy`, `xz`, `yz` of the tensor itself
+/// (minus the products of inertia, `I_xy = -∫ x y dm`), zero by default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaTensor {
+    /// `I_xx`.
+    pub xx: f64,
+    /// `I_yy`.
+    pub yy: f64,
+    /// `I_zz`.
+    pub zz: f64,
+    /// `I_xy = I_yx`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub xy: f64,
+    /// `I_xz = I_zx`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub xz: f64,
+    /// `I_yz = I_zy`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub yz: f64,
+}
+
+impl InertiaTensor {
+    /// The tensor's rows.
+    pub fn rows(&self) -> [[f64; 3]; 3] {
+        [[self.xx, self.xy, self.xz], [self.xy, self.yy, self.yz], [self.xz, self.yz, self.zz]]
+    }
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// The two joint kinds, as written in a model file.
@@ -132,8 +196,9 @@ pub struct JointDescription {
     /// A point on the joint axis (the attachment point on the parent), at
     /// the reference configuration.
     pub point: Vec<f64>,
-    /// The axis: along Z for a revolute joint (the default), in the X-Y
-    /// plane for a translational one. The joint variable grows along it.
+    /// The axis. In a planar model: along Z for a revolute joint (the
+    /// default), in the X-Y plane for a translational one; in a spatial
+    /// model any direction, always given. The joint variable grows along it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axis: Option<Vec<f64>>,
     /// The name of the joint variable in outputs. Default: `d_K`
@@ -211,6 +276,10 @@ pub struct TireDescription {
     /// body's mass centre).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<Vec<f64>>,
+    /// The track the wheel rolls on, `left` or `right` (a spatial model on
+    /// a two-track road).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<Track>,
     /// Radius, m.
     pub radius: f64,
     /// Radial stiffness, N/m.
@@ -255,6 +324,14 @@ pub enum RoadDescription {
         #[serde(default)]
         interpolation: Interpolation,
     },
+    /// A profile per track (a spatial model): `[road.left]` and
+    /// `[road.right]`, each flat, a bump or a table.
+    Tracks {
+        /// Under the left wheels.
+        left: Box<RoadDescription>,
+        /// Under the right wheels.
+        right: Box<RoadDescription>,
+    },
 }
 
 impl Default for RoadDescription {
@@ -269,9 +346,15 @@ impl Default for RoadDescription {
 pub struct RunDescription {
     /// Initial forward speed of every body, m/s (`ẋ_B`).
     pub speed: f64,
-    /// Initial `x_B`, m (the vehicle starts at rest in static equilibrium there).
+    /// Initial `x_B`, m (the vehicle starts at rest in static equilibrium
+    /// there); in a spatial model the distance along the heading.
     #[serde(default)]
     pub start_x: f64,
+    /// The direction of travel, rad from X toward Y (a spatial model): the
+    /// chassis starts at this yaw, moving along it, and the road runs along
+    /// it. Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
     /// Fixed time step, s.
     pub step: f64,
     /// Duration, s.

@@ -1,9 +1,10 @@
 //! Static equilibrium: the initial state of the reference run.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 use vehsim_forces::Road;
+use vehsim_kinematics::euler;
 
-use crate::{GeneralizedForces, Model};
+use crate::{GeneralizedForces, Model, Space};
 
 /// Settings of the equilibrium solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,10 +28,10 @@ impl Default for EquilibriumOptions {
 pub struct Equilibrium {
     /// The generalized positions, in the order of [`Model::coordinates`].
     pub q: Vec<f64>,
-    /// The generalized forces left at `q` (all coordinates; the first, `x_B`,
-    /// is held, not solved for).
+    /// The generalized forces left at `q`, one per degree of freedom (in
+    /// the order of [`Model::dof_names`]; the held coordinates' too).
     pub forces: Vec<f64>,
-    /// The largest `|Q_k|` over the solved coordinates.
+    /// The largest generalized force over the solved coordinates.
     pub residual: f64,
     /// Newton iterations used.
     pub iterations: usize,
@@ -66,11 +67,102 @@ pub enum EquilibriumError {
     },
 }
 
+/// What the equilibrium holds, and how its unknowns make the positions.
+///
+/// Planar: `x_B` held, the unknowns are `y_B, θ_B` and the joints, and
+/// their equations the generalized forces on them. Spatial: `x_B, y_B`
+/// and the yaw held, the unknowns `z_B`, roll, pitch and the joints, and
+/// their equations the vertical force, the moments about the global X and
+/// Y axes (`W_B Q_ω`, the generalized forces of the body-axes `ω` turned
+/// global) and the joints' forces. The forces are vertical, so the
+/// horizontal forces and the moment about Z vanish whatever the unknowns.
+#[derive(Debug, Clone, Copy)]
+enum Held {
+    Planar { x: f64 },
+    Spatial { x: f64, y: f64, yaw: f64 },
+}
+
+impl Held {
+    fn new(model: &Model, distance: f64) -> Self {
+        match model.space() {
+            Space::Planar => Held::Planar { x: distance },
+            Space::Spatial => {
+                let yaw = model.run().heading;
+                Held::Spatial { x: distance * yaw.cos(), y: distance * yaw.sin(), yaw }
+            }
+        }
+    }
+
+    /// Degrees of freedom held.
+    fn held(self) -> usize {
+        match self {
+            Held::Planar { .. } => 1,
+            Held::Spatial { .. } => 3,
+        }
+    }
+
+    /// The positions of unknowns `u`.
+    fn positions(self, u: &[f64], q: &mut [f64]) {
+        match self {
+            Held::Planar { x } => {
+                q[0] = x;
+                q[1..].copy_from_slice(u);
+            }
+            Held::Spatial { x, y, yaw } => {
+                q[..3].copy_from_slice(&[x, y, u[0]]);
+                q[3..7].copy_from_slice(&euler::from_roll_pitch_yaw(u[1], u[2], yaw));
+                q[7..].copy_from_slice(&u[3..]);
+            }
+        }
+    }
+
+    /// The unknowns of positions `q`.
+    fn unknowns(self, q: &[f64]) -> Vec<f64> {
+        match self {
+            Held::Planar { .. } => q[1..].to_vec(),
+            Held::Spatial { .. } => {
+                let [roll, pitch, _] = euler::roll_pitch_yaw(&q[3..7]);
+                [q[2], roll, pitch].into_iter().chain(q[7..].iter().copied()).collect()
+            }
+        }
+    }
+
+    /// The equations: the generalized forces `forces` at positions `q` on
+    /// the unknowns.
+    fn equations(self, q: &[f64], forces: &[f64], out: &mut [f64]) {
+        match self {
+            Held::Planar { .. } => out.copy_from_slice(&forces[1..]),
+            Held::Spatial { .. } => {
+                let moment =
+                    euler::rotation(&q[3..7]) * Vector3::new(forces[3], forces[4], forces[5]);
+                out[..3].copy_from_slice(&[forces[2], moment.x, moment.y]);
+                out[3..].copy_from_slice(&forces[6..]);
+            }
+        }
+    }
+
+    /// The name of unknown `k` in messages.
+    fn name(self, model: &Model, k: usize) -> String {
+        match self {
+            Held::Planar { .. } => model.dof_names()[k + 1].clone(),
+            Held::Spatial { .. } => match k {
+                0 => "z_B".into(),
+                1 => "roll_B".into(),
+                2 => "pitch_B".into(),
+                _ => model.dof_names()[k + 3].clone(),
+            },
+        }
+    }
+}
+
 impl Model {
-    /// The static equilibrium on the road with `x_B` held at `x_b` and every
-    /// rate zero: `Q(q) = 0` for every coordinate but `x_B`, by a damped
-    /// Newton method (finite-difference stiffness, step halving until the
-    /// residual falls).
+    /// The static equilibrium on the road with the basebody held at
+    /// distance `x_b` along it and every rate zero: `Q(q) = 0` for every
+    /// coordinate but the held ones, by a damped Newton method
+    /// (finite-difference stiffness, step halving until the residual
+    /// falls). A planar model holds `x_B = x_b`; a spatial one holds
+    /// `x_B, y_B = x_b (cos ψ, sin ψ)` and the yaw `ψ` (the run's heading)
+    /// and finds the height, roll, pitch and joints.
     ///
     /// The first guess sets each joint to its spring's free length, the
     /// chassis level and low enough for every tire to touch the road.
@@ -84,18 +176,24 @@ impl Model {
         options: &EquilibriumOptions,
     ) -> Result<Equilibrium, EquilibriumError> {
         let n = self.dof();
+        let held = Held::new(self, x_b);
         let mut forces = GeneralizedForces::new(self);
         let zero = vec![0.0; n];
-        let mut q = self.first_guess(x_b, &mut forces);
-        let residual = |q: &[f64], out: &mut [f64], f: &mut GeneralizedForces| {
-            f.evaluate(self, q, &zero, out);
-            out[1..].iter().fold(0.0f64, |m, x| m.max(x.abs()))
-        };
-        let mut value = vec![0.0; n];
-        let mut norm = residual(&q, &mut value, &mut forces);
+        let m = n - held.held(); // unknowns
+        let mut q = vec![0.0; self.nq()];
+        let mut u = held.unknowns(&self.first_guess(held, &mut forces));
+        let mut generalized = vec![0.0; n];
+        let mut residual =
+            |u: &[f64], out: &mut [f64], q: &mut [f64], f: &mut GeneralizedForces| {
+                held.positions(u, q);
+                f.evaluate(self, q, &zero, &mut generalized);
+                held.equations(q, &generalized, out);
+                out.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+            };
+        let mut value = vec![0.0; m];
+        let mut norm = residual(&u, &mut value, &mut q, &mut forces);
         let mut iterations = 0;
-        let (mut plus, mut minus, mut trial) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let m = n - 1; // unknowns: every coordinate but x_B
+        let (mut plus, mut minus, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
         // Forces of about the total weight are summed in each residual, so
         // rounding alone leaves about ε times that: a heavy model cannot
         // reach an absolute 1e-10 N.
@@ -111,30 +209,30 @@ impl Model {
             iterations += 1;
             let mut stiffness = DMatrix::zeros(m, m);
             for c in 0..m {
-                let h = 1e-7 * (1.0 + q[c + 1].abs());
-                trial.copy_from_slice(&q);
-                trial[c + 1] = q[c + 1] + h;
-                residual(&trial, &mut plus, &mut forces);
-                trial[c + 1] = q[c + 1] - h;
-                residual(&trial, &mut minus, &mut forces);
+                let h = 1e-7 * (1.0 + u[c].abs());
+                trial.copy_from_slice(&u);
+                trial[c] = u[c] + h;
+                residual(&trial, &mut plus, &mut q, &mut forces);
+                trial[c] = u[c] - h;
+                residual(&trial, &mut minus, &mut q, &mut forces);
                 for r in 0..m {
-                    stiffness[(r, c)] = (plus[r + 1] - minus[r + 1]) / (2.0 * h);
+                    stiffness[(r, c)] = (plus[r] - minus[r]) / (2.0 * h);
                 }
             }
-            let rhs = -DVector::from_column_slice(&value[1..]);
+            let rhs = -DVector::from_column_slice(&value);
             let Some(step) = stiffness.lu().solve(&rhs) else {
-                return Err(EquilibriumError::Singular { coordinate: self.worst(&value) });
+                return Err(EquilibriumError::Singular { coordinate: self.worst(held, &value) });
             };
             // Halve the step until the residual falls (or accept the smallest).
             let mut alpha = 1.0;
             loop {
-                trial.copy_from_slice(&q);
+                trial.copy_from_slice(&u);
                 for c in 0..m {
-                    trial[c + 1] += alpha * step[c];
+                    trial[c] += alpha * step[c];
                 }
-                let t = residual(&trial, &mut plus, &mut forces);
+                let t = residual(&trial, &mut plus, &mut q, &mut forces);
                 if t < norm || (alpha < 1e-6 && norm > tolerance) {
-                    q.copy_from_slice(&trial);
+                    u.copy_from_slice(&trial);
                     value.copy_from_slice(&plus);
                     norm = t;
                     break;
@@ -152,33 +250,35 @@ impl Model {
             return Err(EquilibriumError::NotConverged {
                 iterations,
                 residual: norm,
-                coordinate: self.worst(&value),
+                coordinate: self.worst(held, &value),
                 tolerance,
             });
         }
-        forces.evaluate(self, &q, &zero, &mut value);
+        held.positions(&u, &mut q);
+        forces.evaluate(self, &q, &zero, &mut generalized);
         Ok(Equilibrium {
             q,
-            forces: value,
+            forces: generalized,
             residual: norm,
             iterations,
             tire_forces: forces.applied().tires.clone(),
         })
     }
 
-    fn worst(&self, value: &[f64]) -> String {
-        let k = (1..value.len())
+    fn worst(&self, held: Held, value: &[f64]) -> String {
+        let k = (0..value.len())
             .max_by(|&a, &b| value[a].abs().total_cmp(&value[b].abs()))
-            .unwrap_or(1);
-        self.coordinates()[k].clone()
+            .unwrap_or(0);
+        held.name(self, k)
     }
 
     /// Joints at their springs' free lengths, chassis level, every tire
     /// 1 cm into the road.
-    fn first_guess(&self, x_b: f64, forces: &mut GeneralizedForces) -> Vec<f64> {
+    fn first_guess(&self, held: Held, forces: &mut GeneralizedForces) -> Vec<f64> {
         let tree = self.tree();
-        let mut q = vec![0.0; self.dof()];
-        q[0] = x_b;
+        let mut q = vec![0.0; self.nq()];
+        let level = vec![0.0; self.dof() - held.held()];
+        held.positions(&level, &mut q);
         for s in self.springs() {
             q[tree.q_index(s.body)] = s.law.free_length;
         }
@@ -191,10 +291,15 @@ impl Model {
             .iter()
             .map(|t| {
                 let c = self.tire_centre(t, state);
-                t.law.radius + self.road().height(c.x) - c.y - 0.01
+                let ([s, height], _) = self.on_road(&c, &Vector3::zeros());
+                t.law.radius + self.ground().track(t.track).height(s) - height - 0.01
             })
             .fold(f64::INFINITY, f64::min);
-        q[1] = if lowest.is_finite() { lowest } else { 0.0 };
+        let vertical = match held {
+            Held::Planar { .. } => 1,
+            Held::Spatial { .. } => 2,
+        };
+        q[vertical] = if lowest.is_finite() { lowest } else { 0.0 };
         q
     }
 }

@@ -1,6 +1,6 @@
 //! Why a model description is not a valid model.
 
-use vehsim_topology::TopologyError;
+use vehsim_topology::{TopologyError, escape};
 
 /// A mistake in a model description. Each message is one line that names
 /// the body, joint, element or field at fault and what is expected.
@@ -20,7 +20,8 @@ pub enum ModelError {
     /// A number or vector out of range.
     #[error("{location}: {field} must be {expected}, got {value}")]
     Field {
-        /// Which body, joint, element or table (e.g. `body 'front_wheel'`).
+        /// Which body, joint, element or table (e.g. `body 'front_wheel'`),
+        /// names escaped ([`vehsim_topology::escape`]).
         location: String,
         /// The field name, as in the file.
         field: String,
@@ -36,23 +37,23 @@ pub enum ModelError {
     #[error(transparent)]
     Kinematics(#[from] vehsim_kinematics::KinematicsError),
     /// A spring or damper names a joint that does not exist.
-    #[error("{element}: there is no joint named '{joint}'")]
+    #[error("{element}: there is no joint named '{}'", escape(.joint))]
     UnknownJoint {
-        /// The element (e.g. `spring 'front_spring'`).
+        /// The element (e.g. `spring 'front_spring'`, its name escaped).
         element: String,
         /// The name that matches no joint.
         joint: String,
     },
     /// A tire names a body that does not exist.
-    #[error("{element}: there is no body named '{body}'")]
+    #[error("{element}: there is no body named '{}'", escape(.body))]
     UnknownBody {
-        /// The element (e.g. `tire 'front_tire'`).
+        /// The element (e.g. `tire 'front_tire'`, its name escaped).
         element: String,
         /// The name that matches no body.
         body: String,
     },
     /// A joint that cannot be built as described.
-    #[error("joint '{joint}': {problem}")]
+    #[error("joint '{}': {problem}", escape(.joint))]
     Joint {
         /// The joint.
         joint: String,
@@ -60,7 +61,7 @@ pub enum ModelError {
         problem: String,
     },
     /// A generalized coordinate name that cannot be used.
-    #[error("coordinate '{name}': {problem}")]
+    #[error("coordinate '{}': {problem}", escape(.name))]
     Coordinate {
         /// The name.
         name: String,

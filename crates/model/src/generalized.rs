@@ -96,14 +96,16 @@ impl Model {
             let v = motions.mass_centre_velocity(i);
             let w = motions.to_body(i, &motions.angular_velocity(i));
             kinetic += 0.5 * body.mass * v.norm_squared() + 0.5 * w.dot(&(body.inertia * w));
-            potential += g.potential_energy(body.mass, motions.mass_centre(i).y);
+            potential +=
+                g.potential_energy(body.mass, self.space().height(&motions.mass_centre(i)));
         }
         for s in self.springs() {
             potential += s.law.potential_energy(joint_positions[s.body - 1] - s.law.free_length);
         }
         for tire in self.tires() {
             let centre = self.tire_centre(tire, motions);
-            let (pen, _) = tire.law.penetration(self.road(), [centre.x, centre.y], [0.0, 0.0]);
+            let (at, _) = self.on_road(&centre, &nalgebra::Vector3::zeros());
+            let (pen, _) = tire.law.penetration(self.ground().track(tire.track), at, [0.0, 0.0]);
             potential += tire.law.potential_energy(pen);
         }
         Energy { kinetic, potential }

@@ -59,6 +59,7 @@
 //! ```
 
 mod applied;
+mod coordinates;
 mod description;
 mod equilibrium;
 mod error;
@@ -66,23 +67,24 @@ mod formulation;
 mod generalized;
 mod model;
 pub mod relative;
+mod space;
 mod stiffness;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
 pub use applied::{AppliedForces, BodyMotions, PlanarBodies, Wrench};
+pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{
-    BodyDescription, DamperDescription, JointDescription, JointKindDescription, ModelDescription,
-    RoadDescription, RunDescription, SpringDescription, TireDescription,
+    BodyDescription, DamperDescription, InertiaDescription, InertiaTensor, JointDescription,
+    JointKindDescription, ModelDescription, RoadDescription, RunDescription, SpringDescription,
+    TireDescription,
 };
 pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
 pub use error::ModelError;
 pub use formulation::{DynamicsError, Formulation};
 pub use generalized::{Energy, GeneralizedForces};
-pub use model::{
-    BASEBODY_COORDINATES, Body, BodyLoads, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings,
-    Tire,
-};
+pub use model::{Body, BodyLoads, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings, Tire};
+pub use space::Space;
 pub use stiffness::{JointMode, StepLimit};
 
 #[cfg(test)]

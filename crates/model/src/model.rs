@@ -4,15 +4,16 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use vehsim_forces::{
-    AsymmetricDamper, BilinearSpring, Gravity, HaversineBump, PointFollowerTire, RoadProfile,
-    RoadTable,
+    AsymmetricDamper, BilinearSpring, Gravity, Ground, HaversineBump, PointFollowerTire,
+    RoadProfile, RoadTable, Track,
 };
 use vehsim_integrate::IntegratorKind;
-use vehsim_kinematics::{Basebody, JointKind, KinematicTree, ReferenceJoint};
-use vehsim_topology::{BodyIndex, Topology};
+use vehsim_kinematics::{JointKind, KinematicTree, ReferenceJoint};
+use vehsim_topology::{BodyIndex, Topology, escape};
 
-use crate::description::{ModelDescription, RoadDescription};
+use crate::description::{InertiaDescription, ModelDescription, RoadDescription};
 use crate::error::ModelError;
+use crate::{Coordinates, Space};
 
 /// The inertia of a body.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,8 +23,10 @@ pub struct Body {
     /// Mass, kg.
     pub mass: f64,
     /// Inertia tensor about the mass centre, body-frame components, kg·m².
-    /// A model file's scalar moment of inertia `J` (about Z) becomes `J·1`:
-    /// isotropic, so a planar model has no out-of-plane inertia coupling.
+    /// A planar model file's scalar moment of inertia `J` (about Z) becomes
+    /// `J·1`: isotropic, so a planar model has no out-of-plane inertia
+    /// coupling. A spatial model file's tensor (basebody axes) is turned
+    /// into the body's frame.
     pub inertia: Matrix3<f64>,
 }
 
@@ -65,6 +68,8 @@ pub struct Tire {
     pub offset: Vector3<f64>,
     /// Whether the wheel centre is the mass centre (`offset` zero).
     pub at_mass_centre: bool,
+    /// The index of its track in [`Model::ground`] (0 on a one-track road).
+    pub track: usize,
     /// The force law.
     pub law: PointFollowerTire,
 }
@@ -111,8 +116,10 @@ fn group_loads(
 pub struct RunSettings {
     /// Initial forward speed `ẋ_B`, m/s.
     pub speed: f64,
-    /// Initial `x_B`, m.
+    /// Initial `x_B`, m (a spatial model's distance along the heading).
     pub start_x: f64,
+    /// The direction of travel, rad from X toward Y (0 for a planar model).
+    pub heading: f64,
     /// Fixed step, s.
     pub step: f64,
     /// Duration, s.
@@ -133,8 +140,9 @@ impl RunSettings {
 ///
 /// Immutable once built; every formulation is built from it. Bodies are
 /// numbered in the tree's parents-first order (the basebody is 0), and the
-/// generalized coordinates are `x_B, y_B, theta_B` followed by one joint
-/// variable per body in that order.
+/// generalized coordinates are the basebody's (`x_B, y_B, theta_B` planar;
+/// `x_B, y_B, z_B, e0_B, e1_B, e2_B, e3_B` spatial) followed by one joint
+/// variable per body in that order ([`Coordinates`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     name: String,
@@ -148,14 +156,12 @@ pub struct Model {
     dampers: Vec<JointDamper>,
     tires: Vec<Tire>,
     loads: Vec<BodyLoads>,
-    road: RoadProfile,
+    space: Space,
+    ground: Ground,
     gravity: Gravity,
-    coordinates: Vec<String>,
+    names: Coordinates,
     run: RunSettings,
 }
-
-/// Names of the basebody's coordinates (the paper's Eq. 3).
-pub const BASEBODY_COORDINATES: [&str; 3] = ["x_B", "y_B", "theta_B"];
 
 /// Models with more steps than this are refused (their output alone would
 /// not fit in memory).
@@ -178,14 +184,15 @@ impl Model {
     /// A [`ModelError`] naming the first mistake.
     pub fn new(description: ModelDescription, dir: &Path) -> Result<Self, ModelError> {
         let d = &description;
+        let space = d.space;
         finite_at_least("model", "gravity", d.gravity, 0.0)?;
 
         // Bodies and their inertias, and the tree's shape.
         let mut builder = Topology::builder();
         for b in &d.bodies {
-            let location = format!("body '{}'", b.name);
+            let location = format!("body '{}'", escape(&b.name));
             positive(&location, "mass", b.mass)?;
-            positive(&location, "inertia", b.inertia)?;
+            inertia(space, &location, &b.inertia)?;
             if b.basebody && b.mass_centre.is_some() {
                 return Err(ModelError::field(
                     location,
@@ -207,16 +214,22 @@ impl Model {
         let mut mass_centres = Vec::with_capacity(n - 1);
         for i in 1..n {
             let jd = &d.joints[topology.declared_joint_index(i).expect("non-basebody body")];
-            let location = format!("joint '{}'", jd.name);
-            let point = vector(&location, "point", &jd.point)?;
+            let location = format!("joint '{}'", escape(&jd.name));
+            let point = vector(space, &location, "point", &jd.point)?;
             let kind = JointKind::from(jd.kind);
-            let axis = match (&jd.axis, kind) {
-                (Some(a), _) => vector(&location, "axis", a)?,
-                (None, JointKind::Revolute) => Vector3::z(),
-                (None, JointKind::Translational) => {
+            let axis = match (&jd.axis, kind, space) {
+                (Some(a), _, _) => vector(space, &location, "axis", a)?,
+                (None, JointKind::Revolute, Space::Planar) => Vector3::z(),
+                (None, _, _) => {
                     return Err(ModelError::Joint {
                         joint: jd.name.clone(),
-                        problem: "a translational joint needs an axis".into(),
+                        problem: match kind {
+                            JointKind::Translational => "a translational joint needs an axis",
+                            JointKind::Revolute => {
+                                "a revolute joint in a spatial model needs an axis"
+                            }
+                        }
+                        .into(),
                     });
                 }
             };
@@ -228,34 +241,21 @@ impl Model {
                 });
             }
             let u = axis / norm;
-            let planar = match kind {
-                JointKind::Revolute => u.x.abs() < 1e-9 && u.y.abs() < 1e-9,
-                JointKind::Translational => u.z.abs() < 1e-9,
-            };
-            if !planar {
-                let want = match kind {
-                    JointKind::Revolute => "along Z, [0, 0, 1]",
-                    JointKind::Translational => "in the X-Y plane",
-                };
-                return Err(ModelError::Joint {
-                    joint: jd.name.clone(),
-                    problem: format!(
-                        "axis {} is not planar: model files describe planar vehicles, whose {} axes are {want}",
-                        format_vector(axis.as_slice()),
-                        if kind == JointKind::Revolute { "revolute" } else { "translational" },
-                    ),
-                });
+            if space == Space::Planar {
+                check_planar_axis(&jd.name, kind, &axis, &u)?;
             }
             joints.push(ReferenceJoint { kind, point, axis: u });
             let bd = &d.bodies[topology.declared_body_index(i)];
             mass_centres.push(match &bd.mass_centre {
-                Some(c) => vector(&format!("body '{}'", bd.name), "mass_centre", c)?,
+                Some(c) => {
+                    vector(space, &format!("body '{}'", escape(&bd.name)), "mass_centre", c)?
+                }
                 None => point,
             });
         }
         let tree = KinematicTree::from_reference_geometry(
             topology,
-            Basebody::Planar,
+            space.basebody(),
             &joints,
             &mass_centres,
         )?;
@@ -265,17 +265,25 @@ impl Model {
         let bodies: Vec<Body> = (0..n)
             .map(|i| {
                 let bd = &d.bodies[topology.declared_body_index(i)];
+                let location = format!("body '{}'", escape(&bd.name));
+                // Checked above; the tensor in the model's axes turned into the body's frame.
+                let inertia = inertia(space, &location, &bd.inertia).expect("validated");
+                let rotation = frames[i].rotation;
                 Body {
                     name: bd.name.clone(),
                     mass: bd.mass,
-                    inertia: Matrix3::identity() * bd.inertia,
+                    inertia: match space {
+                        Space::Planar => inertia,
+                        Space::Spatial => rotation.transpose() * inertia * rotation,
+                    },
                 }
             })
             .collect();
 
         // Generalized coordinate names.
-        let mut coordinates: Vec<String> =
-            BASEBODY_COORDINATES.iter().map(|s| (*s).to_owned()).collect();
+        let mut taken: Vec<String> =
+            Coordinates::reserved(space).iter().map(|s| (*s).to_owned()).collect();
+        let mut joint_names = Vec::with_capacity(n - 1);
         for i in 1..n {
             let jd = &d.joints[topology.declared_joint_index(i).expect("non-basebody body")];
             let name = jd.coordinate.clone().unwrap_or_else(|| {
@@ -285,9 +293,11 @@ impl Model {
                     JointKind::Revolute => format!("phi_{k}"),
                 }
             });
-            check_coordinate(&name, &coordinates)?;
-            coordinates.push(name);
+            check_coordinate(&name, &taken)?;
+            taken.push(name.clone());
+            joint_names.push(name);
         }
+        let names = Coordinates::new(space, &joint_names);
 
         // Force elements.
         let joint_body = |element: String, joint: &str| {
@@ -313,6 +323,8 @@ impl Model {
                 .map_err(|e| ModelError::field(&element, e.field, e.expected, e.value))?;
             dampers.push(JointDamper { body, law });
         }
+        let run = run_settings(d)?;
+        let ground = ground(&d.road, space, run.heading, dir)?;
         let mut tires = Vec::with_capacity(d.tires.len());
         for (k, t) in d.tires.iter().enumerate() {
             let element = element_name("tire", "tires", k, &t.name);
@@ -326,18 +338,17 @@ impl Model {
             let local_centre = tree.mass_centre(body);
             let offset = match &t.point {
                 Some(p) => {
-                    frames[body].inverse().transform_point(&vector(&element, "point", p)?)
+                    frames[body].inverse().transform_point(&vector(space, &element, "point", p)?)
                         - local_centre
                 }
                 None => Vector3::zeros(),
             };
+            let track = tire_track(space, &ground, &element, t.track)?;
             let name = t.name.clone().unwrap_or_else(|| format!("tires[{k}]"));
             let at_mass_centre = offset.norm() < 1e-12;
-            tires.push(Tire { name, body, offset, at_mass_centre, law });
+            tires.push(Tire { name, body, offset, at_mass_centre, track, law });
         }
 
-        let road = road(&d.road, dir)?;
-        let run = run_settings(d)?;
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
             name: description.name.clone(),
@@ -349,9 +360,10 @@ impl Model {
             springs,
             dampers,
             tires,
-            road,
+            space,
+            ground,
             gravity,
-            coordinates,
+            names,
             run,
             description: Some(description),
         })
@@ -361,10 +373,11 @@ impl Model {
     /// (a spatial basebody, 3-D joint axes): one [`Body`] per tree body (in
     /// body order), springs and dampers on the joints, gravity, a flat road,
     /// no tires. Its coordinates are `x_B, y_B, theta_B` (planar basebody)
-    /// or `x_B, y_B, z_B, qw_B, qx_B, qy_B, qz_B` (spatial), then `q_1, q_2, ...`.
+    /// or `x_B, y_B, z_B, e0_B, e1_B, e2_B, e3_B` (spatial), then
+    /// `q_1, q_2, ...`; a spatial basebody makes it a spatial model (Z up).
     ///
-    /// Model files describe planar vehicles; this is how the formulations
-    /// are used, and tested, on spatial trees.
+    /// This is how the formulations are used, and tested, on trees that no
+    /// model file describes (a planar basebody with 3-D joints, ...).
     ///
     /// # Errors
     /// A body count that does not match the tree, a mass that is not
@@ -388,18 +401,9 @@ impl Model {
             ));
         }
         for b in &bodies {
-            let location = format!("body '{}'", b.name);
+            let location = format!("body '{}'", escape(&b.name));
             positive(&location, "mass", b.mass)?;
-            let scale = b.inertia.abs().max();
-            let symmetric = (b.inertia - b.inertia.transpose()).abs().max() <= 1e-12 * scale;
-            if !symmetric || b.inertia.cholesky().is_none() {
-                return Err(ModelError::field(
-                    location,
-                    "inertia",
-                    "a symmetric positive definite tensor",
-                    format!("{:?}", b.inertia.as_slice()),
-                ));
-            }
+            check_tensor(&location, &b.inertia)?;
         }
         let elements = springs
             .iter()
@@ -426,13 +430,8 @@ impl Model {
                 .map_err(|e| ModelError::field("damper", e.field, e.expected, e.value))?;
         }
         gravity.validate().map_err(|e| ModelError::field("model", e.field, e.expected, e.value))?;
-        let mut coordinates: Vec<String> = match tree.basebody() {
-            Basebody::Planar => BASEBODY_COORDINATES.iter().map(|s| (*s).to_owned()).collect(),
-            Basebody::Spatial => {
-                ["x_B", "y_B", "z_B", "qw_B", "qx_B", "qy_B", "qz_B"].map(String::from).to_vec()
-            }
-        };
-        coordinates.extend((1..n).map(|i| format!("q_{i}")));
+        let space = Space::of(tree.basebody());
+        let joints: Vec<String> = (1..n).map(|i| format!("q_{i}")).collect();
         Ok(Self {
             name: name.into(),
             description: None,
@@ -444,12 +443,14 @@ impl Model {
             springs,
             dampers,
             tires: Vec::new(),
-            road: RoadProfile::Flat,
+            space,
+            ground: Ground::single(RoadProfile::Flat),
             gravity,
-            coordinates,
+            names: Coordinates::new(space, &joints),
             run: RunSettings {
                 speed: 0.0,
                 start_x: 0.0,
+                heading: 0.0,
                 step: 1e-3,
                 end_time: 1.0,
                 integrator: IntegratorKind::Rk4,
@@ -503,9 +504,14 @@ impl Model {
         &self.loads
     }
 
-    /// The road.
-    pub fn road(&self) -> &RoadProfile {
-        &self.road
+    /// Planar or spatial.
+    pub fn space(&self) -> Space {
+        self.space
+    }
+
+    /// The road under each track, and the heading it runs along.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
     }
 
     /// Gravity.
@@ -515,7 +521,17 @@ impl Model {
 
     /// The names of the generalized positions, in order.
     pub fn coordinates(&self) -> &[String] {
-        &self.coordinates
+        self.names.positions()
+    }
+
+    /// The name of each degree of freedom, in order ([`Coordinates::dofs`]).
+    pub fn dof_names(&self) -> &[String] {
+        self.names.dofs()
+    }
+
+    /// Every name of the model's coordinates and output columns.
+    pub fn names(&self) -> &Coordinates {
+        &self.names
     }
 
     /// The number of degrees of freedom (generalized velocities).
@@ -542,7 +558,7 @@ impl Model {
 
 fn element_name(kind: &str, list: &str, k: usize, name: &Option<String>) -> String {
     match name {
-        Some(n) => format!("{kind} '{n}'"),
+        Some(n) => format!("{kind} '{}'", escape(n)),
         None => format!("{list}[{k}]"),
     }
 }
@@ -568,16 +584,30 @@ fn format_vector(v: &[f64]) -> String {
     format!("[{}]", parts.join(", "))
 }
 
-/// A vector of two (z = 0) or three finite numbers.
-fn vector(location: &str, field: &str, v: &[f64]) -> Result<Vector3<f64>, ModelError> {
-    let out = match v {
-        [x, y] => Vector3::new(*x, *y, 0.0),
-        [x, y, z] => Vector3::new(*x, *y, *z),
-        _ => {
+/// A vector of two (z = 0) or three finite numbers in a planar model, of
+/// three in a spatial one.
+fn vector(
+    space: Space,
+    location: &str,
+    field: &str,
+    v: &[f64],
+) -> Result<Vector3<f64>, ModelError> {
+    let out = match (v, space) {
+        ([x, y], Space::Planar) => Vector3::new(*x, *y, 0.0),
+        ([x, y, z], _) => Vector3::new(*x, *y, *z),
+        (_, Space::Planar) => {
             return Err(ModelError::field(
                 location,
                 field,
                 "a vector of 2 or 3 numbers",
+                format_vector(v),
+            ));
+        }
+        (_, Space::Spatial) => {
+            return Err(ModelError::field(
+                location,
+                field,
+                "a vector of 3 numbers [x, y, z] in a spatial model",
                 format_vector(v),
             ));
         }
@@ -612,8 +642,37 @@ fn check_coordinate(name: &str, taken: &[String]) -> Result<(), ModelError> {
     }
 }
 
+/// The ground of a model: one profile, or one per track (spatial models).
+fn ground(
+    r: &RoadDescription,
+    space: Space,
+    heading: f64,
+    dir: &Path,
+) -> Result<Ground, ModelError> {
+    match (r, space) {
+        (RoadDescription::Tracks { .. }, Space::Planar) => Err(ModelError::Road(
+            "kind 'tracks' (a profile per track) needs a spatial model (space = \"spatial\"); \
+             a planar model has one road"
+                .into(),
+        )),
+        (RoadDescription::Tracks { left, right }, Space::Spatial) => {
+            let track = |t: Track, d: &RoadDescription| {
+                road(d, dir).map_err(|e| match e {
+                    ModelError::Road(m) => ModelError::Road(format!("{}: {m}", t.name())),
+                    e => e,
+                })
+            };
+            Ok(Ground::new(vec![track(Track::Left, left)?, track(Track::Right, right)?], heading))
+        }
+        (r, _) => Ok(Ground::new(vec![road(r, dir)?], heading)),
+    }
+}
+
 fn road(r: &RoadDescription, dir: &Path) -> Result<RoadProfile, ModelError> {
     match r {
+        RoadDescription::Tracks { .. } => Err(ModelError::Road(
+            "a track's profile is flat, a bump or a table, not 'tracks'".into(),
+        )),
         RoadDescription::Flat {} => Ok(RoadProfile::Flat),
         RoadDescription::Bump { height, length, start } => {
             let bump = HaversineBump { height: *height, length: *length, start: *start };
@@ -646,10 +705,19 @@ fn road(r: &RoadDescription, dir: &Path) -> Result<RoadProfile, ModelError> {
 
 fn run_settings(d: &ModelDescription) -> Result<RunSettings, ModelError> {
     let r = &d.run;
-    for (field, value) in [("speed", r.speed), ("start_x", r.start_x)] {
+    let heading = r.heading.unwrap_or(0.0);
+    for (field, value) in [("speed", r.speed), ("start_x", r.start_x), ("heading", heading)] {
         if !value.is_finite() {
             return Err(ModelError::field("run", field, "a finite number", value));
         }
+    }
+    if let (Some(h), Space::Planar) = (r.heading, d.space) {
+        return Err(ModelError::field(
+            "run",
+            "heading",
+            "absent: a planar model runs along X (heading is for spatial models)",
+            h,
+        ));
     }
     positive("run", "step", r.step)?;
     positive("run", "end_time", r.end_time)?;
@@ -664,6 +732,7 @@ fn run_settings(d: &ModelDescription) -> Result<RunSettings, ModelError> {
     let run = RunSettings {
         speed: r.speed,
         start_x: r.start_x,
+        heading,
         step: r.step,
         end_time: r.end_time,
         integrator: r.integrator,
@@ -677,4 +746,136 @@ fn run_settings(d: &ModelDescription) -> Result<RunSettings, ModelError> {
         ));
     }
     Ok(run)
+}
+
+/// A planar model's joint axis: revolute along Z, translational in the X-Y plane.
+fn check_planar_axis(
+    joint: &str,
+    kind: JointKind,
+    axis: &Vector3<f64>,
+    u: &Vector3<f64>,
+) -> Result<(), ModelError> {
+    let planar = match kind {
+        JointKind::Revolute => u.x.abs() < 1e-9 && u.y.abs() < 1e-9,
+        JointKind::Translational => u.z.abs() < 1e-9,
+    };
+    if planar {
+        return Ok(());
+    }
+    let want = match kind {
+        JointKind::Revolute => "along Z, [0, 0, 1]",
+        JointKind::Translational => "in the X-Y plane",
+    };
+    Err(ModelError::Joint {
+        joint: joint.to_owned(),
+        problem: format!(
+            "axis {} is not planar: a planar model's {} axes are {want} (space = \"spatial\" for a 3-D model)",
+            format_vector(axis.as_slice()),
+            if kind == JointKind::Revolute { "revolute" } else { "translational" },
+        ),
+    })
+}
+
+/// A body's inertia about its mass centre in the model's axes: `J·1` for a
+/// planar model's moment `J`, the checked tensor of a spatial model.
+fn inertia(
+    space: Space,
+    location: &str,
+    d: &InertiaDescription,
+) -> Result<Matrix3<f64>, ModelError> {
+    let rows = match (d, space) {
+        (InertiaDescription::Moment(j), Space::Planar) => {
+            positive(location, "inertia", *j)?;
+            return Ok(Matrix3::identity() * *j);
+        }
+        (InertiaDescription::Moment(j), Space::Spatial) => {
+            return Err(ModelError::field(
+                location,
+                "inertia",
+                "an inertia tensor in a spatial model ({ xx, yy, zz, xy, xz, yz } or three rows), \
+                 not a single moment",
+                j,
+            ));
+        }
+        (d, Space::Planar) => {
+            let rows = match d {
+                InertiaDescription::Tensor(t) => t.rows(),
+                InertiaDescription::Rows(r) => *r,
+                InertiaDescription::Moment(_) => unreachable!("matched above"),
+            };
+            return Err(ModelError::field(
+                location,
+                "inertia",
+                "the moment of inertia about Z in a planar model (a number; a tensor needs \
+                 space = \"spatial\")",
+                format_rows(&rows),
+            ));
+        }
+        (InertiaDescription::Tensor(t), Space::Spatial) => t.rows(),
+        (InertiaDescription::Rows(r), Space::Spatial) => *r,
+    };
+    let tensor = Matrix3::from_fn(|r, c| rows[r][c]);
+    check_tensor(location, &tensor)?;
+    Ok(tensor)
+}
+
+/// An inertia tensor of a physical body: finite, symmetric, positive
+/// definite, and its principal moments satisfying the triangle inequality
+/// (each at most the sum of the other two: no mass distribution does
+/// otherwise).
+fn check_tensor(location: &str, tensor: &Matrix3<f64>) -> Result<(), ModelError> {
+    let rows: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| tensor[(r, c)]));
+    let fail =
+        |expected: &str| Err(ModelError::field(location, "inertia", expected, format_rows(&rows)));
+    if !tensor.iter().all(|x| x.is_finite()) {
+        return fail("a tensor of finite numbers");
+    }
+    let scale = tensor.abs().max();
+    if (tensor - tensor.transpose()).abs().max() > 1e-9 * scale {
+        return fail("symmetric (xy = yx, xz = zx, yz = zy)");
+    }
+    let symmetric = (tensor + tensor.transpose()) * 0.5;
+    let moments = symmetric.symmetric_eigenvalues();
+    if !moments.iter().all(|m| *m > 1e-12 * scale) || scale == 0.0 {
+        return fail("positive definite (every principal moment above zero)");
+    }
+    let sum: f64 = moments.iter().sum();
+    if moments.iter().any(|m| *m > sum - m + 1e-9 * scale) {
+        return fail(
+            "a physical tensor: each principal moment at most the sum of the other two \
+             (the triangle inequality)",
+        );
+    }
+    Ok(())
+}
+
+fn format_rows(rows: &[[f64; 3]; 3]) -> String {
+    let r: Vec<String> = rows.iter().map(|row| format_vector(row)).collect();
+    format!("[{}]", r.join(", "))
+}
+
+/// The track index of a tire: required on a two-track road, refused in a
+/// planar model.
+fn tire_track(
+    space: Space,
+    ground: &Ground,
+    element: &str,
+    track: Option<Track>,
+) -> Result<usize, ModelError> {
+    match (space, track, ground.tracks().len()) {
+        (Space::Planar, Some(t), _) => Err(ModelError::field(
+            element,
+            "track",
+            "absent: a planar model has one road under every tire",
+            t.name(),
+        )),
+        (_, None, 2) => Err(ModelError::field(
+            element,
+            "track",
+            "\"left\" or \"right\": the road has a profile per track",
+            "none",
+        )),
+        (_, Some(t), 2) => Ok(t.index()),
+        _ => Ok(0),
+    }
 }

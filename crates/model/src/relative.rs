@@ -73,6 +73,14 @@ pub fn finite(probe: f64) -> Result<(), DynamicsError> {
     Ok(())
 }
 
+/// The end-of-step projection of the state `[q, q̇]`: a spatial basebody's
+/// Euler parameters divided by their norm (`shared/spec/full-vehicle.md`:
+/// after each full step, not at the stages); nothing for a planar one.
+#[inline]
+pub fn normalize(model: &Model, state: &mut [f64]) {
+    model.tree().basebody().normalize(&mut state[..model.nq()]);
+}
+
 /// The state of positions `q` and velocities `v`.
 pub fn initial_state(model: &Model, q: &[f64], v: &[f64], state: &mut [f64]) {
     let (sq, sv) = state.split_at_mut(model.nq());

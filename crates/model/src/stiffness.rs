@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use vehsim_integrate::IntegratorKind;
 use vehsim_kinematics::JointKind;
 
-use crate::Model;
+use crate::{Model, Space};
 
 /// The 1-DOF oscillator of one joint: its child body (mass, or moment of
 /// inertia about the pivot) on the stiffest its springs can be plus its
@@ -81,14 +81,19 @@ impl Model {
                     law.rebound.max(law.compression)
                 })
                 .sum();
+            let (space, axis) = (self.space(), frame.z_axis());
             for &t in &loads.tires {
                 let tire = &self.tires()[t];
                 // How far a vertical force at the tire moves the joint.
-                let lever = match kind {
-                    JointKind::Translational => frame.z_axis().y,
-                    JointKind::Revolute => {
+                let lever = match (kind, space) {
+                    (JointKind::Translational, _) => space.height(&axis),
+                    (JointKind::Revolute, Space::Planar) => {
                         let arm: Vector3<f64> = rotation * (tree.mass_centre(i) + tire.offset);
                         arm.x
+                    }
+                    (JointKind::Revolute, Space::Spatial) => {
+                        let arm: Vector3<f64> = rotation * (tree.mass_centre(i) + tire.offset);
+                        axis.dot(&arm.cross(&space.up()))
                     }
                 };
                 stiffness += tire.law.stiffness * lever * lever;
@@ -97,11 +102,19 @@ impl Model {
             if stiffness <= 0.0 && damping <= 0.0 {
                 continue;
             }
-            let inertia = match kind {
-                JointKind::Translational => body.mass,
-                JointKind::Revolute => {
+            let inertia = match (kind, space) {
+                (JointKind::Translational, _) => body.mass,
+                (JointKind::Revolute, Space::Planar) => {
                     let rho = rotation * tree.mass_centre(i);
                     body.moment_about_z(&rotation) + body.mass * (rho.x * rho.x + rho.y * rho.y)
+                }
+                (JointKind::Revolute, Space::Spatial) => {
+                    // About the axis through the joint: the body's own moment
+                    // about it and its mass centre's distance from it.
+                    let rho = rotation * tree.mass_centre(i);
+                    let across = rho - axis * axis.dot(&rho);
+                    let moment = axis.dot(&(rotation * body.inertia * rotation.transpose() * axis));
+                    moment + body.mass * across.norm_squared()
                 }
             };
             modes.push(JointMode { body: body.name.clone(), inertia, stiffness, damping });

@@ -14,8 +14,8 @@ use vehsim_kinematics::strategies::{parents, spatial_tree};
 
 use crate::{
     Body, BodyDescription, DamperDescription, JointDamper, JointDescription, JointKindDescription,
-    JointSpring, Model, ModelDescription, RoadDescription, RunDescription, SpringDescription,
-    TireDescription,
+    JointSpring, Model, ModelDescription, RoadDescription, RunDescription, Space,
+    SpringDescription, TireDescription,
 };
 
 #[derive(Debug, Clone)]
@@ -96,12 +96,13 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
     let mut d = ModelDescription {
         name: "random".into(),
         description: String::new(),
+        space: Space::Planar,
         gravity: 9.81,
         bodies: vec![BodyDescription {
             name: name(0),
             basebody: true,
             mass: base.0,
-            inertia: base.1,
+            inertia: base.1.into(),
             mass_centre: None,
         }],
         joints: Vec::new(),
@@ -116,6 +117,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         run: RunDescription {
             speed: 4.0,
             start_x: 0.0,
+            heading: None,
             step: 1e-3,
             end_time: 1.0,
             integrator: IntegratorKind::Rk4,
@@ -131,7 +133,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
             name: name(child),
             basebody: false,
             mass: b.mass,
-            inertia: b.inertia,
+            inertia: b.inertia.into(),
             mass_centre: Some(vec![point[0] + b.centre_offset[0], point[1] + b.centre_offset[1]]),
         });
         let joint = format!("j{child}");
@@ -171,6 +173,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
                 name: None,
                 body: name(child),
                 point: Some(point.to_vec()),
+                track: None,
                 radius: 0.3,
                 stiffness: 2e5,
                 damping: 500.0,

@@ -287,13 +287,13 @@ fn roads() {
     let bump = "[run]".to_owned();
     let m = with(&bump, "[road]\nkind = \"bump\"\nheight = 0.1\nlength = 1.2\nstart = 3.2\n[run]")
         .unwrap();
-    assert!(matches!(m.road(), vehsim_forces::RoadProfile::Bump(_)));
+    assert!(matches!(m.ground().track(0), vehsim_forces::RoadProfile::Bump(_)));
     let e = with(&bump, "[road]\nkind = \"bump\"\nheight = 0.1\nlength = -1.2\nstart = 3.2\n[run]")
         .unwrap_err();
     assert_eq!(field(e), ("road".into(), "length".into()));
     let m = with(&bump, "[road]\nkind = \"table\"\npoints = [[0.0, 0.0], [5.0, 0.1]]\ninterpolation = \"cubic\"\n[run]")
         .unwrap();
-    assert!(matches!(m.road(), vehsim_forces::RoadProfile::Table(_)));
+    assert!(matches!(m.ground().track(0), vehsim_forces::RoadProfile::Table(_)));
     let e = with(&bump, "[road]\nkind = \"table\"\npoints = [[0.0, 0.0]]\n[run]").unwrap_err();
     assert_eq!(e.to_string(), "road: points: a road table needs at least two points, got 1");
     let e = with(&bump, "[road]\nkind = \"table\"\npoints = [[1.0, 0.0], [0.5, 0.1]]\n[run]")
@@ -319,7 +319,7 @@ fn road_tables_from_files_are_read_relative_to_the_model() {
     let text = BASE.replace("[run]", "[road]\nkind = \"table\"\nfile = \"road.csv\"\n[run]");
     let m = Model::from_toml(&text, &dir).unwrap();
     use vehsim_forces::Road;
-    assert_relative_eq!(m.road().height(5.0), 0.1);
+    assert_relative_eq!(m.ground().track(0).height(5.0), 0.1);
     std::fs::write(dir.join("road.csv"), "x,h\n0,0\n10,zz\n").unwrap();
     let e = Model::from_toml(&text, &dir).unwrap_err();
     assert!(e.to_string().contains("line 3"), "{e}");

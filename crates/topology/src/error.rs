@@ -1,5 +1,7 @@
 //! The ways a set of bodies and joints can fail to form a tree.
 
+use crate::escape;
+
 /// Why a set of bodies and joints is not a rooted tree on one basebody.
 ///
 /// Every variant names the body or joint at fault.
@@ -9,16 +11,19 @@ pub enum TopologyError {
     #[error("no basebody: exactly one body must be marked as the basebody")]
     NoBasebody,
     /// More than one body is marked as the basebody.
-    #[error("several basebodies ({}): exactly one body is the moving basebody", .0.join(", "))]
+    #[error(
+        "several basebodies ({}): exactly one body is the moving basebody",
+        .0.iter().map(|b| escape(b)).collect::<Vec<_>>().join(", ")
+    )]
     SeveralBasebodies(Vec<String>),
     /// Two bodies share a name.
-    #[error("duplicate body name '{0}'")]
+    #[error("duplicate body name '{}'", escape(.0))]
     DuplicateBody(String),
     /// Two joints share a name.
-    #[error("duplicate joint name '{0}'")]
+    #[error("duplicate joint name '{}'", escape(.0))]
     DuplicateJoint(String),
     /// A joint refers to a body that was not declared.
-    #[error("joint '{joint}' refers to unknown body '{body}'")]
+    #[error("joint '{}' refers to unknown body '{}'", escape(.joint), escape(.body))]
     UnknownBody {
         /// The joint that names the body.
         joint: String,
@@ -26,7 +31,7 @@ pub enum TopologyError {
         body: String,
     },
     /// A joint connects a body to itself.
-    #[error("joint '{joint}' connects body '{body}' to itself")]
+    #[error("joint '{}' connects body '{}' to itself", escape(.joint), escape(.body))]
     SelfJoint {
         /// The offending joint.
         joint: String,
@@ -35,8 +40,9 @@ pub enum TopologyError {
     },
     /// A body is the child of two joints: the joints close a loop.
     #[error(
-        "body '{body}' has two parents (joints '{first}' and '{second}'): \
-         closed kinematic loops are not supported"
+        "body '{}' has two parents (joints '{}' and '{}'): \
+         closed kinematic loops are not supported",
+        escape(.body), escape(.first), escape(.second)
     )]
     TwoParents {
         /// The body with two parent joints.
@@ -48,8 +54,9 @@ pub enum TopologyError {
     },
     /// The basebody is the child of a joint; it must move freely.
     #[error(
-        "basebody '{body}' is the child of joint '{joint}': the basebody has no parent \
-         (closed kinematic loops are not supported)"
+        "basebody '{}' is the child of joint '{}': the basebody has no parent \
+         (closed kinematic loops are not supported)",
+        escape(.body), escape(.joint)
     )]
     BasebodyHasParent {
         /// The basebody.
@@ -60,12 +67,13 @@ pub enum TopologyError {
     /// Bodies whose parent chain closes on itself without reaching the basebody.
     #[error(
         "bodies {} form a closed loop of joints that does not reach the basebody",
-        .0.iter().map(|b| format!("'{b}'")).collect::<Vec<_>>().join(", ")
+        .0.iter().map(|b| format!("'{}'", escape(b))).collect::<Vec<_>>().join(", ")
     )]
     Loop(Vec<String>),
     /// A body that no chain of joints connects to the basebody.
     #[error(
-        "body '{body}' is not connected to the basebody '{basebody}' (no joint names it as child)"
+        "body '{}' is not connected to the basebody '{}' (no joint names it as child)",
+        escape(.body), escape(.basebody)
     )]
     Disconnected {
         /// The unconnected body.

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use vehsim_cartesian::Stabilization;
-use vehsim_model::Model;
+use vehsim_model::{Model, Space};
 
 use crate::{Method, RunOptions, SimulationError, Trajectory, simulate};
 
@@ -29,46 +29,86 @@ impl Method {
         }
     }
 
-    /// The largest deviations from the recursive formula allowed for
-    /// `y_B` (m), `y_B_dot` (m/s), `y_B_ddot` (m/s²) over a run: round-off
-    /// for the exact rewrites, the constraint tolerance for the Cartesian
-    /// method (the formulation issues' 1e-8 m with projection and 1e-6 m
-    /// with Baumgarte; ten and a thousand times that for the rate and the
-    /// acceleration).
-    pub fn tolerance(self, stabilization: Stabilization) -> Deviation {
+    /// The largest deviations from the recursive formula allowed over a
+    /// run in the columns [`Deviation`] checks: round-off for the exact
+    /// rewrites, the constraint tolerance for the Cartesian method (the
+    /// formulation issues' 1e-8 m with projection and 1e-6 m with
+    /// Baumgarte). Planar: `y_B` (m), and ten and a thousand times that for
+    /// `y_B_dot` (m/s) and `y_B_ddot` (m/s²); spatial: `z_B` (m), roll and
+    /// pitch (rad).
+    pub fn tolerance(self, stabilization: Stabilization, space: Space) -> Deviation {
         let y = match (self, stabilization) {
             (Method::Cartesian, Stabilization::Projection { .. }) => 1e-8,
             (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
             _ => 1e-9,
         };
-        Deviation { y, y_dot: 10.0 * y, y_ddot: 1e3 * y }
+        let values = match space {
+            Space::Planar => [y, 10.0 * y, 1e3 * y],
+            Space::Spatial => [y, y, y],
+        };
+        Deviation { space, values }
     }
 }
 
-/// Largest absolute differences of the chassis' vertical motion.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Largest absolute differences of the chassis' motion, in the columns
+/// [`Deviation::columns`] names.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Deviation {
-    /// `y_B`, m.
-    pub y: f64,
-    /// `y_B_dot`, m/s.
-    pub y_dot: f64,
-    /// `y_B_ddot`, m/s².
-    pub y_ddot: f64,
+    /// Which columns: planar or spatial.
+    pub space: Space,
+    /// One per column.
+    pub values: [f64; 3],
 }
 
 impl Deviation {
+    /// The columns compared: the chassis' vertical position, velocity and
+    /// acceleration `y_B`, `y_B_dot`, `y_B_ddot` of a planar model (the
+    /// paper's Figs. 10-12); the height, roll and pitch `z_B`, `roll_B`,
+    /// `pitch_B` of a spatial one.
+    pub const fn columns(space: Space) -> [&'static str; 3] {
+        match space {
+            Space::Planar => ["y_B", "y_B_dot", "y_B_ddot"],
+            Space::Spatial => ["z_B", "roll_B", "pitch_B"],
+        }
+    }
+
+    /// The units of [`columns`](Self::columns).
+    pub const fn units(space: Space) -> [&'static str; 3] {
+        match space {
+            Space::Planar => ["m", "m/s", "m/s²"],
+            Space::Spatial => ["m", "rad", "rad"],
+        }
+    }
+
+    /// No deviation.
+    pub fn zero(space: Space) -> Self {
+        Self { space, values: [0.0; 3] }
+    }
+
     /// The largest differences between two runs over every row.
-    pub fn between(a: &Trajectory, b: &Trajectory) -> Deviation {
+    pub fn between(space: Space, a: &Trajectory, b: &Trajectory) -> Deviation {
         let largest = |name: &str| match (a.column(name), b.column(name)) {
             (Some(x), Some(y)) => x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max),
             _ => f64::INFINITY,
         };
-        Deviation { y: largest("y_B"), y_dot: largest("y_B_dot"), y_ddot: largest("y_B_ddot") }
+        Deviation { space, values: Self::columns(space).map(largest) }
     }
 
     /// Whether every component is within `tolerance`.
     pub fn within(&self, tolerance: &Deviation) -> bool {
-        self.y <= tolerance.y && self.y_dot <= tolerance.y_dot && self.y_ddot <= tolerance.y_ddot
+        self.values.iter().zip(&tolerance.values).all(|(v, t)| v <= t)
+    }
+}
+
+impl std::fmt::Display for Deviation {
+    /// `|Δy_B| 1.234e-12 m, |Δy_B_dot| ... m/s, ...`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let columns = Self::columns(self.space).into_iter().zip(Self::units(self.space));
+        for (k, ((column, unit), value)) in columns.zip(&self.values).enumerate() {
+            let sep = if k == 0 { "" } else { ", " };
+            write!(f, "{sep}|Δ{column}| {value:.3e} {unit}")?;
+        }
+        Ok(())
     }
 }
 
@@ -130,8 +170,8 @@ pub struct Comparison {
 /// A method that disagrees with the recursive formula beyond its tolerance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "{method} disagrees with recursive: largest |Δy_B| {:.3e} m, |Δy_B_dot| {:.3e} m/s, |Δy_B_ddot| {:.3e} m/s² (allowed {:.0e}, {:.0e}, {:.0e})",
-    deviation.y, deviation.y_dot, deviation.y_ddot, tolerance.y, tolerance.y_dot, tolerance.y_ddot
+    "{method} disagrees with recursive: largest {deviation} (allowed {:.0e}, {:.0e}, {:.0e})",
+    tolerance.values[0], tolerance.values[1], tolerance.values[2]
 )]
 pub struct Disagreement {
     /// The method.
@@ -208,8 +248,8 @@ pub fn compare(
             method,
             times,
             trajectory,
-            deviation: Deviation::default(),
-            tolerance: method.tolerance(options.formulation.stabilization),
+            deviation: Deviation::zero(model.space()),
+            tolerance: method.tolerance(options.formulation.stabilization, model.space()),
         });
     }
     let reference = runs
@@ -219,7 +259,7 @@ pub fn compare(
         .trajectory
         .clone();
     for r in &mut runs {
-        r.deviation = Deviation::between(&r.trajectory, &reference);
+        r.deviation = Deviation::between(model.space(), &r.trajectory, &reference);
     }
     Ok(Comparison { model: model.name().to_owned(), runs, skipped, options: *options })
 }

@@ -47,7 +47,7 @@ pub fn multi_axle_vehicle(suspensions: usize) -> Model {
     let mass = base.bodies[0].mass * suspensions as f64 / 2.0;
     d.bodies.truncate(1);
     d.bodies[0].mass = mass;
-    d.bodies[0].inertia = mass * length * length / 12.0;
+    d.bodies[0].inertia = (mass * length * length / 12.0).into();
     d.joints.clear();
     d.springs.clear();
     d.dampers.clear();

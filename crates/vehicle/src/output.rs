@@ -44,7 +44,7 @@ pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<
 struct JsonTrajectory<'a> {
     model: &'a str,
     method: &'a str,
-    columns: Vec<String>,
+    columns: &'a [String],
     rows: Vec<&'a [f64]>,
 }
 

@@ -1,6 +1,8 @@
 //! The paper's figures, as PNG and SVG (plotters, an embedded font, no
 //! system libraries): Fig. 9, the road; Figs. 10-12, the chassis' vertical
-//! acceleration, velocity and position, every method overlaid.
+//! acceleration, velocity and position, every method overlaid. For a
+//! spatial model: the road of each track, and the chassis' height, roll,
+//! pitch and vertical acceleration.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -8,8 +10,8 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use vehsim_forces::{Road, RoadProfile};
-use vehsim_model::Model;
+use vehsim_forces::{Road, RoadProfile, Track};
+use vehsim_model::{Model, Space};
 
 use crate::compare::Comparison;
 use crate::output::write_file_atomically;
@@ -115,33 +117,57 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> Result<
     root.present().map_err(err)
 }
 
-/// The road under the run: where it is not flat, or the travelled range.
-fn road_figure(model: &Model, comparison: &Comparison) -> Figure {
-    let x_b = comparison.reference().trajectory.column("x_B").unwrap_or_default();
-    let (start, end) = (x_b.first().copied().unwrap_or(0.0), x_b.last().copied().unwrap_or(1.0));
-    let (a, b) = match model.road() {
-        RoadProfile::Bump(bump) => (bump.start - 0.5 * bump.length, bump.start + 1.5 * bump.length),
+/// The range of distances where `profile` is not flat, if anywhere.
+fn uneven(profile: &RoadProfile) -> Option<(f64, f64)> {
+    match profile {
+        RoadProfile::Bump(bump) => {
+            Some((bump.start - 0.5 * bump.length, bump.start + 1.5 * bump.length))
+        }
         RoadProfile::Table(t) => {
             let p = t.points();
-            (p[0][0], p[p.len() - 1][0])
+            Some((p[0][0], p[p.len() - 1][0]))
         }
-        RoadProfile::Flat => (start - 2.0, end + 2.0),
-    };
-    let points = (0..=800)
-        .map(|k| a + (b - a) * k as f64 / 800.0)
-        .map(|x| (x, model.road().height(x)))
+        RoadProfile::Flat => None,
+    }
+}
+
+/// The road under the run: where it is not flat, or the travelled range;
+/// one line per track.
+fn road_figure(model: &Model, comparison: &Comparison, file: &'static str, title: &str) -> Figure {
+    let travelled = comparison.reference().trajectory.column("x_B").unwrap_or_default();
+    let (start, end) =
+        (travelled.first().copied().unwrap_or(0.0), travelled.last().copied().unwrap_or(1.0));
+    let tracks = model.ground().tracks();
+    let (a, b) = tracks
+        .iter()
+        .filter_map(uneven)
+        .reduce(|(a0, b0), (a1, b1)| (a0.min(a1), b0.max(b1)))
+        .unwrap_or((start - 2.0, end + 2.0));
+    let lines = tracks
+        .iter()
+        .enumerate()
+        .map(|(k, profile)| Line {
+            label: match tracks.len() {
+                1 => "h(x)".into(),
+                _ => format!("{} track", Track::ALL[k].name()),
+            },
+            points: (0..=800)
+                .map(|j| a + (b - a) * j as f64 / 800.0)
+                .map(|x| (x, profile.height(x)))
+                .collect(),
+            colour: if k == 0 { RGBColor(20, 20, 20) } else { RGBColor(31, 119, 180) },
+            dash: if k == 0 { (0, 0) } else { (14, 8) },
+        })
         .collect();
     Figure {
-        file: "fig09-road-profile",
-        title: format!("Fig. 9  Road profile ({})", comparison.model),
-        x_label: "x (m)",
+        file,
+        title: format!("{title} ({})", comparison.model),
+        x_label: match model.space() {
+            Space::Planar => "x (m)",
+            Space::Spatial => "distance along the road (m)",
+        },
         y_label: "road height h (m)",
-        lines: vec![Line {
-            label: "h(x)".into(),
-            points,
-            colour: RGBColor(20, 20, 20),
-            dash: (0, 0),
-        }],
+        lines,
     }
 }
 
@@ -177,33 +203,10 @@ fn response_figure(
     }
 }
 
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The embedded DejaVu Sans is valid; plotters only fails on a malformed font.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
-}
-
-/// Writes Figs. 9-12 into `dir` (created if missing) as PNG and SVG and
-/// returns the files written. Each file appears only once complete.
-///
-/// # Errors
-/// [`Error::Write`] when `dir` or a file cannot be written, or a figure
-/// cannot be drawn.
-pub fn write_figures(
-    dir: &Path,
-    model: &Model,
-    comparison: &Comparison,
-) -> Result<Vec<PathBuf>, Error> {
-    register_font();
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_owned(), source })?;
-    let figures = [
-        road_figure(model, comparison),
+/// Figs. 9-12 of the paper.
+fn planar_figures(model: &Model, comparison: &Comparison) -> Vec<Figure> {
+    vec![
+        road_figure(model, comparison, "fig09-road-profile", "Fig. 9  Road profile"),
         response_figure(
             comparison,
             "fig10-vertical-acceleration",
@@ -225,7 +228,76 @@ pub fn write_figures(
             "y_B",
             "y_B (m)",
         ),
-    ];
+    ]
+}
+
+/// The spatial study's figures: the tracks, and the chassis' height,
+/// roll, pitch and vertical acceleration.
+fn spatial_figures(model: &Model, comparison: &Comparison) -> Vec<Figure> {
+    vec![
+        road_figure(model, comparison, "road-profiles", "Road profile of each track"),
+        response_figure(
+            comparison,
+            "chassis-height",
+            "Height of the chassis' mass centre",
+            "z_B",
+            "z_B (m)",
+        ),
+        response_figure(
+            comparison,
+            "chassis-roll",
+            "Roll of the chassis",
+            "roll_B",
+            "roll_B (rad)",
+        ),
+        response_figure(
+            comparison,
+            "chassis-pitch",
+            "Pitch of the chassis (positive nose down)",
+            "pitch_B",
+            "pitch_B (rad)",
+        ),
+        response_figure(
+            comparison,
+            "chassis-vertical-acceleration",
+            "Vertical acceleration of the chassis",
+            "z_B_ddot",
+            "d²z_B/dt² (m/s²)",
+        ),
+    ]
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded DejaVu Sans is valid; plotters only fails on a malformed font.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+/// Writes Figs. 9-12 (a spatial model: the tracks, and the chassis'
+/// height, roll, pitch and vertical acceleration) into `dir` (created if
+/// missing) as PNG and SVG and returns the files written. Each file
+/// appears only once complete.
+///
+/// # Errors
+/// [`Error::Write`] when `dir` or a file cannot be written, or a figure
+/// cannot be drawn.
+pub fn write_figures(
+    dir: &Path,
+    model: &Model,
+    comparison: &Comparison,
+) -> Result<Vec<PathBuf>, Error> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.to_owned(), source })?;
+    let figures = match model.space() {
+        Space::Planar => planar_figures(model, comparison),
+        Space::Spatial => spatial_figures(model, comparison),
+    };
     let mut written = Vec::new();
     for f in &figures {
         let drawing =

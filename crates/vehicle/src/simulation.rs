@@ -6,7 +6,8 @@ use std::time::{Duration, Instant};
 use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::{IntegratorKind, Rk4};
 use vehsim_model::{
-    DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation, MAX_STEPS, Model,
+    Coordinates, DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation,
+    MAX_STEPS, Model, Space,
 };
 use vehsim_recursive::Recursive;
 use vehsim_superelement::Superelement;
@@ -248,19 +249,25 @@ pub enum SimulationError {
 
 /// A recorded run: one row per step, `t = 0` included.
 ///
-/// Columns: `t`, each generalized coordinate by name, each `NAME_dot`, each
-/// `NAME_ddot` (the accelerations at that row's state), then the method's
-/// diagnostics (e.g. constraint violations).
+/// Columns ([`vehsim_model::Coordinates`]): `t`, each generalized coordinate
+/// by name (a spatial chassis' roll, pitch and yaw after its Euler
+/// parameters), each velocity (`NAME_dot`, a spatial chassis' `wx_B` ...),
+/// each acceleration (`NAME_ddot`, `wx_B_dot` ..., at that row's state),
+/// then the method's diagnostics (e.g. constraint violations).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// The method that produced it.
     pub method: &'static str,
     /// The model's name.
     pub model: String,
-    /// The generalized coordinates' names.
+    /// The generalized coordinates' names (one per position).
     pub coordinates: Vec<String>,
     /// Extra columns after the contract columns.
     pub diagnostics: Vec<String>,
+    /// Every column's name, `t` first.
+    columns: Vec<String>,
+    /// The number of position and velocity columns.
+    blocks: (usize, usize),
     /// The equilibrium the run started from.
     pub equilibrium: Equilibrium,
     /// Evaluations of the equations of motion.
@@ -273,14 +280,8 @@ pub struct Trajectory {
 
 impl Trajectory {
     /// The column names, in order.
-    pub fn columns(&self) -> Vec<String> {
-        let mut c = Vec::with_capacity(self.width);
-        c.push("t".to_owned());
-        c.extend(self.coordinates.iter().cloned());
-        c.extend(self.coordinates.iter().map(|n| format!("{n}_dot")));
-        c.extend(self.coordinates.iter().map(|n| format!("{n}_ddot")));
-        c.extend(self.diagnostics.iter().cloned());
-        c
+    pub fn columns(&self) -> &[String] {
+        &self.columns
     }
 
     /// The number of rows.
@@ -295,7 +296,7 @@ impl Trajectory {
 
     /// The largest value of each diagnostic column over the run, by name.
     pub fn diagnostic_maxima(&self) -> Vec<(&str, f64)> {
-        let first = 1 + 3 * self.coordinates.len();
+        let first = 1 + self.blocks.0 + 2 * self.blocks.1;
         self.diagnostics
             .iter()
             .enumerate()
@@ -401,14 +402,23 @@ fn unsupported(method: Method, reason: impl ToString) -> SimulationError {
 }
 
 /// The initial generalized state of a model's run: the static equilibrium
-/// at `start_x`, then `ẋ_B = speed` and every other rate zero.
+/// at `start_x`, then every body moving forward at `speed` (`ẋ_B = speed`;
+/// along the heading in a spatial model) and every other rate zero.
 ///
 /// # Errors
 /// When the equilibrium is not found.
 pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), EquilibriumError> {
-    let eq = model.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())?;
+    let run = model.run();
+    let eq = model.static_equilibrium(run.start_x, &EquilibriumOptions::default())?;
     let mut v = vec![0.0; model.dof()];
-    v[0] = model.run().speed;
+    match model.space() {
+        Space::Planar => v[0] = run.speed,
+        Space::Spatial => {
+            let (sin, cos) = run.heading.sin_cos();
+            v[0] = run.speed * cos;
+            v[1] = run.speed * sin;
+        }
+    }
     Ok((eq, v))
 }
 
@@ -421,21 +431,23 @@ pub fn run<F: Formulation>(
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
     options.check(formulation.model())?;
-    if formulation.model().nq() != formulation.model().dof() {
-        return Err(SimulationError::Unsupported {
-            method: formulation.name(),
-            reason: "the driver simulates planar-basebody models; a spatial basebody \
-                     (quaternion coordinates) is not supported yet"
-                .into(),
-        });
-    }
     let (equilibrium, v0) = initial_state(formulation.model())?;
     let steps = options.steps();
-    let n = formulation.model().dof();
+    let model = formulation.model();
+    let names = model.names().clone();
+    let (nq, n) = (model.nq(), model.dof());
     let method = formulation.name();
     let diagnostics: Vec<String> =
         formulation.diagnostic_names().iter().map(|s| (*s).to_owned()).collect();
-    let width = 1 + 3 * n + diagnostics.len();
+    let columns: Vec<String> = std::iter::once("t")
+        .chain(names.position_columns().iter().map(String::as_str))
+        .chain(names.velocities().iter().map(String::as_str))
+        .chain(names.accelerations().iter().map(String::as_str))
+        .chain(diagnostics.iter().map(String::as_str))
+        .map(str::to_owned)
+        .collect();
+    let blocks = (names.position_columns().len(), n);
+    let width = columns.len();
     let mut data = Vec::with_capacity((steps + 1) * width);
     let fail = |time: f64| move |source| SimulationError::Dynamics { method, time, source };
 
@@ -450,13 +462,14 @@ pub fn run<F: Formulation>(
     // the step's start is written from `x` after the step, with no copy.
     let mut next = vec![0.0; dim];
     let h = options.step;
-    let bounds = RowBounds::new(&options.range, n);
+    let bounds = RowBounds::new(&options.range, blocks);
+    let mut q = vec![0.0; nq];
     let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64]| {
         let start = data.len();
         data.resize(start + width, 0.0);
         let row = &mut data[start..];
-        write_row(f, t, x, dx, row);
-        bounds.check(row).map_err(|e| e.diverged(method, f))
+        write_row(f, &names, t, x, dx, &mut q, row);
+        bounds.check(row).map_err(|e| e.diverged(method, &columns))
     };
     for k in 0..steps {
         let t = k as f64 * h;
@@ -476,6 +489,8 @@ pub fn run<F: Formulation>(
         model: formulation.model().name().to_owned(),
         coordinates: formulation.model().coordinates().to_vec(),
         diagnostics,
+        columns,
+        blocks,
         equilibrium,
         evaluations: 4 * steps + 1,
         wall_time,
@@ -484,46 +499,50 @@ pub fn run<F: Formulation>(
     })
 }
 
-/// The first value of a row (`t, q, q̇, q̈, ...`) beyond its physical range.
+/// The first value of a row (`t`, positions, velocities, accelerations,
+/// ...) beyond its physical range.
 struct OutOfRange {
     time: f64,
-    /// Which block (0 `q`, 1 `q̇`, 2 `q̈`) and which coordinate.
-    block: usize,
-    coordinate: usize,
+    /// Its column (0 is `t`).
+    column: usize,
     value: f64,
     bound: f64,
 }
 
 impl OutOfRange {
-    fn diverged<F: Formulation>(self, method: &'static str, f: &F) -> SimulationError {
-        let name = &f.model().coordinates()[self.coordinate];
-        let suffix = ["", "_dot", "_ddot"][self.block];
+    fn diverged(self, method: &'static str, columns: &[String]) -> SimulationError {
         SimulationError::Diverged {
             method,
             time: self.time,
-            column: format!("{name}{suffix}"),
+            column: columns[self.column].clone(),
             value: self.value,
             bound: self.bound,
         }
     }
 }
 
-/// The bound of each of a row's `q, q̇, q̈` columns, laid out once per run
-/// so that the check of a row is one branch-free pass over two slices.
+/// The bound of each of a row's position, velocity and acceleration
+/// columns, laid out once per run so that the check of a row is one
+/// branch-free pass over two slices.
 struct RowBounds {
     bounds: Vec<f64>,
 }
 
 impl RowBounds {
-    /// `range` for `n` coordinates: `n` position bounds, `n` velocity
-    /// bounds, `n` acceleration bounds.
-    fn new(range: &PhysicalRange, n: usize) -> Self {
-        let blocks = [range.position, range.velocity, range.acceleration];
-        Self { bounds: blocks.iter().flat_map(|&b| std::iter::repeat_n(b, n)).collect() }
+    /// `range` for `positions` position columns and `velocities` velocity
+    /// and acceleration columns each.
+    fn new(range: &PhysicalRange, (positions, velocities): (usize, usize)) -> Self {
+        let blocks = [
+            (range.position, positions),
+            (range.velocity, velocities),
+            (range.acceleration, velocities),
+        ];
+        Self { bounds: blocks.iter().flat_map(|&(b, n)| std::iter::repeat_n(b, n)).collect() }
     }
 
-    /// Checks the `q, q̇, q̈` of one row (a NaN fails too: its comparison
-    /// is false); the culprit is searched for only once one is out.
+    /// Checks the positions, velocities and accelerations of one row (a NaN
+    /// fails too: its comparison is false); the culprit is searched for
+    /// only once one is out.
     fn check(&self, row: &[f64]) -> Result<(), OutOfRange> {
         let values = &row[1..1 + self.bounds.len()];
         let within = |(x, bound): (&f64, &f64)| x.abs() <= *bound;
@@ -531,26 +550,34 @@ impl RowBounds {
             return Ok(());
         }
         let k = values.iter().zip(&self.bounds).position(|pair| !within(pair)).unwrap_or(0);
-        let n = self.bounds.len() / 3;
-        Err(OutOfRange {
-            time: row[0],
-            block: k / n,
-            coordinate: k % n,
-            value: values[k],
-            bound: self.bounds[k],
-        })
+        Err(OutOfRange { time: row[0], column: 1 + k, value: values[k], bound: self.bounds[k] })
     }
 }
 
-/// Writes one output row: `t`, then `q, q̇, q̈` read out of the state `x`
-/// and its derivative `dx`, then the diagnostics of `x`.
-fn write_row<F: Formulation>(f: &mut F, t: f64, x: &[f64], dx: &[f64], row: &mut [f64]) {
-    let n = f.model().dof();
+/// Writes one output row: `t`, then the position, velocity and
+/// acceleration columns read out of the state `x` and its derivative `dx`
+/// (`q` holds the positions on the way, when the position columns are more
+/// than the positions), then the diagnostics of `x`.
+fn write_row<F: Formulation>(
+    f: &mut F,
+    names: &Coordinates,
+    t: f64,
+    x: &[f64],
+    dx: &[f64],
+    q: &mut [f64],
+    row: &mut [f64],
+) {
+    let (positions, n) = (names.position_columns().len(), names.dofs().len());
     row[0] = t;
-    let (q, rest) = row[1..].split_at_mut(n);
+    let (p, rest) = row[1..].split_at_mut(positions);
     let (v, rest) = rest.split_at_mut(n);
     let (a, diagnostics) = rest.split_at_mut(n);
-    f.generalized(x, q, v);
+    if positions == q.len() {
+        f.generalized(x, p, v);
+    } else {
+        f.generalized(x, q, v);
+        names.write_positions(q, p);
+    }
     f.generalized_acceleration(x, dx, a);
     f.diagnostics(x, diagnostics);
 }
@@ -612,21 +639,25 @@ mod tests {
 
     #[test]
     fn rows_out_of_range_name_the_column() {
-        let bounds = RowBounds::new(&PhysicalRange::default(), 2);
+        let bounds = RowBounds::new(&PhysicalRange::default(), (2, 2));
         let row = [0.5, 1.0, 2.0, 0.1, 0.2, 3.0, 4.0];
         assert!(bounds.check(&row).is_ok());
         let mut fast = row;
         fast[4] = -2e3; // the second coordinate's rate
         let e = bounds.check(&fast).unwrap_err();
-        assert_eq!((e.block, e.coordinate, e.value, e.bound), (1, 1, -2e3, 1e3));
+        assert_eq!((e.column, e.value, e.bound), (4, -2e3, 1e3));
         let mut far = row;
         far[1] = 2e6; // the first coordinate
         let e = bounds.check(&far).unwrap_err();
-        assert_eq!((e.block, e.coordinate, e.value, e.bound), (0, 0, 2e6, 1e6));
+        assert_eq!((e.column, e.value, e.bound), (1, 2e6, 1e6));
         let mut nan = row;
         nan[6] = f64::NAN;
         let e = bounds.check(&nan).unwrap_err();
-        assert_eq!((e.block, e.coordinate, e.time), (2, 1, 0.5));
+        assert_eq!((e.column, e.time), (6, 0.5));
+        // More position columns than rates (a spatial chassis' angles).
+        let bounds = RowBounds::new(&PhysicalRange::default(), (3, 1));
+        let e = bounds.check(&[0.0, 1.0, 2.0, 3.0, 2e3, 0.0]).unwrap_err();
+        assert_eq!((e.column, e.bound), (4, 1e3));
     }
 
     #[test]

@@ -246,7 +246,13 @@ fn spatial_forward_dynamics(
     }
     let joints = SpatialJoints { model, state: kinematics };
     p.inward(&joints, &applied.joints)?;
-    let a0 = solve_basebody(base, &p.links[0].inertia, &p.links[0].bias, &mut qdd[..base.nv()])?;
+    let a0 = solve_basebody(
+        base,
+        &kinematics.body(0).rotation,
+        &p.links[0].inertia,
+        &p.links[0].bias,
+        &mut qdd[..base.nv()],
+    )?;
     p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
     let probe = p.outward(&joints, &mut qdd[base.nv()..]);
     relative::finite(qdd[..base.nv()].iter().fold(probe, |sum, a| sum + a * 0.0))
@@ -345,8 +351,11 @@ fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
 
 /// Solves the basebody's equation `(S_Bᵀ I^A S_B) q̈_B = -S_Bᵀ p^A` and
 /// returns its acceleration; the trees' reactions are inside `I^A`, `p^A`.
+/// `rotation` is the basebody's orientation `W_B` (a spatial basebody's
+/// angular freedoms are along its own axes).
 fn solve_basebody(
     base: Basebody,
+    rotation: &Matrix3<f64>,
     inertia: &Inertia,
     bias: &Pair,
     qdd: &mut [f64],
@@ -371,18 +380,22 @@ fn solve_basebody(
             })
         }
         Basebody::Spatial => {
+            // The freedoms S_B = diag(1, W_B): global linear acceleration,
+            // body-axes angular acceleration (ω̇_B = W_B ω̇).
+            let w = rotation;
             let mut k = Matrix6::zeros();
             k.fixed_view_mut::<3, 3>(0, 0).copy_from(&inertia.m);
-            k.fixed_view_mut::<3, 3>(0, 3).copy_from(&inertia.h);
-            k.fixed_view_mut::<3, 3>(3, 0).copy_from(&inertia.h.transpose());
-            k.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia.j);
-            let rhs =
-                -Vector6::from_iterator(bias.linear.iter().chain(bias.angular.iter()).copied());
+            let h = inertia.h * w;
+            k.fixed_view_mut::<3, 3>(0, 3).copy_from(&h);
+            k.fixed_view_mut::<3, 3>(3, 0).copy_from(&h.transpose());
+            k.fixed_view_mut::<3, 3>(3, 3).copy_from(&(w.transpose() * inertia.j * w));
+            let angular = w.tr_mul(&bias.angular);
+            let rhs = -Vector6::from_iterator(bias.linear.iter().chain(angular.iter()).copied());
             let x = k.cholesky().ok_or(singular)?.solve(&rhs);
             qdd.copy_from_slice(x.as_slice());
             Ok(BodyAcceleration {
                 linear: Vector3::new(x[0], x[1], x[2]),
-                angular: Vector3::new(x[3], x[4], x[5]),
+                angular: w * Vector3::new(x[3], x[4], x[5]),
             })
         }
     }
@@ -403,6 +416,11 @@ impl OdeSystem for Recursive {
         let (dq, qdd) = dx.split_at_mut(nq);
         self.forward_dynamics(q, v, qdd)?;
         self.model.tree().configuration_rate(q, v, dq);
+        Ok(())
+    }
+
+    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
+        relative::normalize(&self.model, x);
         Ok(())
     }
 }

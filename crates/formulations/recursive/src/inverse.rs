@@ -60,8 +60,10 @@ impl Recursive {
         match base {
             Basebody::Planar => out[..3].copy_from_slice(&[f.linear.x, f.linear.y, f.angular.z]),
             Basebody::Spatial => {
+                // Along the body-axes angular freedoms: W_Bᵀ n_B.
                 out[..3].copy_from_slice(f.linear.as_slice());
-                out[3..6].copy_from_slice(f.angular.as_slice());
+                let n = self.kinematics.body(0).rotation.tr_mul(&f.angular);
+                out[3..6].copy_from_slice(n.as_slice());
             }
         }
     }

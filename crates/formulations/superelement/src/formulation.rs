@@ -307,6 +307,11 @@ impl OdeSystem for Superelement {
     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
         relative::derivative(self, x, dx, Self::forward_dynamics)
     }
+
+    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
+        relative::normalize(&self.model, x);
+        Ok(())
+    }
 }
 
 impl Formulation for Superelement {

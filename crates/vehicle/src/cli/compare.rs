@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::CliError;
 use super::options::{FormulationArgs, RunArgs};
-use crate::compare::{Comparison, compare};
+use crate::compare::{Comparison, Deviation, compare};
 use crate::{Method, model_or_default};
 
 #[derive(Debug, Args)]
@@ -34,29 +34,6 @@ pub(super) struct CompareArgs {
 }
 
 #[derive(Serialize)]
-struct JsonMethod {
-    name: &'static str,
-    median_ms: f64,
-    min_ms: f64,
-    max_ms: f64,
-    repeats: usize,
-    ratio_to_recursive: f64,
-    #[serde(rename = "max_dev_y_B")]
-    max_dev_y_b: f64,
-    #[serde(rename = "max_dev_y_B_dot")]
-    max_dev_y_b_dot: f64,
-    #[serde(rename = "max_dev_y_B_ddot")]
-    max_dev_y_b_ddot: f64,
-    #[serde(rename = "tolerance_y_B")]
-    tolerance_y_b: f64,
-    paper_pc_at_s: f64,
-    paper_cyber_s: f64,
-    paper_ratio_to_recursive_pc_at: f64,
-    paper_ratio_to_recursive_cyber: f64,
-    speedup_over_cyber: f64,
-}
-
-#[derive(Serialize)]
 struct JsonSkipped {
     name: &'static str,
     reason: String,
@@ -68,7 +45,7 @@ struct JsonComparison {
     steps: usize,
     step_s: f64,
     evaluations_per_run: usize,
-    methods: Vec<JsonMethod>,
+    methods: Vec<serde_json::Value>,
     skipped: Vec<JsonSkipped>,
     agree: bool,
     figures: Vec<String>,
@@ -142,23 +119,30 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
             .iter()
             .map(|r| {
                 let p = r.method.paper_time();
-                JsonMethod {
-                    name: r.method.name(),
-                    median_ms: r.median_ms(),
-                    min_ms: r.min_ms(),
-                    max_ms: r.max_ms(),
-                    repeats: r.times.len(),
-                    ratio_to_recursive: r.median_ms() / reference,
-                    max_dev_y_b: r.deviation.y,
-                    max_dev_y_b_dot: r.deviation.y_dot,
-                    max_dev_y_b_ddot: r.deviation.y_ddot,
-                    tolerance_y_b: r.tolerance.y,
-                    paper_pc_at_s: p.pc_at,
-                    paper_cyber_s: p.cyber,
-                    paper_ratio_to_recursive_pc_at: p.pc_at / paper_ref.pc_at,
-                    paper_ratio_to_recursive_cyber: p.cyber / paper_ref.cyber,
-                    speedup_over_cyber: speedup(p.cyber, r.median_ms()),
+                let columns = Deviation::columns(r.deviation.space);
+                let mut m = serde_json::Map::new();
+                m.insert("name".into(), r.method.name().into());
+                m.insert("median_ms".into(), r.median_ms().into());
+                m.insert("min_ms".into(), r.min_ms().into());
+                m.insert("max_ms".into(), r.max_ms().into());
+                m.insert("repeats".into(), r.times.len().into());
+                m.insert("ratio_to_recursive".into(), (r.median_ms() / reference).into());
+                for (column, value) in columns.iter().zip(r.deviation.values) {
+                    m.insert(format!("max_dev_{column}"), value.into());
                 }
+                m.insert(format!("tolerance_{}", columns[0]), r.tolerance.values[0].into());
+                m.insert("paper_pc_at_s".into(), p.pc_at.into());
+                m.insert("paper_cyber_s".into(), p.cyber.into());
+                m.insert(
+                    "paper_ratio_to_recursive_pc_at".into(),
+                    (p.pc_at / paper_ref.pc_at).into(),
+                );
+                m.insert(
+                    "paper_ratio_to_recursive_cyber".into(),
+                    (p.cyber / paper_ref.cyber).into(),
+                );
+                m.insert("speedup_over_cyber".into(), speedup(p.cyber, r.median_ms()).into());
+                serde_json::Value::Object(m)
             })
             .collect(),
         skipped: c
@@ -225,21 +209,29 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out)?;
     writeln!(out, "Agreement with the recursive formula (largest deviation over the run)")?;
     writeln!(out)?;
+    let space = reference.deviation.space;
+    let [a, b, d] = Deviation::columns(space);
+    let [ua, ub, ud] = Deviation::units(space);
     writeln!(
         out,
         "{:<20} {:>12} {:>15} {:>17} {:>12}",
-        "method", "y_B (m)", "y_B_dot (m/s)", "y_B_ddot (m/s²)", "allowed y_B"
+        "method",
+        format!("{a} ({ua})"),
+        format!("{b} ({ub})"),
+        format!("{d} ({ud})"),
+        format!("allowed {a}")
     )?;
     for r in &c.runs {
         let verdict = if r.deviation.within(&r.tolerance) { "ok" } else { "EXCEEDED" };
+        let [x, y, z] = r.deviation.values;
         writeln!(
             out,
             "{:<20} {:>12.2e} {:>15.2e} {:>17.2e} {:>9.0e} {verdict}",
             r.method.name(),
-            r.deviation.y,
-            r.deviation.y_dot,
-            r.deviation.y_ddot,
-            r.tolerance.y
+            x,
+            y,
+            z,
+            r.tolerance.values[0]
         )?;
     }
     Ok(())
