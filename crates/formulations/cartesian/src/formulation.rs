@@ -2,13 +2,14 @@
 
 use std::sync::Arc;
 
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::Vector3;
 use vehsim_integrate::OdeSystem;
-use vehsim_kinematics::{JointKind, planar};
-use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Formulation, Model};
+use vehsim_kinematics::Basebody;
+use vehsim_model::{DynamicsError, Formulation, Model};
 
-use crate::constraints::{JointConstraint, Planar};
-use crate::kkt::{Blocks, Kkt, KktSolver};
+use crate::kkt::KktSolver;
+use crate::planar::Planar;
+use crate::spatial::Spatial;
 
 /// How the constraint drift of the index-3 DAE is controlled.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,141 +60,79 @@ pub struct CartesianOptions {
 }
 
 /// The reaction a joint exerts on its child body: the constraint force
-/// `Φ_Qᵀ λ` on the child's coordinates, at its mass centre.
+/// `Φ_Qᵀ λ` on the child's coordinates, at its mass centre, global
+/// components (a planar model's force has no Z component and its moment
+/// only one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointReaction {
-    /// Force on the child, N (global X, Y).
-    pub force: Vector2<f64>,
+    /// Force on the child, N.
+    pub force: Vector3<f64>,
     /// Moment on the child about its mass centre, N·m.
-    pub moment: f64,
+    pub moment: Vector3<f64>,
 }
 
-/// The bodies' absolute coordinates as the force elements see them; body
-/// frames are `A(θ_i) W_i^ref`.
-struct Motions<'a> {
-    bodies: &'a [Planar],
-    reference: &'a [Matrix3<f64>],
-    heights: &'a [f64],
-}
+/// Why a model cannot be put in Cartesian form: a planar basebody carrying
+/// joints that leave the plane (only [`Model::from_tree`] builds such
+/// models), whose chassis coordinates `(x, y, θ)` have no Cartesian
+/// counterpart here.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unsupported;
 
-impl BodyMotions for Motions<'_> {
-    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        let b = &self.bodies[body];
-        planar::to_global(b.cos, b.sin, &self.reference[body], v)
-    }
-    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
-        let b = &self.bodies[body];
-        planar::to_body(b.cos, b.sin, &self.reference[body], v)
-    }
-    fn mass_centre(&self, body: usize) -> Vector3<f64> {
-        let b = &self.bodies[body];
-        Vector3::new(b.r.x, b.r.y, self.heights[body])
-    }
-    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
-        let b = &self.bodies[body];
-        Vector3::new(b.v.x, b.v.y, 0.0)
-    }
-    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.bodies[body].omega)
+impl std::fmt::Display for Unsupported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(
+            "the Cartesian formulation needs a planar model or a spatial basebody \
+             (a planar basebody carrying 3-D joints is not covered)",
+        )
     }
 }
 
-/// The Cartesian formulation of a planar [`Model`] (the paper's section
-/// 2.1): every body has its own `(x, y, θ)`, every joint contributes two
-/// constraints, and the mixed system of Eq. (2) gives the accelerations
-/// and the Lagrange multipliers at each evaluation. The state is `[Q, Q̇]`.
+impl std::error::Error for Unsupported {}
+
+/// The Cartesian formulation of a [`Model`] (the paper's section 2.1):
+/// every body has its own absolute coordinates, every joint contributes its
+/// constraints, and the mixed system of Eq. (2) gives the accelerations and
+/// the Lagrange multipliers at each evaluation.
+///
+/// - Planar models: `Q_i = (x_i, y_i, θ_i)`, two constraints per joint,
+///   the state `[Q, Q̇]`.
+/// - Spatial models: each body's mass centre and the Euler parameters of
+///   its principal axes, velocities `(ṙ_i, ω'_i)` (`ω'` in those axes),
+///   five constraints per joint; the state is the 7 positions then the 6
+///   velocities of every body, and each step ends with every body's Euler
+///   parameters normalized (`docs/spatial.md`).
 #[derive(Debug, Clone)]
 pub struct Cartesian {
-    model: Arc<Model>,
     options: CartesianOptions,
-    joints: Vec<JointConstraint>,
-    /// Each body's reference orientation and mass-centre height.
-    reference: Vec<Matrix3<f64>>,
-    heights: Vec<f64>,
-    blocks: Blocks,
-    kkt: Kkt,
-    applied: AppliedForces,
-    /// Each body's coordinates at the last evaluation.
-    states: Vec<Planar>,
-    joint_q: Vec<f64>,
-    joint_qd: Vec<f64>,
-    body_rhs: Vec<Vector3<f64>>,
-    joint_rhs: Vec<Vector2<f64>>,
-    /// `Φ` of each joint at the last [`constraints`](Self::constraints).
-    phi: Vec<Vector2<f64>>,
-    violation: (f64, f64),
+    engine: Engine,
 }
 
-/// Why a model cannot be put in Cartesian form.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct NotPlanar;
-
-impl std::fmt::Display for NotPlanar {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("the Cartesian formulation needs a planar model (x, y, θ per body)")
-    }
+#[derive(Debug, Clone)]
+enum Engine {
+    Planar(Box<Planar>),
+    Spatial(Box<Spatial>),
 }
-
-impl std::error::Error for NotPlanar {}
 
 impl Cartesian {
-    /// The formulation of a planar model.
+    /// The formulation of a planar model or of one on a spatial basebody.
     ///
     /// # Errors
-    /// [`NotPlanar`] for a model whose motion leaves the X-Y plane.
-    pub fn new(model: impl Into<Arc<Model>>, options: CartesianOptions) -> Result<Self, NotPlanar> {
+    /// [`Unsupported`] for a planar basebody carrying joints that leave the
+    /// X-Y plane.
+    pub fn new(
+        model: impl Into<Arc<Model>>,
+        options: CartesianOptions,
+    ) -> Result<Self, Unsupported> {
         let model = model.into();
         let tree = model.tree();
-        if !tree.is_planar() {
-            return Err(NotPlanar);
-        }
-        let n = tree.len();
-        let frames = tree.reference_frames();
-        let centre = |i: usize| frames[i].transform_point(tree.mass_centre(i));
-        let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
-        let joints = (1..n)
-            .map(|i| {
-                let p = tree.topology().parent(i).expect("non-basebody body");
-                let origin = frames[i].origin;
-                JointConstraint {
-                    kind: tree.joint(i).kind,
-                    parent: p,
-                    child: i,
-                    on_parent: planar(origin - centre(p)),
-                    on_child: planar(origin - centre(i)),
-                    axis: planar(frames[i].z_axis()),
-                }
-            })
-            .collect();
-        let blocks = Blocks {
-            parent: (0..n).map(|i| tree.topology().parent(i).unwrap_or(0)).collect(),
-            mass: model
-                .bodies()
-                .iter()
-                .zip(&frames)
-                .map(|(b, f)| Vector3::new(b.mass, b.mass, b.moment_about_z(&f.rotation)))
-                .collect(),
-            d_parent: vec![Default::default(); n],
-            d_child: vec![Default::default(); n],
+        let engine = match tree.basebody() {
+            Basebody::Planar if tree.is_planar() => {
+                Engine::Planar(Box::new(Planar::new(model, options)))
+            }
+            Basebody::Planar => return Err(Unsupported),
+            Basebody::Spatial => Engine::Spatial(Box::new(Spatial::new(model, options))),
         };
-        let kkt = Kkt::new(options.solver, &blocks);
-        Ok(Self {
-            options,
-            joints,
-            reference: frames.iter().map(|f| f.rotation).collect(),
-            heights: (0..n).map(|i| centre(i).z).collect(),
-            blocks,
-            kkt,
-            applied: model.new_applied_forces(),
-            states: vec![Planar::default(); n],
-            joint_q: vec![0.0; n - 1],
-            joint_qd: vec![0.0; n - 1],
-            body_rhs: vec![Vector3::zeros(); n],
-            joint_rhs: vec![Vector2::zeros(); n],
-            phi: vec![Vector2::zeros(); n],
-            violation: (0.0, 0.0),
-            model,
-        })
+        Ok(Self { options, engine })
     }
 
     /// The options.
@@ -201,45 +140,9 @@ impl Cartesian {
         &self.options
     }
 
-    fn bodies(&self) -> usize {
-        self.blocks.mass.len()
-    }
-
-    /// Every body's pose and motion from `Q`, `Q̇`, into the workspace.
-    fn poses(&mut self, q: &[f64], qd: &[f64]) {
-        for (i, s) in self.states.iter_mut().enumerate() {
-            *s = Planar::at(q, qd, i);
-        }
-    }
-
-    /// Constraint rows and joint values at `(Q, Q̇)`; returns the largest
-    /// `|Φ|` and `|Φ_Q Q̇|`.
-    fn constraints(&mut self, q: &[f64], qd: &[f64]) -> (f64, f64) {
-        self.poses(q, qd);
-        let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
-        for j in &self.joints {
-            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
-            let rows = j.rows(p, c);
-            self.blocks.d_parent[j.child] = rows.d_parent;
-            self.blocks.d_child[j.child] = rows.d_child;
-            let gamma = match self.options.stabilization {
-                Stabilization::Baumgarte { alpha, beta } => {
-                    rows.gamma - rows.phi_dot * (2.0 * alpha) - rows.phi * (beta * beta)
-                }
-                Stabilization::Projection { .. } => rows.gamma,
-            };
-            self.joint_rhs[j.child] = gamma;
-            self.phi[j.child] = rows.phi;
-            self.joint_q[j.child - 1] = rows.value.q;
-            self.joint_qd[j.child - 1] = rows.value.qd;
-            phi = phi.max(rows.phi.amax());
-            phi_dot = phi_dot.max(rows.phi_dot.amax());
-        }
-        (phi, phi_dot)
-    }
-
-    /// The accelerations `Q̈` at `(Q, Q̇)`, written into `qdd` (3 per body);
-    /// the multipliers stay in the workspace for [`reactions`](Self::reactions).
+    /// The accelerations `Q̈` at `(Q, Q̇)`, written into `qdd` (3 per body,
+    /// planar; `r̈_i, ω̇'_i`, 6 per body, spatial); the multipliers stay in
+    /// the workspace for [`reactions`](Self::reactions).
     ///
     /// # Errors
     /// A singular system.
@@ -249,100 +152,42 @@ impl Cartesian {
         qd: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        self.violation = self.constraints(q, qd);
-        let motions =
-            Motions { bodies: &self.states, reference: &self.reference, heights: &self.heights };
-        self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
-        for (i, w) in self.applied.bodies.iter().enumerate() {
-            self.body_rhs[i] = Vector3::new(w.force.x, w.force.y, w.moment.z);
+        match &mut self.engine {
+            Engine::Planar(e) => e.accelerations(q, qd, qdd),
+            Engine::Spatial(e) => e.accelerations(q, qd, qdd),
         }
-        for j in &self.joints {
-            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
-            let (on_parent, on_child) = j.forces(p, c, self.applied.joints[j.child - 1]);
-            self.body_rhs[j.parent] += on_parent;
-            self.body_rhs[j.child] += on_child;
-        }
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
-            std::hint::cold_path();
-            return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
-        }
-        for (i, a) in self.body_rhs.iter().enumerate() {
-            qdd[3 * i..3 * i + 3].copy_from_slice(a.as_slice());
-        }
-        Ok(())
     }
 
     /// The reaction of every joint on its child body at the last
     /// evaluation (index `i - 1` for body `i`): `Φ_Qᵀ λ` restricted to the
     /// child, with `λ = -μ` of Eq. (2).
     pub fn reactions(&self) -> Vec<JointReaction> {
-        self.joints
-            .iter()
-            .map(|j| {
-                let lambda = -self.joint_rhs[j.child];
-                let f = self.blocks.d_child[j.child].transpose() * lambda;
-                JointReaction { force: Vector2::new(f.x, f.y), moment: f.z }
-            })
-            .collect()
+        match &self.engine {
+            Engine::Planar(e) => e.reactions(),
+            Engine::Spatial(e) => e.reactions(),
+        }
     }
 
     /// The largest `|Φ|` and `|Φ_Q Q̇|` at the last evaluation.
     pub fn violation(&self) -> (f64, f64) {
-        self.violation
+        match &self.engine {
+            Engine::Planar(e) => e.violation(),
+            Engine::Spatial(e) => e.violation(),
+        }
     }
 
     /// Projects positions onto `Φ = 0` and velocities onto `Φ_Q Q̇ = 0`,
-    /// mass-weighted, with the same solver as Eq. (2); returns the largest
-    /// `|Φ|` and `|Φ_Q Q̇|` left (the velocities' is 0 once projected:
-    /// round-off).
+    /// mass-weighted, with the same solver as Eq. (2) (in 3-D every body's
+    /// Euler parameters are normalized first); returns the largest `|Φ|`
+    /// and `|Φ_Q Q̇|` left (the velocities' is 0 once projected: round-off).
     ///
     /// # Errors
     /// When Newton does not reach `tolerance` in 20 iterations.
     pub fn project(&mut self, x: &mut [f64], tolerance: f64) -> Result<(f64, f64), DynamicsError> {
-        let n3 = 3 * self.bodies();
-        let mut residual = f64::INFINITY;
-        let mut velocity_residual = 0.0;
-        for _ in 0..20 {
-            let (q, qd) = x.split_at(n3);
-            (residual, velocity_residual) = self.constraints(q, qd);
-            if residual <= tolerance {
-                break;
-            }
-            // [M Φᵀ; Φ 0] [ΔQ; μ] = [0; -Φ]
-            self.body_rhs.iter_mut().for_each(|b| *b = Vector3::zeros());
-            for (rhs, phi) in self.joint_rhs.iter_mut().zip(&self.phi) {
-                *rhs = -phi;
-            }
-            if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
-                return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
-            }
-            for (i, d) in self.body_rhs.iter().enumerate() {
-                for k in 0..3 {
-                    x[3 * i + k] += d[k];
-                }
-            }
+        match &mut self.engine {
+            Engine::Planar(e) => e.project(x, tolerance),
+            Engine::Spatial(e) => e.project(x, tolerance),
         }
-        if residual.is_nan() || residual > tolerance {
-            return Err(DynamicsError::Projection { residual });
-        }
-        // Velocities only when they drift too (Φ_Q was evaluated at the
-        // final positions by the last `constraints` call).
-        if velocity_residual <= tolerance {
-            return Ok((residual, velocity_residual));
-        }
-        // [M Φᵀ; Φ 0] [Q̇'; μ] = [M Q̇; 0]
-        let (_, qd) = x.split_at(n3);
-        for (i, m) in self.blocks.mass.iter().enumerate() {
-            self.body_rhs[i] = m.component_mul(&Vector3::from_column_slice(&qd[3 * i..3 * i + 3]));
-        }
-        self.joint_rhs.iter_mut().for_each(|j| *j = Vector2::zeros());
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
-            return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
-        }
-        for (i, v) in self.body_rhs.iter().enumerate() {
-            x[n3 + 3 * i..n3 + 3 * i + 3].copy_from_slice(v.as_slice());
-        }
-        Ok((residual, 0.0))
     }
 }
 
@@ -350,35 +195,31 @@ impl OdeSystem for Cartesian {
     type Error = DynamicsError;
 
     fn dimension(&self) -> usize {
-        6 * self.bodies()
-    }
-
-    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        let n3 = 3 * self.bodies();
-        let (q, qd) = x.split_at(n3);
-        self.accelerations(q, qd, &mut dx[n3..])?;
-        dx[..n3].copy_from_slice(qd);
-        if dx[n3..].iter().all(|a| a.is_finite()) {
-            Ok(())
-        } else {
-            Err(DynamicsError::NonFinite { what: "Cartesian acceleration" })
+        match &self.engine {
+            Engine::Planar(e) => e.dimension(),
+            Engine::Spatial(e) => e.dimension(),
         }
     }
 
-    /// Stabilizes the step's state (projection), then checks it against
-    /// the violation limit.
+    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+        match &mut self.engine {
+            Engine::Planar(e) => e.derivative(x, dx),
+            Engine::Spatial(e) => e.derivative(x, dx),
+        }
+    }
+
+    /// Stabilizes the step's state (projection; in 3-D the Euler parameters
+    /// normalized), then checks it against the violation limit.
     fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
         let limit = self.options.violation_limit;
-        let (phi, phi_dot) = match self.options.stabilization {
-            Stabilization::Projection { tolerance } => Cartesian::project(self, x, tolerance)?,
-            Stabilization::Baumgarte { .. } if limit > 0.0 => {
-                let (q, qd) = x.split_at(3 * self.bodies());
-                self.constraints(q, qd)
-            }
-            Stabilization::Baumgarte { .. } => return Ok(()),
+        let check = limit > 0.0;
+        let end = match &mut self.engine {
+            Engine::Planar(e) => e.step_end(x, check)?,
+            Engine::Spatial(e) => e.step_end(x, check)?,
         };
+        let Some((phi, phi_dot)) = end else { return Ok(()) };
         let violation = phi.max(phi_dot);
-        if limit > 0.0 && (violation.is_nan() || violation > limit) {
+        if check && (violation.is_nan() || violation > limit) {
             std::hint::cold_path();
             return Err(DynamicsError::ConstraintViolation { violation, tolerance: limit });
         }
@@ -392,7 +233,10 @@ impl Formulation for Cartesian {
     }
 
     fn model(&self) -> &Model {
-        &self.model
+        match &self.engine {
+            Engine::Planar(e) => e.model(),
+            Engine::Spatial(e) => e.model(),
+        }
     }
 
     /// `Q, Q̇` from the generalized state by the kinematics layer: consistent
@@ -403,55 +247,24 @@ impl Formulation for Cartesian {
         v: &[f64],
         state: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let tree = self.model.tree();
-        let mut k = tree.new_state();
-        tree.update(&mut k, q, v);
-        let n3 = 3 * self.bodies();
-        for i in 0..self.bodies() {
-            let b = k.body(i);
-            // Angles accumulate down the tree (no wrapping into (-π, π]):
-            // θ_i = θ_parent + φ_i for a revolute joint, θ_parent otherwise.
-            let theta = match i {
-                0 => q[2],
-                _ => {
-                    let parent = state[3 * self.blocks.parent[i] + 2];
-                    match tree.joint(i).kind {
-                        JointKind::Revolute => parent + q[tree.q_index(i)],
-                        JointKind::Translational => parent,
-                    }
-                }
-            };
-            let c = b.mass_centre();
-            let cv = b.mass_centre_velocity();
-            state[3 * i..3 * i + 3].copy_from_slice(&[c.x, c.y, theta]);
-            state[n3 + 3 * i..n3 + 3 * i + 3].copy_from_slice(&[cv.x, cv.y, b.angular_velocity.z]);
+        match &mut self.engine {
+            Engine::Planar(e) => e.initial_state(q, v, state),
+            Engine::Spatial(e) => e.initial_state(q, v, state),
         }
         Ok(())
     }
 
     fn generalized(&mut self, state: &[f64], q: &mut [f64], v: &mut [f64]) {
-        let n3 = 3 * self.bodies();
-        let (sq, sqd) = state.split_at(n3);
-        q[..3].copy_from_slice(&sq[..3]);
-        v[..3].copy_from_slice(&sqd[..3]);
-        self.poses(sq, sqd);
-        for j in &self.joints {
-            let value = j.value(&self.states[j.parent], &self.states[j.child]);
-            q[2 + j.child] = value.q;
-            v[2 + j.child] = value.qd;
+        match &mut self.engine {
+            Engine::Planar(e) => e.generalized(state, q, v),
+            Engine::Spatial(e) => e.generalized(state, q, v),
         }
     }
 
     fn generalized_acceleration(&mut self, state: &[f64], derivative: &[f64], a: &mut [f64]) {
-        let n3 = 3 * self.bodies();
-        let (sq, sqd) = state.split_at(n3);
-        let qdd = &derivative[n3..];
-        a[..3].copy_from_slice(&qdd[..3]);
-        let acc = |i: usize| Vector3::new(qdd[3 * i], qdd[3 * i + 1], qdd[3 * i + 2]);
-        self.poses(sq, sqd);
-        for j in &self.joints {
-            let (p, c) = (&self.states[j.parent], &self.states[j.child]);
-            a[2 + j.child] = j.acceleration(p, c, &acc(j.parent), &acc(j.child));
+        match &mut self.engine {
+            Engine::Planar(e) => e.generalized_acceleration(state, derivative, a),
+            Engine::Spatial(e) => e.generalized_acceleration(state, derivative, a),
         }
     }
 
@@ -460,16 +273,9 @@ impl Formulation for Cartesian {
     }
 
     fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
-        let n3 = 3 * self.bodies();
-        let (q, qd) = state.split_at(n3);
-        self.poses(q, qd);
-        let (mut phi, mut phi_dot) = (0.0f64, 0.0f64);
-        for j in &self.joints {
-            let (r, r_dot) = j.residual(&self.states[j.parent], &self.states[j.child]);
-            phi = phi.max(r.amax());
-            phi_dot = phi_dot.max(r_dot.amax());
+        match &mut self.engine {
+            Engine::Planar(e) => e.diagnostics(state, out),
+            Engine::Spatial(e) => e.diagnostics(state, out),
         }
-        out[0] = phi;
-        out[1] = phi_dot;
     }
 }

@@ -10,12 +10,15 @@
 //! exploits its structure. Bodies and joints of a tree form a tree of
 //! blocks (body, its joint, the parent body, ...): eliminated from the
 //! leaves, the block LDLᵀ has no fill (Baraff 1996, "Linear-time dynamics
-//! using Lagrange multipliers"), so the solve is O(n) in 3 × 3 and 2 × 2
-//! blocks, and `M` being diagonal makes the leaf blocks trivial. For the
-//! paper's vehicle it eliminates the wheels and their joints by Schur
-//! complements and leaves the chassis' 3 × 3 system.
+//! using Lagrange multipliers"), so the solve is O(n) in body blocks of
+//! `B × B` and joint blocks of `J × J`, and `M` being diagonal makes the
+//! leaf blocks trivial. Planar bodies have `B = 3` coordinates and planar
+//! joints `J = 2` constraints; in 3-D `B = 6` velocities (`ṙ`, `ω'`) and
+//! `J = 5` constraints. For the paper's vehicle it eliminates the wheels
+//! and their joints by Schur complements and leaves the chassis' 3 × 3
+//! system.
 
-use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Cholesky, Const, Matrix2, Matrix3, Matrix6, SMatrix, SVector};
 use vehsim_linalg::LuSolver;
 
 /// How Eq. (2) is solved.
@@ -28,27 +31,71 @@ pub enum KktSolver {
     Dense,
 }
 
-/// The system's blocks: the mass diagonal per body, and per joint `i`
-/// (joining body `i` to its parent) `∂Φ_i/∂Q_parent` and `∂Φ_i/∂Q_i`.
+/// The inverse of a block the tree factorization pivots on: a body's
+/// Schur complement (symmetric positive definite) or a joint's
+/// (symmetric negative definite); `None` when singular.
+pub(crate) trait Invert: Sized {
+    fn invert(&self) -> Option<Self>;
+}
+
+/// The planar blocks by nalgebra's closed-form inverses.
+impl Invert for Matrix2<f64> {
+    #[inline]
+    fn invert(&self) -> Option<Self> {
+        self.try_inverse()
+    }
+}
+
+impl Invert for Matrix3<f64> {
+    #[inline]
+    fn invert(&self) -> Option<Self> {
+        self.try_inverse()
+    }
+}
+
+/// A spatial body's Schur complement, by Cholesky.
+impl Invert for Matrix6<f64> {
+    #[inline]
+    fn invert(&self) -> Option<Self> {
+        Cholesky::new(*self).map(|c| c.inverse())
+    }
+}
+
+/// A spatial joint's block `-H D⁻¹ Hᵀ` (negative definite), by the
+/// Cholesky factors of its negative.
+impl Invert for SMatrix<f64, 5, 5> {
+    #[inline]
+    fn invert(&self) -> Option<Self> {
+        Cholesky::<f64, Const<5>>::new(-*self).map(|c| -c.inverse())
+    }
+}
+
+/// The system's blocks: the mass diagonal per body (`B` entries), and per
+/// joint `i` (joining body `i` to its parent, `J` constraint rows)
+/// `∂Φ_i/∂Q_parent` and `∂Φ_i/∂Q_i`.
 #[derive(Debug, Clone)]
-pub(crate) struct Blocks {
+pub(crate) struct Blocks<const B: usize, const J: usize> {
     pub(crate) parent: Vec<usize>,
-    pub(crate) mass: Vec<Vector3<f64>>,
-    pub(crate) d_parent: Vec<Matrix2x3<f64>>,
-    pub(crate) d_child: Vec<Matrix2x3<f64>>,
+    pub(crate) mass: Vec<SVector<f64, B>>,
+    pub(crate) d_parent: Vec<SMatrix<f64, J, B>>,
+    pub(crate) d_child: Vec<SMatrix<f64, J, B>>,
 }
 
 /// A solver of Eq. (2) with its workspace.
 #[derive(Debug, Clone)]
-pub(crate) enum Kkt {
-    Tree(TreeFactor),
-    Dense(DenseFactor),
+pub(crate) enum Kkt<const B: usize, const J: usize> {
+    Tree(TreeFactor<B, J>),
+    Dense(DenseFactor<B, J>),
 }
 
-impl Kkt {
+impl<const B: usize, const J: usize> Kkt<B, J>
+where
+    SMatrix<f64, B, B>: Invert,
+    SMatrix<f64, J, J>: Invert,
+{
     /// The solver's workspace for the system of `blocks` (its tree and
     /// masses; the Jacobian blocks are read at each solve).
-    pub(crate) fn new(solver: KktSolver, blocks: &Blocks) -> Self {
+    pub(crate) fn new(solver: KktSolver, blocks: &Blocks<B, J>) -> Self {
         match solver {
             KktSolver::Tree => Self::Tree(TreeFactor::new(blocks)),
             KktSolver::Dense => Self::Dense(DenseFactor::new(blocks.mass.len())),
@@ -60,9 +107,9 @@ impl Kkt {
     /// Returns `false` when the system is singular.
     pub(crate) fn solve(
         &mut self,
-        b: &Blocks,
-        body: &mut [Vector3<f64>],
-        joint: &mut [Vector2<f64>],
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
     ) -> bool {
         match self {
             Self::Tree(t) => {
@@ -78,62 +125,66 @@ impl Kkt {
 
 /// The block LDLᵀ over the tree of bodies and joints.
 #[derive(Debug, Clone)]
-pub(crate) struct TreeFactor {
-    body_schur: Vec<Matrix3<f64>>,
+pub(crate) struct TreeFactor<const B: usize, const J: usize> {
+    body_schur: Vec<SMatrix<f64, B, B>>,
     /// `D_b⁻¹`; constant, `M_b⁻¹`, for a leaf body (no child joints: its
     /// Schur complement is its diagonal mass).
-    body_inv: Vec<Matrix3<f64>>,
+    body_inv: Vec<SMatrix<f64, B, B>>,
     leaf: Vec<bool>,
     /// `D_b⁻¹ H_{b,joint}` of body `i` toward its joint.
-    body_link: Vec<Matrix3x2<f64>>,
-    joint_inv: Vec<Matrix2<f64>>,
+    body_link: Vec<SMatrix<f64, B, J>>,
+    joint_inv: Vec<SMatrix<f64, J, J>>,
     /// `D_j⁻¹ H_{joint,parent}` of joint `i` toward the parent body.
-    joint_link: Vec<Matrix2x3<f64>>,
+    joint_link: Vec<SMatrix<f64, J, B>>,
 }
 
-impl TreeFactor {
-    fn new(b: &Blocks) -> Self {
+impl<const B: usize, const J: usize> TreeFactor<B, J>
+where
+    SMatrix<f64, B, B>: Invert,
+    SMatrix<f64, J, J>: Invert,
+{
+    fn new(b: &Blocks<B, J>) -> Self {
         let n = b.mass.len();
         let mut leaf = vec![true; n];
         for &p in b.parent.iter().skip(1) {
             leaf[p] = false;
         }
         Self {
-            body_schur: vec![Matrix3::zeros(); n],
-            body_inv: b.mass.iter().map(|m| Matrix3::from_diagonal(&m.map(|x| 1.0 / x))).collect(),
+            body_schur: vec![SMatrix::zeros(); n],
+            body_inv: b.mass.iter().map(|m| SMatrix::from_diagonal(&m.map(|x| 1.0 / x))).collect(),
             leaf,
-            body_link: vec![Matrix3x2::zeros(); n],
-            joint_inv: vec![Matrix2::zeros(); n],
-            joint_link: vec![Matrix2x3::zeros(); n],
+            body_link: vec![SMatrix::zeros(); n],
+            joint_inv: vec![SMatrix::zeros(); n],
+            joint_link: vec![SMatrix::zeros(); n],
         }
     }
 
     /// Factors leaves first: body `i` (its child joints done), then joint `i`.
-    fn factor(&mut self, b: &Blocks) -> bool {
+    fn factor(&mut self, b: &Blocks<B, J>) -> bool {
         let n = b.mass.len();
         for (s, m) in self.body_schur.iter_mut().zip(&b.mass) {
-            *s = Matrix3::from_diagonal(m);
+            *s = SMatrix::from_diagonal(m);
         }
         for i in (1..n).rev() {
             if self.leaf[i] {
                 // D_b = M_b: its inverse is the constant diagonal, so
                 // D_b⁻¹ H_{b,j} scales the rows of H_{b,j}.
                 let (inv, h) = (&self.body_inv[i], b.d_child[i].transpose());
-                self.body_link[i] = Matrix3x2::from_fn(|r, c| inv[(r, r)] * h[(r, c)]);
+                self.body_link[i] = SMatrix::from_fn(|r, c| inv[(r, r)] * h[(r, c)]);
             } else {
-                let Some(inv) = self.body_schur[i].try_inverse() else { return false };
+                let Some(inv) = self.body_schur[i].invert() else { return false };
                 self.body_inv[i] = inv;
                 self.body_link[i] = inv * b.d_child[i].transpose();
             }
             // D_joint = 0 - H_{b,j}ᵀ D_b⁻¹ H_{b,j}
             let d_joint = -(b.d_child[i] * self.body_link[i]);
-            let Some(jinv) = d_joint.try_inverse() else { return false };
+            let Some(jinv) = d_joint.invert() else { return false };
             self.joint_inv[i] = jinv;
             self.joint_link[i] = jinv * b.d_parent[i];
             let p = b.parent[i];
             self.body_schur[p] -= b.d_parent[i].transpose() * self.joint_link[i];
         }
-        match self.body_schur[0].try_inverse() {
+        match self.body_schur[0].invert() {
             Some(inv) => {
                 self.body_inv[0] = inv;
                 true
@@ -142,7 +193,7 @@ impl TreeFactor {
         }
     }
 
-    fn solve(&self, b: &Blocks, body: &mut [Vector3<f64>], joint: &mut [Vector2<f64>]) {
+    fn solve(&self, b: &Blocks<B, J>, body: &mut [SVector<f64, B>], joint: &mut [SVector<f64, J>]) {
         let n = b.mass.len();
         // Forward (leaves first): subtract what the children pass up.
         for i in (1..n).rev() {
@@ -167,57 +218,62 @@ impl TreeFactor {
 
 /// The whole augmented matrix, factored by LU.
 #[derive(Debug, Clone)]
-pub(crate) struct DenseFactor {
+pub(crate) struct DenseFactor<const B: usize, const J: usize> {
     n: usize,
     matrix: Vec<f64>,
     rhs: Vec<f64>,
     lu: LuSolver,
 }
 
-impl DenseFactor {
+impl<const B: usize, const J: usize> DenseFactor<B, J> {
     fn new(bodies: usize) -> Self {
-        let n = 3 * bodies + 2 * (bodies - 1);
+        let n = B * bodies + J * (bodies - 1);
         Self { n, matrix: vec![0.0; n * n], rhs: vec![0.0; n], lu: LuSolver::new(n) }
     }
 
-    fn solve(&mut self, b: &Blocks, body: &mut [Vector3<f64>], joint: &mut [Vector2<f64>]) -> bool {
+    fn solve(
+        &mut self,
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
+    ) -> bool {
         let (n, bodies) = (self.n, b.mass.len());
-        let row_of_joint = |i: usize| 3 * bodies + 2 * (i - 1);
+        let row_of_joint = |i: usize| B * bodies + J * (i - 1);
         self.matrix.fill(0.0);
         let set = |r: usize, c: usize, v: f64, m: &mut Vec<f64>| m[c * n + r] = v;
         for (i, m) in b.mass.iter().enumerate() {
-            for k in 0..3 {
-                set(3 * i + k, 3 * i + k, m[k], &mut self.matrix);
+            for k in 0..B {
+                set(B * i + k, B * i + k, m[k], &mut self.matrix);
             }
         }
         for i in 1..bodies {
             let jr = row_of_joint(i);
             for (blk, body_index) in [(&b.d_parent[i], b.parent[i]), (&b.d_child[i], i)] {
-                for r in 0..2 {
-                    for k in 0..3 {
+                for r in 0..J {
+                    for k in 0..B {
                         let v = blk[(r, k)];
-                        set(jr + r, 3 * body_index + k, v, &mut self.matrix);
-                        set(3 * body_index + k, jr + r, v, &mut self.matrix);
+                        set(jr + r, B * body_index + k, v, &mut self.matrix);
+                        set(B * body_index + k, jr + r, v, &mut self.matrix);
                     }
                 }
             }
         }
         for (i, f) in body.iter().enumerate() {
-            self.rhs[3 * i..3 * i + 3].copy_from_slice(f.as_slice());
+            self.rhs[B * i..B * i + B].copy_from_slice(f.as_slice());
         }
         for (i, g) in joint.iter().enumerate().skip(1) {
             let jr = row_of_joint(i);
-            self.rhs[jr..jr + 2].copy_from_slice(g.as_slice());
+            self.rhs[jr..jr + J].copy_from_slice(g.as_slice());
         }
         if self.lu.solve_in_place(&mut self.matrix, &mut self.rhs).is_err() {
             return false;
         }
         for (i, x) in body.iter_mut().enumerate() {
-            *x = Vector3::from_column_slice(&self.rhs[3 * i..3 * i + 3]);
+            *x = SVector::from_column_slice(&self.rhs[B * i..B * i + B]);
         }
         for (i, x) in joint.iter_mut().enumerate().skip(1) {
             let jr = row_of_joint(i);
-            *x = Vector2::from_column_slice(&self.rhs[jr..jr + 2]);
+            *x = SVector::from_column_slice(&self.rhs[jr..jr + J]);
         }
         true
     }

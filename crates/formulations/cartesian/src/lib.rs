@@ -68,6 +68,8 @@
 mod constraints;
 mod formulation;
 mod kkt;
+mod planar;
+mod spatial;
 
-pub use formulation::{Cartesian, CartesianOptions, JointReaction, NotPlanar, Stabilization};
+pub use formulation::{Cartesian, CartesianOptions, JointReaction, Stabilization, Unsupported};
 pub use kkt::KktSolver;
