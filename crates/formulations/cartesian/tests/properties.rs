@@ -66,7 +66,7 @@ proptest! {
             c.initial_state(&q, &v, &mut x).unwrap();
             let mut dx = vec![0.0; c.dimension()];
             c.derivative(0.0, &x, &mut dx).unwrap();
-            reactions.push(c.reactions().iter().flat_map(|r| [r.force.x, r.force.y, r.moment]).collect::<Vec<_>>());
+            reactions.push(c.reactions().iter().flat_map(|r| [r.force.x, r.force.y, r.moment.z]).collect::<Vec<_>>());
         }
         close(&reactions[0], &reactions[1], 1e-8)?;
     }
