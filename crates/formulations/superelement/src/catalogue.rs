@@ -2,27 +2,27 @@
 //! at the chassis, each with the closed-form path of its points in the
 //! chassis frame as the joint variable `s` moves.
 
-use nalgebra::Vector2;
-use vehsim_kinematics::angle::sin_cos;
-use vehsim_kinematics::planar::{perp, rotate};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 
-/// A point of a superelement's body on its path, in chassis coordinates:
-/// where it is, how it moves with `s`, and the body's angle.
+/// A point of a superelement's body on its path, chassis frame: where it
+/// is, how it moves with `s`, and how the body turns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathPoint {
     /// Position `p(s)` relative to the chassis mass centre.
-    pub p: Vector2<f64>,
+    pub p: Vector3<f64>,
     /// `p'(s) = ∂p/∂s`.
-    pub dp: Vector2<f64>,
+    pub dp: Vector3<f64>,
     /// `p''(s)`.
-    pub ddp: Vector2<f64>,
-    /// The body's angle relative to the chassis, `φ(s)`.
-    pub angle: f64,
-    /// `φ'(s)`.
-    pub dangle: f64,
+    pub ddp: Vector3<f64>,
+    /// The body's rotation relative to the chassis, `R(s)`.
+    pub rotation: Matrix3<f64>,
+    /// The body's angular velocity relative to the chassis per unit `ṡ`,
+    /// `k` (constant along the path for both types).
+    pub turn: Vector3<f64>,
 }
 
-/// A suspension superelement type.
+/// A suspension superelement type, its geometry in the chassis frame
+/// (origin at the chassis mass centre) at `s = 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SuperelementKind {
     /// The paper's suspension (Eqs. 4-7): a wheel assembly sliding along a
@@ -31,16 +31,20 @@ pub enum SuperelementKind {
     /// origin moves as `p(d) = s₀ + u d + ρ`.
     TranslationalStrut {
         /// Attachment point `s₀`, chassis frame.
-        attachment: Vector2<f64>,
+        attachment: Vector3<f64>,
         /// Unit axis `u`, chassis frame.
-        axis: Vector2<f64>,
+        axis: Vector3<f64>,
     },
-    /// A trailing arm: one link pivoting about the chassis at `s₀` (axis
-    /// along Z), the wheel at its end. A body point `ρ` from the pivot (at
-    /// `φ = 0`) moves as `p(φ) = s₀ + R(φ) ρ`.
+    /// A trailing arm: one link pivoting about the chassis at `s₀` about the
+    /// unit axis `a` (any direction: along the chassis' Y for a plain
+    /// trailing arm, tilted in plan view for a semi-trailing one), the
+    /// wheel at its end. A body point `ρ` from the pivot (at `φ = 0`) moves
+    /// as `p(φ) = s₀ + R(a, φ) ρ`.
     TrailingArm {
         /// The pivot, chassis frame.
-        pivot: Vector2<f64>,
+        pivot: Vector3<f64>,
+        /// Unit axis `a`, chassis frame.
+        axis: Vector3<f64>,
     },
 }
 
@@ -54,22 +58,58 @@ impl SuperelementKind {
     }
 
     /// The path of the body point `rho` (from the joint origin, chassis
-    /// frame at `s = 0`) at joint variable `s`.
+    /// frame at `s = 0`) at joint variable `s`:
+    ///
+    /// ```text
+    /// strut:  p = s₀ + u s + ρ,   p' = u,       p'' = 0,             R = 1,        k = 0
+    /// arm:    p = s₀ + R ρ,       p' = a × Rρ,  p'' = a × (a × Rρ),  R = R(a, s),  k = a
+    /// ```
     #[inline]
-    pub fn path(&self, s: f64, rho: &Vector2<f64>) -> PathPoint {
+    pub fn path(&self, s: f64, rho: &Vector3<f64>) -> PathPoint {
         match *self {
             Self::TranslationalStrut { attachment, axis } => PathPoint {
                 p: attachment + axis * s + rho,
                 dp: axis,
-                ddp: Vector2::zeros(),
-                angle: 0.0,
-                dangle: 0.0,
+                ddp: Vector3::zeros(),
+                rotation: Matrix3::identity(),
+                turn: Vector3::zeros(),
             },
-            Self::TrailingArm { pivot } => {
-                let (sin, cos) = sin_cos(s);
-                let r = rotate(cos, sin, rho);
-                PathPoint { p: pivot + r, dp: perp(&r), ddp: -r, angle: s, dangle: 1.0 }
+            Self::TrailingArm { pivot, axis } => {
+                let rotation = Rotation3::from_scaled_axis(axis * s).into_inner();
+                let r = rotation * rho;
+                let dp = axis.cross(&r);
+                PathPoint { p: pivot + r, dp, ddp: axis.cross(&dp), rotation, turn: axis }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_path_derivatives_are_those_of_its_position() {
+        let kinds = [
+            SuperelementKind::TranslationalStrut {
+                attachment: Vector3::new(1.2, 0.75, -0.2),
+                axis: Vector3::new(0.1, 0.0, -1.0).normalize(),
+            },
+            SuperelementKind::TrailingArm {
+                pivot: Vector3::new(-1.0, 0.6, 0.1),
+                axis: Vector3::new(0.3, 1.0, 0.05).normalize(),
+            },
+        ];
+        let rho = Vector3::new(-0.4, 0.1, -0.2);
+        let h = 1e-6;
+        for kind in kinds {
+            let (at, plus, minus) =
+                (kind.path(0.3, &rho), kind.path(0.3 + h, &rho), kind.path(0.3 - h, &rho));
+            assert!(((plus.p - minus.p) / (2.0 * h) - at.dp).norm() < 1e-8, "{}", kind.name());
+            assert!(((plus.dp - minus.dp) / (2.0 * h) - at.ddp).norm() < 1e-8, "{}", kind.name());
+            // The relative rotation turns at k: Ṙ = k̃ R.
+            let rate = (plus.rotation - minus.rotation) / (2.0 * h);
+            assert!((rate - at.turn.cross_matrix() * at.rotation).abs().max() < 1e-8);
         }
     }
 }

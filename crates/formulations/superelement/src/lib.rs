@@ -51,6 +51,8 @@
 
 mod catalogue;
 mod formulation;
+mod planar;
+mod spatial;
 
 pub use catalogue::{PathPoint, SuperelementKind};
 pub use formulation::{Superelement, SuperelementError};
