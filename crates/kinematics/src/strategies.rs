@@ -22,6 +22,21 @@ pub fn parents(max_bodies: usize) -> impl Strategy<Value = Vec<usize>> {
     })
 }
 
+/// A random tree shape at least `depth` links deep: a chain of `depth`
+/// bodies from the basebody, then up to `max_bodies - depth - 1` more,
+/// chained or branching at random as in [`parents`].
+pub fn deep_parents(depth: usize, max_bodies: usize) -> impl Strategy<Value = Vec<usize>> {
+    let more = max_bodies.saturating_sub(depth + 1).max(1);
+    prop::collection::vec((any::<Index>(), any::<bool>()), 0..more).prop_map(move |picks| {
+        let mut parents: Vec<usize> = (0..depth).collect();
+        for (index, chain) in picks {
+            let k = parents.len();
+            parents.push(if chain { k } else { index.index(k + 1) });
+        }
+        parents
+    })
+}
+
 /// The topology of a tree whose body `k + 1` hangs from `parents[k]`, bodies
 /// named `b0` (the basebody), `b1`, ... and joints `j1`, `j2`, ...
 pub fn topology_of(parents: &[usize]) -> Topology {
@@ -72,12 +87,12 @@ pub fn planar_tree(max_bodies: usize) -> impl Strategy<Value = KinematicTree> {
     })
 }
 
-/// A random spatial tree: joint frames placed by random Khalil-Kleinfinger
-/// (tree DH) parameters, mass centres within ±0.5 m, on a planar or a
-/// spatial basebody.
+/// A random spatial tree: at least four links deep ([`deep_parents`]),
+/// joint frames placed by random Khalil-Kleinfinger (tree DH) parameters,
+/// mass centres within ±0.5 m, on a planar or a spatial basebody.
 pub fn spatial_tree(max_bodies: usize) -> impl Strategy<Value = KinematicTree> {
     let base = prop_oneof![Just(Basebody::Planar), Just(Basebody::Spatial)];
-    (parents(max_bodies), base).prop_flat_map(|(parents, base)| {
+    (deep_parents(4, max_bodies.max(5)), base).prop_flat_map(|(parents, base)| {
         let n = parents.len();
         let angle = || -3.2..3.2f64;
         let length = || -0.8..0.8f64;

@@ -7,15 +7,16 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
+use vehsim_forces::Track;
 use vehsim_forces::{AsymmetricDamper, BilinearSpring, Gravity};
 use vehsim_integrate::IntegratorKind;
 pub use vehsim_kinematics::strategies::close;
-use vehsim_kinematics::strategies::{parents, spatial_tree};
+use vehsim_kinematics::strategies::{deep_parents, parents, spatial_tree};
 
 use crate::{
-    Body, BodyDescription, DamperDescription, JointDamper, JointDescription, JointKindDescription,
-    JointSpring, Model, ModelDescription, RoadDescription, RunDescription, Space,
-    SpringDescription, TireDescription,
+    Body, BodyDescription, DamperDescription, InertiaDescription, InertiaTensor, JointDamper,
+    JointDescription, JointKindDescription, JointSpring, Model, ModelDescription, RoadDescription,
+    RunDescription, Space, SpringDescription, TireDescription,
 };
 
 #[derive(Debug, Clone)]
@@ -271,4 +272,227 @@ pub fn spatial_model_and_state(
     max_bodies: usize,
 ) -> impl Strategy<Value = (Model, Vec<f64>, Vec<f64>)> {
     with_state(spatial_model(max_bodies))
+}
+
+/// A random physical inertia tensor: the principal moments of a box of
+/// mass `mass` and half-widths `widths` (so the triangle inequality holds),
+/// turned by the rotation vector `turn`.
+fn tensor(mass: f64, widths: [f64; 3], turn: [f64; 3]) -> Matrix3<f64> {
+    let [x, y, z] = widths.map(|w| w * w);
+    let principal = Matrix3::from_diagonal(&Vector3::new(y + z, x + z, x + y)) * (mass / 3.0);
+    let r = Rotation3::from_scaled_axis(Vector3::from(turn)).into_inner();
+    r * principal * r.transpose()
+}
+
+#[derive(Debug, Clone)]
+struct RandomSpatialBody {
+    mass: f64,
+    widths: [f64; 3],
+    turn: [f64; 3],
+    revolute: bool,
+    point: [f64; 3],
+    axis: [f64; 3],
+    centre_offset: [f64; 3],
+    spring: Option<(f64, f64)>,
+    damper: Option<(f64, f64)>,
+    tire: Option<bool>,
+}
+
+fn random_spatial_body(damped: bool) -> impl Strategy<Value = RandomSpatialBody> {
+    let unit = || [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64];
+    let damper: BoxedStrategy<Option<(f64, f64)>> = if damped {
+        prop::option::of((0.0..3e3f64, 0.0..5e3f64)).boxed()
+    } else {
+        Just(None).boxed()
+    };
+    (
+        (1.0..200.0f64, [0.05..0.6f64, 0.05..0.6f64, 0.05..0.6f64], unit(), any::<bool>()),
+        (
+            [-0.8..0.8f64, -0.8..0.8f64, -0.6..0.3f64],
+            unit().prop_filter("a joint axis of some length", |a| {
+                a.iter().map(|x| x * x).sum::<f64>() > 0.01
+            }),
+            prop_oneof![Just([0.0; 3]), [-0.4..0.4f64, -0.4..0.4f64, -0.4..0.4f64]],
+        ),
+        prop::option::of((1e3..1e5f64, -0.3..0.3f64)),
+        damper,
+        prop::option::of(any::<bool>()),
+    )
+        .prop_map(
+            |(
+                (mass, widths, turn, revolute),
+                (point, axis, centre_offset),
+                spring,
+                damper,
+                tire,
+            )| {
+                RandomSpatialBody {
+                    mass,
+                    widths,
+                    turn,
+                    revolute,
+                    point,
+                    axis,
+                    centre_offset,
+                    spring,
+                    damper,
+                    tire,
+                }
+            },
+        )
+}
+
+/// A random spatial vehicle of up to `max_bodies` bodies, built through a
+/// model file's description (`space = "spatial"`): a tree at least four
+/// links deep ([`deep_parents`]), joints of both kinds on random 3-D axes
+/// at random points, random inertia tensors (products of inertia
+/// included), springs, dampers (when `damped`) and tires on either track
+/// of a two-track road (the paper's bump on the left, flat or a bump on the
+/// right); tire damping only when `damped`. An undamped vehicle rolls on
+/// two flat tracks: it is conservative (a point-follower tire pushes only
+/// up, so on a sloped road the road does work on the wheel).
+pub fn spatial_vehicle(max_bodies: usize, damped: bool) -> impl Strategy<Value = Model> {
+    spatial_vehicle_shaped(deep_parents(4, max_bodies.max(5)), damped)
+}
+
+/// A random spatial vehicle of the superelement catalogue's shape: up to
+/// `max_suspensions` bodies, each on its own joint at the chassis, on any
+/// 3-D axis.
+pub fn spatial_suspension_vehicle(max_suspensions: usize) -> impl Strategy<Value = Model> {
+    spatial_vehicle_shaped((1..=max_suspensions).prop_map(|n| vec![0; n]), true)
+}
+
+/// Random spatial vehicles whose tree shape (`parents[k]` of body `k + 1`)
+/// comes from `shape`.
+pub fn spatial_vehicle_shaped(
+    shape: impl Strategy<Value = Vec<usize>>,
+    damped: bool,
+) -> impl Strategy<Value = Model> {
+    shape.prop_flat_map(move |parents| {
+        let n = parents.len();
+        (
+            prop::collection::vec(random_spatial_body(damped), n),
+            (
+                100.0..2000.0f64,
+                [0.3..1.5f64, 0.2..1.0f64, 0.1..0.6f64],
+                [-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64],
+            ),
+            any::<bool>(),
+        )
+            .prop_map(move |(bodies, base, bump)| {
+                spatial_model_from(&parents, &bodies, base, bump, damped)
+            })
+    })
+}
+
+fn tensor_description(t: &Matrix3<f64>) -> InertiaDescription {
+    InertiaDescription::Tensor(InertiaTensor {
+        xx: t[(0, 0)],
+        yy: t[(1, 1)],
+        zz: t[(2, 2)],
+        xy: t[(0, 1)],
+        xz: t[(0, 2)],
+        yz: t[(1, 2)],
+    })
+}
+
+fn spatial_model_from(
+    parents: &[usize],
+    bodies: &[RandomSpatialBody],
+    (mass, widths, turn): (f64, [f64; 3], [f64; 3]),
+    bump: bool,
+    damped: bool,
+) -> Model {
+    let name = |k: usize| format!("b{k}");
+    let bump_road = || match damped {
+        true => RoadDescription::Bump { height: 0.1, length: 1.2, start: 0.5 },
+        false => RoadDescription::Flat {},
+    };
+    let mut d = ModelDescription {
+        name: "random-spatial-vehicle".into(),
+        description: String::new(),
+        space: Space::Spatial,
+        gravity: 9.81,
+        bodies: vec![BodyDescription {
+            name: name(0),
+            basebody: true,
+            mass,
+            inertia: tensor_description(&tensor(mass, widths, turn)),
+            mass_centre: None,
+        }],
+        joints: Vec::new(),
+        springs: Vec::new(),
+        dampers: Vec::new(),
+        tires: Vec::new(),
+        road: RoadDescription::Tracks {
+            left: Box::new(bump_road()),
+            right: Box::new(if bump { bump_road() } else { RoadDescription::Flat {} }),
+        },
+        run: RunDescription {
+            speed: 4.0,
+            start_x: 0.0,
+            heading: None,
+            step: 1e-3,
+            end_time: 1.0,
+            integrator: IntegratorKind::Rk4,
+        },
+    };
+    // Reference points accumulate down each chain so deep trees spread out.
+    let mut points = vec![[0.0; 3]];
+    for (k, (b, &p)) in bodies.iter().zip(parents).enumerate() {
+        let child = k + 1;
+        let point: [f64; 3] = std::array::from_fn(|c| points[p][c] + b.point[c]);
+        points.push(point);
+        d.bodies.push(BodyDescription {
+            name: name(child),
+            basebody: false,
+            mass: b.mass,
+            inertia: tensor_description(&tensor(b.mass, b.widths, b.turn)),
+            mass_centre: Some((0..3).map(|c| point[c] + b.centre_offset[c]).collect()),
+        });
+        let joint = format!("j{child}");
+        d.joints.push(JointDescription {
+            name: joint.clone(),
+            kind: if b.revolute {
+                JointKindDescription::Revolute
+            } else {
+                JointKindDescription::Translational
+            },
+            parent: name(p),
+            child: name(child),
+            point: point.to_vec(),
+            axis: Some(b.axis.to_vec()),
+            coordinate: None,
+        });
+        if let Some((stiffness, free_length)) = b.spring {
+            d.springs.push(SpringDescription {
+                name: None,
+                joint: joint.clone(),
+                stiffness,
+                free_length,
+                knee: None,
+                stiffness_ratio: None,
+            });
+        }
+        if let Some((rebound, compression)) = b.damper {
+            d.dampers.push(DamperDescription {
+                name: None,
+                joint: joint.clone(),
+                rebound,
+                compression,
+            });
+        }
+        if let Some(left) = b.tire {
+            d.tires.push(TireDescription {
+                name: None,
+                body: name(child),
+                point: Some(point.to_vec()),
+                track: Some(if left { Track::Left } else { Track::Right }),
+                radius: 0.3,
+                stiffness: 2e5,
+                damping: if damped { 500.0 } else { 0.0 },
+            });
+        }
+    }
+    Model::new(d, Path::new(".")).expect("random spatial vehicles are valid by construction")
 }

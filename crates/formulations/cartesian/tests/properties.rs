@@ -1,15 +1,16 @@
 //! The Cartesian formulation on random planar trees (branching, depth
-//! above one, both joint kinds, every force element): at consistent states
-//! its `Q̈`, read back as `q̈`, equals the recursive formula's; the tree
-//! solver equals the dense LU of Eq. (2); the projection restores the
-//! constraints; the joint variables read back from `Q` are the generalized
-//! coordinates.
+//! above one, both joint kinds, every force element) and on random spatial
+//! vehicles (at least four links deep, 3-D axes, inertia tensors, tires on
+//! two tracks): at consistent states its `Q̈`, read back as `q̈`, equals
+//! the recursive formula's; the tree solver equals the dense LU of Eq. (2);
+//! the projection restores the constraints; the joint variables read back
+//! from `Q` are the generalized coordinates.
 
 use proptest::prelude::*;
 use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::OdeSystem;
-use vehsim_model::Formulation;
-use vehsim_model::strategies::{close, model_and_state};
+use vehsim_model::strategies::{close, model_and_state, spatial_vehicle, with_state};
+use vehsim_model::{Formulation, Model};
 use vehsim_recursive::Recursive;
 
 const MAX_BODIES: usize = 12;
@@ -18,42 +19,62 @@ fn options(solver: KktSolver) -> CartesianOptions {
     CartesianOptions { solver, stabilization: Stabilization::PROJECTION, violation_limit: 0.0 }
 }
 
+/// `Q̈` of Eq. (2), mapped to `q̈`, is the recursive formula's `q̈`, with
+/// either solver.
+fn accelerations_are_the_recursive_ones(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(), TestCaseError> {
+    let n = model.dof();
+    let mut expected = vec![0.0; n];
+    Recursive::new(model.clone()).forward_dynamics(q, v, &mut expected).unwrap();
+    for solver in [KktSolver::Tree, KktSolver::Dense] {
+        let mut c = Cartesian::new(model.clone(), options(solver)).unwrap();
+        let mut x = vec![0.0; c.dimension()];
+        c.initial_state(q, v, &mut x).unwrap();
+        let mut dx = vec![0.0; c.dimension()];
+        c.derivative(0.0, &x, &mut dx).unwrap();
+        let mut qdd = vec![0.0; n];
+        c.generalized_acceleration(&x, &dx, &mut qdd);
+        close(&qdd, &expected, 1e-9)?;
+    }
+    Ok(())
+}
+
+/// The generalized coordinates read back from `Q, Q̇` are the ones the
+/// state was built from (a spatial chassis' Euler parameters up to sign),
+/// and that state satisfies the constraints.
+fn generalized_coordinates_round_trip(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(), TestCaseError> {
+    let n = model.dof();
+    let mut c = Cartesian::new(model.clone(), options(KktSolver::Tree)).unwrap();
+    let mut x = vec![0.0; c.dimension()];
+    c.initial_state(q, v, &mut x).unwrap();
+    let (mut q2, mut v2) = (vec![0.0; model.nq()], vec![0.0; n]);
+    c.generalized(&x, &mut q2, &mut v2);
+    close(&q2, q, 1e-12)?;
+    close(&v2, v, 1e-12)?;
+    let mut d = [0.0; 2];
+    c.diagnostics(&x, &mut d);
+    prop_assert!(d[0] < 1e-12 && d[1] < 1e-11, "violations {d:?}");
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
-    /// `Q̈` of Eq. (2), mapped to `q̈`, is the recursive formula's `q̈`.
     #[test]
     fn cartesian_accelerations_are_the_recursive_ones((model, q, v) in model_and_state(MAX_BODIES)) {
-        let n = model.dof();
-        let mut expected = vec![0.0; n];
-        Recursive::new(model.clone()).forward_dynamics(&q, &v, &mut expected).unwrap();
-        for solver in [KktSolver::Tree, KktSolver::Dense] {
-            let mut c = Cartesian::new(model.clone(), options(solver)).unwrap();
-            let mut x = vec![0.0; c.dimension()];
-            c.initial_state(&q, &v, &mut x).unwrap();
-            let mut dx = vec![0.0; c.dimension()];
-            c.derivative(0.0, &x, &mut dx).unwrap();
-            let mut qdd = vec![0.0; n];
-            c.generalized_acceleration(&x, &dx, &mut qdd);
-            close(&qdd, &expected, 1e-9)?;
-        }
+        accelerations_are_the_recursive_ones(&model, &q, &v)?;
     }
 
-    /// The generalized coordinates read back from `Q, Q̇` are the ones the
-    /// state was built from, and that state satisfies the constraints.
     #[test]
-    fn generalized_coordinates_round_trip((model, q, v) in model_and_state(MAX_BODIES)) {
-        let n = model.dof();
-        let mut c = Cartesian::new(model, options(KktSolver::Tree)).unwrap();
-        let mut x = vec![0.0; c.dimension()];
-        c.initial_state(&q, &v, &mut x).unwrap();
-        let (mut q2, mut v2) = (vec![0.0; n], vec![0.0; n]);
-        c.generalized(&x, &mut q2, &mut v2);
-        close(&q2, &q, 1e-12)?;
-        close(&v2, &v, 1e-12)?;
-        let mut d = [0.0; 2];
-        c.diagnostics(&x, &mut d);
-        prop_assert!(d[0] < 1e-12 && d[1] < 1e-11, "violations {d:?}");
+    fn generalized_coordinates_round_trip_planar((model, q, v) in model_and_state(MAX_BODIES)) {
+        generalized_coordinates_round_trip(&model, &q, &v)?;
     }
 
     /// The tree solver and the dense LU give the same multipliers.
@@ -125,5 +146,38 @@ proptest! {
         } else {
             prop_assert!(result.is_ok(), "within the limit or projected back: {result:?}");
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn spatial_accelerations_are_the_recursive_ones((model, q, v) in with_state(spatial_vehicle(MAX_BODIES, true))) {
+        accelerations_are_the_recursive_ones(&model, &q, &v)?;
+    }
+
+    #[test]
+    fn generalized_coordinates_round_trip_spatial((model, q, v) in with_state(spatial_vehicle(MAX_BODIES, true))) {
+        generalized_coordinates_round_trip(&model, &q, &v)?;
+    }
+
+    /// A perturbed spatial state is projected back onto `Φ = 0` (the
+    /// normalization constraints included) and `Φ_Q Q̇ = 0`.
+    #[test]
+    fn spatial_projection_restores_the_constraints(
+        (model, q, v) in with_state(spatial_vehicle(MAX_BODIES, true)),
+        noise in prop::collection::vec(-1e-4..1e-4f64, 80),
+    ) {
+        let mut c = Cartesian::new(model, options(KktSolver::Tree)).unwrap();
+        let mut x = vec![0.0; c.dimension()];
+        c.initial_state(&q, &v, &mut x).unwrap();
+        for (k, xi) in x.iter_mut().enumerate() {
+            *xi += noise[k % noise.len()];
+        }
+        c.project(&mut x, 1e-12).unwrap();
+        let mut d = [0.0; 2];
+        c.diagnostics(&x, &mut d);
+        prop_assert!(d[0] <= 1e-12 && d[1] <= 1e-10, "violations after projection {d:?}");
     }
 }

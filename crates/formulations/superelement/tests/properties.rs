@@ -4,7 +4,9 @@
 //! what the catalogue does not cover.
 
 use proptest::prelude::*;
-use vehsim_model::strategies::{close, model_and_state, suspension_model, with_state};
+use vehsim_model::strategies::{
+    close, model_and_state, spatial_suspension_vehicle, suspension_model, with_state,
+};
 use vehsim_recursive::Recursive;
 use vehsim_superelement::{Superelement, SuperelementError};
 
@@ -14,6 +16,17 @@ proptest! {
     /// Closed-form superelement `q̈` equals the recursive formula's.
     #[test]
     fn superelement_accelerations_are_the_recursive_ones((model, q, v) in with_state(suspension_model(10))) {
+        let n = model.dof();
+        let (mut se, mut rec) = (vec![0.0; n], vec![0.0; n]);
+        Superelement::new(model.clone()).unwrap().forward_dynamics(&q, &v, &mut se).unwrap();
+        Recursive::new(model).forward_dynamics(&q, &v, &mut rec).unwrap();
+        close(&se, &rec, 1e-9)?;
+    }
+
+    /// In 3-D: struts and trailing arms on random axes, inertia tensors,
+    /// tires on two tracks.
+    #[test]
+    fn spatial_superelement_accelerations_are_the_recursive_ones((model, q, v) in with_state(spatial_suspension_vehicle(10))) {
         let n = model.dof();
         let (mut se, mut rec) = (vec![0.0; n], vec![0.0; n]);
         Superelement::new(model.clone()).unwrap().forward_dynamics(&q, &v, &mut se).unwrap();
