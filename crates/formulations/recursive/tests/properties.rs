@@ -7,7 +7,7 @@
 //! passes is `TᵀMT`.
 
 use proptest::prelude::*;
-use vehsim_integrate::{OdeSystem, Rk4};
+use vehsim_integrate::Rk4;
 use vehsim_model::strategies::{
     close, model_and_state, spatial_model_and_state, spatial_vehicle, with_state,
 };
