@@ -8,6 +8,7 @@ use std::process::Output;
 use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
 
 const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
+const FULL_CAR: &str = include_str!("../crates/vehicle/models/full-car.toml");
 
 /// The paper model with `from` replaced by `to` (which must apply).
 fn edited(from: &str, to: &str) -> String {
@@ -458,4 +459,120 @@ fn the_superelement_method_names_the_body_it_cannot_cover() {
         1,
         "superelement cannot run this model: the superelement method does not cover body 'front_arm'",
     );
+}
+
+/// The full car with `from` replaced by `to` (which must apply).
+fn car_edited(from: &str, to: &str) -> String {
+    assert!(FULL_CAR.contains(from), "edit does not apply: {from}");
+    FULL_CAR.replacen(from, to, 1)
+}
+
+#[test]
+fn spatial_model_file_mistakes_name_the_field() {
+    let dir = TempDir::new("cli-errors-spatial");
+    let chassis = "inertia = { xx = 1200.0, yy = 6917.6, zz = 7500.0 }";
+    let cases: &[(&str, &str, &str)] = &[
+        // Joint axes.
+        (
+            "axis = [0.0, 0.0, -1.0]",
+            "axis = [0.0, 0.0, 0.0]",
+            "joint 'strut_fl': the axis [0, 0, 0] has zero length",
+        ),
+        (
+            "axis = [0.0, 0.0, -1.0]",
+            "axis = [0.0, nan, -1.0]",
+            "joint 'strut_fl': axis must be a vector of finite numbers, got [0, NaN, -1]",
+        ),
+        // Inertia tensors that no body has.
+        (
+            chassis,
+            "inertia = [[1200.0, 5.0, 0.0], [0.0, 6917.6, 0.0], [0.0, 0.0, 7500.0]]",
+            "body 'chassis': inertia must be symmetric",
+        ),
+        (
+            chassis,
+            "inertia = { xx = 1200.0, yy = 6917.6, zz = 7500.0, xy = 5000.0 }",
+            "body 'chassis': inertia must be positive definite",
+        ),
+        (
+            chassis,
+            "inertia = { xx = 100.0, yy = 6917.6, zz = 9500.0 }",
+            "body 'chassis': inertia must be a physical tensor: each principal moment at most the sum of the other two (the triangle inequality)",
+        ),
+        (chassis, "inertia = { xx = 1200.0, yy = 6917.6, zx = 1.0 }", "unknown field `zx`"),
+        // Tracks.
+        (
+            "track = \"left\"\n",
+            "",
+            "tire 'tire_fl': track must be \"left\" or \"right\": the road has a profile per track, got none",
+        ),
+        (
+            "track = \"left\"",
+            "track = \"middle\"",
+            "unknown variant `middle`, expected `left` or `right`",
+        ),
+        // Planar-only keys in a spatial file.
+        (
+            chassis,
+            "inertia = 6917.6",
+            "body 'chassis': inertia must be an inertia tensor in a spatial model",
+        ),
+        (
+            "point = [1.2, 0.75, -0.2]",
+            "point = [1.2, -0.2]",
+            "joint 'strut_fl': point must be a vector of 3 numbers [x, y, z] in a spatial model",
+        ),
+        (
+            "axis = [0.0, 0.0, -1.0]\ncoordinate = \"d_fl\"",
+            "coordinate = \"d_fl\"",
+            "joint 'strut_fl': a translational joint needs an axis",
+        ),
+        // A name with a newline stays on the one line, escaped.
+        (
+            "coordinate = \"d_fl\"",
+            "coordinate = \"d\\n3\"",
+            "coordinate 'd\\n3': use letters, digits and '_' only",
+        ),
+        (
+            "body = \"wheel_fl\"",
+            "body = \"wheel\\tfl\"",
+            "tire 'tire_fl': there is no body named 'wheel\\tfl'",
+        ),
+    ];
+    for (from, to, want) in cases {
+        let out = simulate_model(&dir, &car_edited(from, to), &[]);
+        fails(&out, 1, want);
+    }
+    // Spatial-only keys in a planar file.
+    let planar: &[(&str, &str, &str)] = &[
+        (
+            "inertia = 6917.6",
+            "inertia = { xx = 1200.0, yy = 6917.6, zz = 7500.0 }",
+            "body 'chassis': inertia must be the moment of inertia about Z in a planar model",
+        ),
+        (
+            "radius = 0.6",
+            "track = \"left\"\nradius = 0.6",
+            "tire 'front_tire': track must be absent: a planar model has one road under every tire",
+        ),
+        (
+            "end_time = 4.0",
+            "end_time = 4.0\nheading = 0.3",
+            "run: heading must be absent: a planar model runs along X",
+        ),
+        (
+            "[road]\nkind = \"bump\"\nheight = 0.1\nlength = 1.2\nstart = 3.2",
+            "[road]\nkind = \"tracks\"\n[road.left]\nkind = \"flat\"\n[road.right]\nkind = \"flat\"",
+            "road: kind 'tracks' (a profile per track) needs a spatial model",
+        ),
+        (
+            "axis = [0.0, -1.0]",
+            "axis = [0.0, -1.0, 0.5]",
+            "joint 'front_strut': axis [0, -1, 0.5] is not planar",
+        ),
+    ];
+    for (from, to, want) in planar {
+        let out = simulate_model(&dir, &edited(from, to), &[]);
+        fails(&out, 1, want);
+    }
 }

@@ -105,13 +105,11 @@ fn is_false(b: &bool) -> bool {
     !*b
 }
 
-/// A body's inertia about its mass centre, as a model file gives it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(
-    untagged,
-    expecting = "a moment of inertia about Z (a number, in a planar model) or an inertia tensor \
-                 (in a spatial model: a table { xx, yy, zz, xy, xz, yz } or three rows of three numbers)"
-)]
+/// A body's inertia about its mass centre, as a model file gives it: a
+/// number, a table of the tensor's entries, or three rows. (Read by the
+/// shape of the value, so a misspelt entry of a table is reported by name.)
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum InertiaDescription {
     /// The moment of inertia about Z, kg·m² (planar models).
     Moment(f64),
@@ -119,6 +117,47 @@ pub enum InertiaDescription {
     Tensor(InertiaTensor),
     /// The tensor as three rows (spatial models; checked for symmetry).
     Rows([[f64; 3]; 3]),
+}
+
+impl<'de> Deserialize<'de> for InertiaDescription {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::value::{MapAccessDeserializer, SeqAccessDeserializer};
+        struct Shape;
+        impl<'de> serde::de::Visitor<'de> for Shape {
+            type Value = InertiaDescription;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(
+                    "a moment of inertia about Z (a number, in a planar model) or an inertia \
+                     tensor (in a spatial model: a table { xx, yy, zz, xy, xz, yz } or three rows \
+                     of three numbers)",
+                )
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(InertiaDescription::Moment(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(InertiaDescription::Moment(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(InertiaDescription::Moment(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                Deserialize::deserialize(SeqAccessDeserializer::new(seq))
+                    .map(InertiaDescription::Rows)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                Deserialize::deserialize(MapAccessDeserializer::new(map))
+                    .map(InertiaDescription::Tensor)
+            }
+        }
+        deserializer.deserialize_any(Shape)
+    }
 }
 
 impl From<f64> for InertiaDescription {

@@ -161,7 +161,7 @@ fn road_figure(model: &Model, comparison: &Comparison, file: &'static str, title
         .collect();
     Figure {
         file,
-        title: format!("{title} ({})", comparison.model),
+        title: format!("{title} ({})", vehsim_topology::escape(&comparison.model)),
         x_label: match model.space() {
             Space::Planar => "x (m)",
             Space::Spatial => "distance along the road (m)",
@@ -196,7 +196,7 @@ fn response_figure(
         .collect();
     Figure {
         file,
-        title: format!("{title} ({})", comparison.model),
+        title: format!("{title} ({})", vehsim_topology::escape(&comparison.model)),
         x_label: "t (s)",
         y_label,
         lines,

@@ -162,7 +162,7 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         out,
         "{}: {} RK4 steps of {} s ({} evaluations per run); {} timed runs per method after a warm-up",
-        c.model,
+        vehsim_topology::escape(&c.model),
         c.options.steps(),
         c.options.step,
         reference.trajectory.evaluations,

@@ -81,7 +81,7 @@ pub(super) fn run(args: EquilibriumArgs, out: &mut dyn Write) -> Result<(), CliE
     writeln!(
         out,
         "static equilibrium of {} at x_B = {} ({} Newton iterations, largest generalized force {:.2e})",
-        model.name(),
+        vehsim_topology::escape(model.name()),
         eq.q[0],
         eq.iterations,
         eq.residual

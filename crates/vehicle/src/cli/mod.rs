@@ -110,7 +110,9 @@ where
         // A closed pipe (`vehsim ... | head`) is not a failure.
         Err(CliError::Output(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
         Err(e) => {
-            let _ = writeln!(err, "vehsim: error: {e}");
+            // Names in messages are escaped where they are echoed; this
+            // keeps any other control character off the one line too.
+            let _ = writeln!(err, "vehsim: error: {}", vehsim_topology::escape(&e.to_string()));
             1
         }
     }

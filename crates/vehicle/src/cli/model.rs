@@ -32,7 +32,7 @@ pub(crate) fn summary(model: &Model) -> String {
     let n = model.bodies().len();
     format!(
         "{}: {n} bodies, {} joints, {} degrees of freedom ({}), path matrix {}",
-        model.name(),
+        vehsim_topology::escape(model.name()),
         n - 1,
         model.dof(),
         model.coordinates().join(", "),

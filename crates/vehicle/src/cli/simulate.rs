@@ -71,7 +71,7 @@ pub(super) fn run(
         err,
         "{}: {}, {} steps of {} s ({} evaluations) in {:.1} ms{diagnostics}{destination} ({} rows x {} columns)",
         trajectory.method,
-        trajectory.model,
+        vehsim_topology::escape(&trajectory.model),
         trajectory.len() - 1,
         options.step,
         trajectory.evaluations,
