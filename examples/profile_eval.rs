@@ -14,6 +14,10 @@
 //! (`vehsim_suite::scaling`) at `q = 0`, `q̇ = 0.1`, for the cost of the
 //! general passes on a model without struts.
 //!
+//! `PROFILE_MODEL=models/full-car.toml profile_eval METHOD` (or `run
+//! METHOD`) evaluates or runs another model file instead of the paper
+//! vehicle (the hand-coded reference is the paper vehicle's only).
+//!
 //! `profile_eval ratio METHOD ROUNDS COUNT` times `COUNT` runs of `METHOD`
 //! and `COUNT` runs of the hand-coded loop in turn, `ROUNDS` times in one
 //! process, and prints each round's ratio and their median: the full-run
@@ -36,21 +40,32 @@ struct Spec {
 
 impl Spec {
     fn new() -> Self {
-        let model = Arc::new(vehsim::paper_vehicle());
+        let model = Arc::new(match std::env::var("PROFILE_MODEL") {
+            Ok(path) => vehsim::load_model(std::path::Path::new(&path)).expect("model file"),
+            Err(_) => vehsim::paper_vehicle(),
+        });
         let options = RunOptions::from_model(&model);
         let (eq, v0) = vehsim::initial_state(&model).expect("equilibrium");
         Self { model, options, q0: eq.q, v0 }
     }
 
-    /// The state the evaluations are timed at: the equilibrium, `y_B`
-    /// raised by 1 cm.
+    /// The state the evaluations are timed at: the equilibrium, the chassis
+    /// raised by 1 cm (`y_B` planar, `z_B` spatial).
     const RAISED: f64 = 0.01;
+
+    /// The index of the chassis' height in a formulation's state.
+    fn height(&self) -> usize {
+        match self.model.space() {
+            vehsim::model::Space::Planar => 1,
+            vehsim::model::Space::Spatial => 2,
+        }
+    }
 
     /// `count` evaluations of `f`'s equations of motion.
     fn evaluate<F: Formulation>(&self, mut f: F, count: usize) -> f64 {
         let mut x = vec![0.0; f.dimension()];
         f.initial_state(&self.q0, &self.v0, &mut x).expect("initial state");
-        x[1] += Self::RAISED;
+        x[self.height()] += Self::RAISED;
         evaluate_at(&mut f, &x, count)
     }
 

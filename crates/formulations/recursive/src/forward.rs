@@ -3,22 +3,24 @@
 //! the derivation.
 //!
 //! Planar models run on the planar kinematics and planar algebra
-//! (3-component motions); anything else on the 3-D ones. Both feed the
-//! same passes ([`crate::passes`]).
+//! (3-component motions); anything else on the 3-D ones, in the
+//! basebody's axes ([`crate::spatial_engine`]). Both feed the same passes
+//! ([`crate::passes`]).
 
 use std::sync::Arc;
 
-use nalgebra::{Matrix3, Matrix6, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
-use vehsim_kinematics::{Basebody, BodyAcceleration, BodyKinematics, JointKind, KinematicState};
+use vehsim_kinematics::{BodyAcceleration, BodyKinematics, JointKind, KinematicState};
 use vehsim_model::{
     AppliedForces, DynamicsError, Formulation, Model, PlanarBodies, Wrench, relative,
 };
 
-use crate::algebra::{Planar, PlanarInertia, PlanarMotion, Spatial};
+use crate::algebra::{Planar, PlanarInertia, PlanarMotion};
 use crate::passes::{JointTerms, Joints, Link, Passes};
-use crate::spatial::{Inertia, Pair};
+use crate::spatial::Pair;
+use crate::spatial_engine::SpatialEngine;
 use crate::strut::Strut;
 
 /// The recursive formula of a [`Model`]: forward dynamics of a moving
@@ -38,7 +40,7 @@ pub struct Recursive {
     pub(crate) model: Arc<Model>,
     pub(crate) applied: AppliedForces,
     engine: Engine,
-    /// 3-D workspace of the inverse dynamics (and of the spatial engine).
+    /// 3-D workspace of the inverse dynamics.
     pub(crate) kinematics: KinematicState,
     pub(crate) wrench: Vec<Pair>,
     pub(crate) acceleration: Vec<BodyAcceleration>,
@@ -47,7 +49,7 @@ pub struct Recursive {
 #[derive(Debug, Clone)]
 enum Engine {
     Planar(Box<PlanarEngine>),
-    Spatial(Passes<Spatial>),
+    Spatial(Box<SpatialEngine>),
 }
 
 #[derive(Debug, Clone)]
@@ -104,11 +106,7 @@ impl Recursive {
                     passes,
                 }))
             }
-            None => {
-                let zero =
-                    Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
-                Engine::Spatial(Passes::new(&parent, zero))
-            }
+            None => Engine::Spatial(Box::new(SpatialEngine::new(&model))),
         };
         Self {
             applied: model.new_applied_forces(),
@@ -134,15 +132,7 @@ impl Recursive {
     ) -> Result<(), DynamicsError> {
         match &mut self.engine {
             Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
-            Engine::Spatial(passes) => spatial_forward_dynamics(
-                &self.model,
-                &mut self.kinematics,
-                &mut self.applied,
-                passes,
-                q,
-                v,
-                qdd,
-            ),
+            Engine::Spatial(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
         }
     }
 }
@@ -222,42 +212,6 @@ impl PlanarEngine {
     }
 }
 
-/// The 3-D engine: any tree, planar or spatial basebody.
-#[allow(clippy::too_many_arguments)]
-fn spatial_forward_dynamics(
-    model: &Model,
-    kinematics: &mut KinematicState,
-    applied: &mut AppliedForces,
-    p: &mut Passes<Spatial>,
-    q: &[f64],
-    v: &[f64],
-    qdd: &mut [f64],
-) -> Result<(), DynamicsError> {
-    let tree = model.tree();
-    let base = tree.basebody();
-    tree.update(kinematics, q, v);
-    model.applied_forces(&*kinematics, &q[base.nq()..], &v[base.nv()..], applied);
-    let rest = BodyAcceleration::zero();
-    for (i, (link, body)) in p.links.iter_mut().zip(model.bodies()).enumerate() {
-        let k = kinematics.body(i);
-        let inertia_c = k.rotation * body.inertia * k.rotation.transpose();
-        link.inertia = Inertia::rigid(body.mass, &k.mass_centre_offset, &inertia_c);
-        link.bias = net_wrench(body.mass, &inertia_c, k, &rest, &applied.bodies[i]);
-    }
-    let joints = SpatialJoints { model, state: kinematics };
-    p.inward(&joints, &applied.joints)?;
-    let a0 = solve_basebody(
-        base,
-        &kinematics.body(0).rotation,
-        &p.links[0].inertia,
-        &p.links[0].bias,
-        &mut qdd[..base.nv()],
-    )?;
-    p.links[0].acceleration = Pair { linear: a0.linear, angular: a0.angular };
-    let probe = p.outward(&joints, &mut qdd[base.nv()..]);
-    relative::finite(qdd[..base.nv()].iter().fold(probe, |sum, a| sum + a * 0.0))
-}
-
 /// The planar joints as the passes see them.
 struct PlanarJoints<'a> {
     tree: &'a PlanarTree,
@@ -275,28 +229,6 @@ impl Joints<Planar> for PlanarJoints<'_> {
             },
             velocity_product: Vector3::new(b.bias.x, b.bias.y, 0.0),
             offset: b.from_parent,
-        }
-    }
-}
-
-/// The 3-D joints as the passes see them.
-struct SpatialJoints<'a> {
-    model: &'a Model,
-    state: &'a KinematicState,
-}
-
-impl Joints<Spatial> for SpatialJoints<'_> {
-    #[inline]
-    fn joint(&self, i: usize) -> JointTerms<Spatial> {
-        let k = self.state.body(i);
-        let (axis, zero) = (k.axis, Vector3::zeros());
-        JointTerms {
-            motion: match self.model.tree().joint(i).kind {
-                JointKind::Translational => Pair { linear: axis, angular: zero },
-                JointKind::Revolute => Pair { linear: zero, angular: axis },
-            },
-            velocity_product: Pair { linear: k.bias_linear, angular: k.bias_angular },
-            offset: k.from_parent,
         }
     }
 }
@@ -347,58 +279,6 @@ fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
         (c_xy * b.x + c_yy * b.y + c_yz * b.z) * inv,
         (c_xz * b.x + c_yz * b.y + c_zz * b.z) * inv,
     ))
-}
-
-/// Solves the basebody's equation `(S_Bᵀ I^A S_B) q̈_B = -S_Bᵀ p^A` and
-/// returns its acceleration; the trees' reactions are inside `I^A`, `p^A`.
-/// `rotation` is the basebody's orientation `W_B` (a spatial basebody's
-/// angular freedoms are along its own axes).
-fn solve_basebody(
-    base: Basebody,
-    rotation: &Matrix3<f64>,
-    inertia: &Inertia,
-    bias: &Pair,
-    qdd: &mut [f64],
-) -> Result<BodyAcceleration, DynamicsError> {
-    let singular = DynamicsError::Singular { matrix: "articulated inertia of the basebody" };
-    match base {
-        Basebody::Planar => {
-            // Rows and columns (x, y, θ): linear x, y and angular z.
-            let (m, h, j) = (&inertia.m, &inertia.h, &inertia.j);
-            #[rustfmt::skip]
-            let k = Matrix3::new(
-                m[(0, 0)], m[(0, 1)], h[(0, 2)],
-                m[(1, 0)], m[(1, 1)], h[(1, 2)],
-                h[(0, 2)], h[(1, 2)], j[(2, 2)],
-            );
-            let rhs = -Vector3::new(bias.linear.x, bias.linear.y, bias.angular.z);
-            let x = k.cholesky().ok_or(singular)?.solve(&rhs);
-            qdd.copy_from_slice(x.as_slice());
-            Ok(BodyAcceleration {
-                linear: Vector3::new(x[0], x[1], 0.0),
-                angular: Vector3::new(0.0, 0.0, x[2]),
-            })
-        }
-        Basebody::Spatial => {
-            // The freedoms S_B = diag(1, W_B): global linear acceleration,
-            // body-axes angular acceleration (ω̇_B = W_B ω̇).
-            let w = rotation;
-            let mut k = Matrix6::zeros();
-            k.fixed_view_mut::<3, 3>(0, 0).copy_from(&inertia.m);
-            let h = inertia.h * w;
-            k.fixed_view_mut::<3, 3>(0, 3).copy_from(&h);
-            k.fixed_view_mut::<3, 3>(3, 0).copy_from(&h.transpose());
-            k.fixed_view_mut::<3, 3>(3, 3).copy_from(&(w.transpose() * inertia.j * w));
-            let angular = w.tr_mul(&bias.angular);
-            let rhs = -Vector6::from_iterator(bias.linear.iter().chain(angular.iter()).copied());
-            let x = k.cholesky().ok_or(singular)?.solve(&rhs);
-            qdd.copy_from_slice(x.as_slice());
-            Ok(BodyAcceleration {
-                linear: Vector3::new(x[0], x[1], x[2]),
-                angular: w * Vector3::new(x[3], x[4], x[5]),
-            })
-        }
-    }
 }
 
 impl OdeSystem for Recursive {

@@ -56,6 +56,7 @@ mod forward;
 mod inverse;
 mod passes;
 mod spatial;
+mod spatial_engine;
 mod strut;
 
 pub use algebra::{Algebra, Planar, PlanarInertia, PlanarMotion, Spatial};

@@ -111,6 +111,52 @@ impl Inertia {
         self.j -= a * d_inv * a.transpose();
     }
 
+    /// Adds `Xᵀ I^a X` of a strut's articulated inertia, `r` from this
+    /// origin to the strut's: `I^a = [m (1 - U Uᵀ)  0; 0  J]` (a body of
+    /// mass `m` at its origin on a translational joint along the unit
+    /// `U`, inertia tensor `J`). With `M_c = m (1 - U Uᵀ)`,
+    /// `uᵀ r̃ = (U × r)ᵀ` and `r̃ r̃ = r rᵀ - |r|² 1`, [`add_shifted`](Self::add_shifted)
+    /// reduces to
+    ///
+    /// ```text
+    /// M += M_c,   H += -m r̃ + m U (U × r)ᵀ,   J += J - m (r rᵀ - |r|² 1 + w wᵀ),  w = r × U
+    /// ```
+    ///
+    /// (no matrix product).
+    #[inline]
+    pub fn add_strut(&mut self, mass: f64, u: &Vector3<f64>, j: &Matrix3<f64>, r: &Vector3<f64>) {
+        let mu = u * mass;
+        let w = r.cross(u);
+        let mr = r * mass;
+        let rr = r.norm_squared() * mass;
+        // The symmetric blocks entry by entry: the products once, mirrored.
+        for a in 0..3 {
+            for b in a..3 {
+                let identity = if a == b { 1.0 } else { 0.0 };
+                let m = mass * identity - mu[a] * u[b];
+                let jab = j[(a, b)] - mr[a] * r[b] - mass * w[a] * w[b] + rr * identity;
+                self.m[(a, b)] += m;
+                self.j[(a, b)] += jab;
+                if a != b {
+                    self.m[(b, a)] += m;
+                    self.j[(b, a)] += jab;
+                }
+            }
+        }
+        // H += -m r̃ + m U (U × r)ᵀ = -m r̃ - m U wᵀ.
+        for a in 0..3 {
+            for b in 0..3 {
+                self.h[(a, b)] -= mu[a] * w[b];
+            }
+        }
+        self.h[(0, 1)] += mr.z;
+        self.h[(0, 2)] -= mr.y;
+        self.h[(1, 0)] -= mr.z;
+        self.h[(1, 2)] += mr.x;
+        self.h[(2, 0)] += mr.y;
+        self.h[(2, 1)] -= mr.x;
+    }
+
     /// Adds `Xᵀ I X` of a child's inertia `child`, `r` from this origin to
     /// the child's: `M += M_c`, `H += H_c - M_c r̃`,
     /// `J += J_c - H_cᵀ r̃ + r̃ H_c - r̃ M_c r̃`.
