@@ -68,6 +68,7 @@ pub mod angle;
 mod basebody;
 mod error;
 pub mod euler;
+mod frame;
 mod joint;
 pub mod planar;
 mod state;
@@ -78,6 +79,7 @@ mod tree;
 
 pub use basebody::Basebody;
 pub use error::KinematicsError;
+pub use frame::BasebodyFrame;
 pub use joint::{Joint, JointKind, Placement, rot_x, rot_z};
 pub use state::{BodyAcceleration, BodyKinematics, KinematicState};
 pub use transform::CartesianLayout;

@@ -83,25 +83,52 @@ impl KinematicTree {
         assert_eq!(t.shape(), (self.cartesian_len(layout), self.nv()), "shape of T");
         t.fill(0.0);
         let base = self.basebody();
-        let (r0, w0) = (state.body(0).origin, state.body(0).rotation);
         let mut column = [0.0; 6];
         for i in 0..self.len() {
-            let bi = state.body(i);
-            let c = bi.mass_centre();
             for k in 0..base.nv() {
-                let (lin, ang) = base.motion_column(&w0, k);
-                layout.write(&(lin + ang.cross(&(c - r0))), &ang, &mut column);
+                let (lin, ang) = self.basebody_column(state, i, k);
+                layout.write(&lin, &ang, &mut column);
                 t.view_mut((rows * i, k), (rows, 1)).copy_from_slice(&column[..rows]);
             }
             for j in self.topology().path_to_basebody(i).take_while(|&j| j != 0) {
-                let bj = state.body(j);
-                let (lin, ang) = match self.joint(j).kind {
-                    JointKind::Revolute => (bj.axis.cross(&(c - bj.origin)), bj.axis),
-                    JointKind::Translational => (bj.axis, Vector3::zeros()),
-                };
+                let (lin, ang) = self.joint_column(state, i, j);
                 layout.write(&lin, &ang, &mut column);
                 t.view_mut((rows * i, self.v_index(j)), (rows, 1)).copy_from_slice(&column[..rows]);
             }
+        }
+    }
+
+    /// The column of `T` (Eq. 10) of the basebody's velocity `k` in row
+    /// block `i`: the motion `(V, ω)` of body `i`'s mass centre `c_i` per
+    /// unit of it, `(V_k + ω_k × (c_i - r_B), ω_k)`.
+    #[inline]
+    pub fn basebody_column(
+        &self,
+        state: &KinematicState,
+        i: usize,
+        k: usize,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let b0 = state.body(0);
+        let (lin, ang) = self.basebody().motion_column(&b0.rotation, k);
+        (lin + ang.cross(&(state.body(i).mass_centre() - b0.origin)), ang)
+    }
+
+    /// The column of `T` of joint `j` in row block `i` (Eq. 23), body `j`
+    /// on the path from body `i` to the basebody:
+    /// `((1 - ε) U_j × (c_i - r_j) + ε U_j, (1 - ε) U_j)`.
+    #[inline]
+    pub fn joint_column(
+        &self,
+        state: &KinematicState,
+        i: usize,
+        j: usize,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let bj = state.body(j);
+        match self.joint(j).kind {
+            JointKind::Revolute => {
+                (bj.axis.cross(&(state.body(i).mass_centre() - bj.origin)), bj.axis)
+            }
+            JointKind::Translational => (bj.axis, Vector3::zeros()),
         }
     }
 

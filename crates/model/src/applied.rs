@@ -4,8 +4,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use vehsim_kinematics::KinematicState;
 use vehsim_kinematics::planar::{self, PlanarBody};
+use vehsim_kinematics::{BasebodyFrame, KinematicState};
 
 use crate::{Model, Space, Tire};
 
@@ -47,6 +47,41 @@ impl BodyMotions for KinematicState {
     #[inline]
     fn angular_velocity(&self, body: usize) -> Vector3<f64> {
         self.body(body).angular_velocity
+    }
+}
+
+/// A kinematic state in the basebody's axes
+/// ([`KinematicTree::update_in_basebody_axes`](vehsim_kinematics::KinematicTree::update_in_basebody_axes))
+/// as the force elements see it: turned into global components by the
+/// basebody's frame.
+#[derive(Debug, Clone, Copy)]
+pub struct BasebodyAxes<'a> {
+    /// The bodies' poses and motions relative to the basebody, in its axes.
+    pub state: &'a KinematicState,
+    /// The basebody's pose in the world.
+    pub frame: &'a BasebodyFrame,
+}
+
+impl BodyMotions for BasebodyAxes<'_> {
+    #[inline]
+    fn to_global(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.frame.rotation * (self.state.body(body).rotation * v)
+    }
+    #[inline]
+    fn to_body(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.state.body(body).rotation.tr_mul(&self.frame.rotation.tr_mul(v))
+    }
+    #[inline]
+    fn mass_centre(&self, body: usize) -> Vector3<f64> {
+        self.frame.origin + self.frame.rotation * self.state.body(body).mass_centre()
+    }
+    #[inline]
+    fn mass_centre_velocity(&self, body: usize) -> Vector3<f64> {
+        self.frame.rotation * self.state.body(body).mass_centre_velocity()
+    }
+    #[inline]
+    fn angular_velocity(&self, body: usize) -> Vector3<f64> {
+        self.frame.rotation * self.state.body(body).angular_velocity
     }
 }
 
@@ -101,6 +136,13 @@ impl Wrench {
     /// No force.
     pub fn zero() -> Self {
         Self { force: Vector3::zeros(), moment: Vector3::zeros() }
+    }
+
+    /// The wrench in the axes of a frame whose axes are `rotation` (global
+    /// components): `(Rᵀ F, Rᵀ N)`.
+    #[inline]
+    pub fn in_axes(&self, rotation: &Matrix3<f64>) -> Self {
+        Self { force: rotation.tr_mul(&self.force), moment: rotation.tr_mul(&self.moment) }
     }
 }
 

@@ -72,7 +72,7 @@ mod stiffness;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
-pub use applied::{AppliedForces, BodyMotions, PlanarBodies, Wrench};
+pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench};
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{
     BodyDescription, DamperDescription, InertiaDescription, InertiaTensor, JointDescription,

@@ -56,6 +56,7 @@
 //! ```
 
 mod planar;
+mod root_block;
 mod spatial;
 
 use std::sync::Arc;
@@ -85,8 +86,9 @@ pub enum Solver {
 /// The velocity transformation formulation of a [`Model`], with its
 /// workspace: every buffer of Eq. (14) allocated once.
 ///
-/// Planar models run on the planar kinematics, with the [`Solver`] chosen;
-/// other models (3-D joint axes, a spatial basebody) on the dense 3-D form.
+/// Planar models run on the planar kinematics, other models (3-D joint
+/// axes, a spatial basebody) on the 3-D form in the basebody's axes; both
+/// with the [`Solver`] chosen.
 #[derive(Debug, Clone)]
 pub struct VelocityTransform {
     model: Arc<Model>,
@@ -105,13 +107,12 @@ impl VelocityTransform {
         Self::with_solver(model, Solver::Structured)
     }
 
-    /// The formulation of `model` with `solver` (planar models; others are
-    /// always solved densely in 3-D).
+    /// The formulation of `model` with `solver`.
     pub fn with_solver(model: impl Into<Arc<Model>>, solver: Solver) -> Self {
         let model = model.into();
         let engine = match PlanarTree::new(model.tree()) {
             Some(tree) => Engine::Planar(Box::new(PlanarVt::new(&model, tree, solver))),
-            None => Engine::Spatial(Box::new(SpatialVt::new(&model))),
+            None => Engine::Spatial(Box::new(SpatialVt::new(&model, solver))),
         };
         Self { model, engine }
     }
@@ -127,7 +128,7 @@ impl VelocityTransform {
             }
             Engine::Spatial(s) => {
                 s.assemble(&self.model, q, &zero);
-                s.mass_matrix.clone()
+                s.model_mass_matrix(self.model.tree().basebody())
             }
         }
     }
@@ -151,7 +152,7 @@ impl VelocityTransform {
             }
             Engine::Spatial(s) => {
                 s.assemble(&self.model, q, v);
-                s.solve()?;
+                s.solve(self.model.tree().basebody())?;
                 qdd.copy_from_slice(s.rhs.as_slice());
             }
         }

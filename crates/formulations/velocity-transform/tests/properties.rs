@@ -6,7 +6,7 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use vehsim_integrate::{OdeSystem, Rk4};
-use vehsim_model::strategies::{model_and_state, planar_model};
+use vehsim_model::strategies::{model_and_state, planar_model, spatial_vehicle, with_state};
 use vehsim_model::{Formulation, Model};
 use vehsim_velocity_transform::VelocityTransform;
 
@@ -86,18 +86,29 @@ proptest! {
     /// the paper's dense solve give the same `TᵀMT` and the same `q̈`.
     #[test]
     fn structured_and_dense_solvers_agree((model, q, v) in model_and_state(12)) {
-        use vehsim_velocity_transform::Solver;
-        let n = model.dof();
-        let mut structured = VelocityTransform::with_solver(model.clone(), Solver::Structured);
-        let mut dense = VelocityTransform::with_solver(model, Solver::Dense);
-        let (ms, md) = (structured.mass_matrix(&q), dense.mass_matrix(&q));
-        let scale = 1.0 + md.amax();
-        prop_assert!((ms - &md).amax() <= 1e-12 * scale);
-        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-        structured.forward_dynamics(&q, &v, &mut a).unwrap();
-        dense.forward_dynamics(&q, &v, &mut b).unwrap();
-        let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let err = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        prop_assert!(err <= 1e-9 * scale, "q̈ differs by {err:e}");
+        solvers_agree(&model, &q, &v)?;
     }
+
+    /// In 3-D (the dense root block of the basebody, the joints' tree).
+    #[test]
+    fn structured_and_dense_solvers_agree_in_3d((model, q, v) in with_state(spatial_vehicle(12, true))) {
+        solvers_agree(&model, &q, &v)?;
+    }
+}
+
+fn solvers_agree(model: &Model, q: &[f64], v: &[f64]) -> Result<(), TestCaseError> {
+    use vehsim_velocity_transform::Solver;
+    let n = model.dof();
+    let mut structured = VelocityTransform::with_solver(model.clone(), Solver::Structured);
+    let mut dense = VelocityTransform::with_solver(model.clone(), Solver::Dense);
+    let (ms, md) = (structured.mass_matrix(q), dense.mass_matrix(q));
+    let scale = 1.0 + md.amax();
+    prop_assert!((ms - &md).amax() <= 1e-12 * scale);
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    structured.forward_dynamics(q, v, &mut a).unwrap();
+    dense.forward_dynamics(q, v, &mut b).unwrap();
+    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let err = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    prop_assert!(err <= 1e-9 * scale, "q̈ differs by {err:e}");
+    Ok(())
 }
