@@ -27,6 +27,7 @@ use crate::kkt::{Blocks, Kkt};
 
 /// Six velocities per body, five constraints per joint.
 type SpatialBlocks = Blocks<6, 5>;
+
 type Row5 = SVector<f64, 5>;
 type Jacobian = SMatrix<f64, 5, 6>;
 
@@ -132,9 +133,18 @@ impl Joint {
     /// rotation) and `a_p·d = b_p·d = 0` (no offset across the axis).
     /// Revolute: `d = 0` (the joint points coincide) and
     /// `u_p·a_c = u_p·b_c = 0` (the axes stay parallel).
-    fn rows(&self, p: &Pose, c: &Pose) -> Rows {
+    ///
+    /// The Jacobian blocks go straight into `d_parent`, `d_child` (their
+    /// structural zeros are never written: they stay as they were made).
+    fn rows<'a>(
+        &self,
+        p: &Pose,
+        c: &Pose,
+        d_parent: &'a mut Jacobian,
+        d_child: &'a mut Jacobian,
+    ) -> Rows<'a> {
         let g = self.geometry(p, c);
-        let mut r = Rows::zero();
+        let mut r = Rows::zero(d_parent, d_child);
         let [u, a, b] = g.p;
         let [_, ac, bc] = g.c;
         match self.kind {
@@ -174,12 +184,14 @@ impl Joint {
             }
         }
         r.value = self.value_of(&g, p, c);
+        r.levers = (g.arm_p + g.d, g.arm_c);
         r
     }
 
     /// `Φ` and `Φ̇` without the Jacobian (a state's violation).
     fn residual(&self, p: &Pose, c: &Pose) -> (f64, f64) {
-        let r = self.rows(p, c);
+        let (mut d_parent, mut d_child) = (Jacobian::zeros(), Jacobian::zeros());
+        let r = self.rows(p, c, &mut d_parent, &mut d_child);
         (r.phi.amax(), r.phi_dot.amax())
     }
 
@@ -219,33 +231,40 @@ impl Joint {
     /// `(force, moment about the mass centre)` on the parent and on the
     /// child, global components. A torque pair for a revolute joint; for a
     /// translational one `τ u_p` on the child's joint origin and `-τ u_p`
-    /// on the parent at the same point.
-    fn forces(&self, p: &Pose, c: &Pose, tau: f64) -> [(Vector3<f64>, Vector3<f64>); 2] {
+    /// on the parent at the same point, `levers` from each mass centre to
+    /// it ([`Rows::levers`]).
+    fn forces(
+        &self,
+        p: &Pose,
+        levers: &(Vector3<f64>, Vector3<f64>),
+        tau: f64,
+    ) -> [(Vector3<f64>, Vector3<f64>); 2] {
         let u = p.a * self.parent_axes[0];
         let z = Vector3::zeros();
         match self.kind {
             JointKind::Revolute => [(z, -u * tau), (z, u * tau)],
             JointKind::Translational => {
-                let g = self.geometry(p, c);
                 let f = u * tau;
-                [(-f, -(g.arm_p + g.d).cross(&f)), (f, g.arm_c.cross(&f))]
+                [(-f, -levers.0.cross(&f)), (f, levers.1.cross(&f))]
             }
         }
     }
 }
 
-/// The rows of one joint at a state.
-#[derive(Debug, Clone, Copy)]
-struct Rows {
+/// The rows of one joint at a state (its Jacobian blocks written in place).
+struct Rows<'a> {
     phi: Row5,
     phi_dot: Row5,
     gamma: Row5,
-    d_parent: Jacobian,
-    d_child: Jacobian,
+    d_parent: &'a mut Jacobian,
+    d_child: &'a mut Jacobian,
     value: (f64, f64),
+    /// From the parent's and the child's mass centre to the child's joint
+    /// origin (where a translational joint's force acts).
+    levers: (Vector3<f64>, Vector3<f64>),
 }
 
-impl Rows {
+impl<'a> Rows<'a> {
     /// Row `k` as the dot-1 constraint `x_p · y_c = 0` ([`dot1`]).
     fn angular(&mut self, k: usize, x: &Vector3<f64>, y: &Vector3<f64>, p: &Pose, c: &Pose) {
         let (phi, jp, jc, rate, gamma) = dot1(x, y, p, c);
@@ -256,15 +275,17 @@ impl Rows {
         self.d_child.fixed_view_mut::<1, 3>(k, 3).copy_from(&jc.transpose());
     }
 
-    fn zero() -> Self {
+    fn zero(d_parent: &'a mut Jacobian, d_child: &'a mut Jacobian) -> Self {
         let z = Row5::zeros();
+        let zero = Vector3::zeros();
         Self {
             phi: z,
             phi_dot: z,
             gamma: z,
-            d_parent: Jacobian::zeros(),
-            d_child: Jacobian::zeros(),
+            d_parent,
+            d_child,
             value: (0.0, 0.0),
+            levers: (zero, zero),
         }
     }
 }
@@ -344,6 +365,8 @@ pub(crate) struct Spatial {
     body_rhs: Vec<SVector<f64, 6>>,
     joint_rhs: Vec<Row5>,
     phi: Vec<Row5>,
+    /// Each joint's [`Rows::levers`] at the last evaluation.
+    levers: Vec<(Vector3<f64>, Vector3<f64>)>,
     violation: (f64, f64),
 }
 
@@ -408,6 +431,7 @@ impl Spatial {
             body_rhs: vec![SVector::zeros(); n],
             joint_rhs: vec![Row5::zeros(); n],
             phi: vec![Row5::zeros(); n],
+            levers: vec![(Vector3::zeros(), Vector3::zeros()); n],
             violation: (0.0, 0.0),
             model,
         }
@@ -438,9 +462,9 @@ impl Spatial {
         let (mut phi, mut phi_dot) = (normalization(q, self.bodies()), 0.0f64);
         for j in &self.joints {
             let (p, c) = (&self.poses[j.parent], &self.poses[j.child]);
-            let rows = j.rows(p, c);
-            self.blocks.d_parent[j.child] = rows.d_parent;
-            self.blocks.d_child[j.child] = rows.d_child;
+            let (d_parent, d_child) = (&mut self.blocks.d_parent, &mut self.blocks.d_child);
+            let rows = j.rows(p, c, &mut d_parent[j.child], &mut d_child[j.child]);
+            self.levers[j.child] = rows.levers;
             self.joint_rhs[j.child] = match self.options.stabilization {
                 Stabilization::Baumgarte { alpha, beta } => {
                     rows.gamma - rows.phi_dot * (2.0 * alpha) - rows.phi * (beta * beta)
@@ -475,7 +499,8 @@ impl Spatial {
         }
         for j in &self.joints {
             let (p, c) = (&self.poses[j.parent], &self.poses[j.child]);
-            let [(fp, np), (fc, nc)] = j.forces(p, c, self.applied.joints[j.child - 1]);
+            let tau = self.applied.joints[j.child - 1];
+            let [(fp, np), (fc, nc)] = j.forces(p, &self.levers[j.child], tau);
             for (body, f, n, pose) in [(j.parent, fp, np, p), (j.child, fc, nc, c)] {
                 let n = pose.a.tr_mul(&n);
                 self.body_rhs[body] += SVector::from([f.x, f.y, f.z, n.x, n.y, n.z]);
