@@ -47,7 +47,7 @@ static GLOBAL: Counting = Counting;
 
 /// Steps a formulation over the bump and counts allocations in the steps.
 fn allocations_in_steps<F: Formulation>(mut f: F) -> usize {
-    let model = vehsim::paper_vehicle();
+    let model = f.model().clone();
     let (eq, v) = vehsim::initial_state(&model).unwrap();
     let mut x = vec![0.0; f.dimension()];
     f.initial_state(&eq.q, &v, &mut x).unwrap();
@@ -81,4 +81,25 @@ fn the_counter_counts() {
     let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
     assert!(count() > before);
     drop(v);
+}
+
+/// The full car of `shared/spec/full-vehicle.md`, every method (the
+/// Cartesian one with its projection after each step).
+#[test]
+fn full_car_evaluations_allocate_nothing() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates/vehicle/models/full-car.toml");
+    let model = Arc::new(vehsim::load_model(&path).unwrap());
+    let options = vehsim::RunOptions::from_model(&model);
+    let counts = [
+        allocations_in_steps(vehsim::recursive::Recursive::new(Arc::clone(&model))),
+        allocations_in_steps(vehsim::velocity_transform::VelocityTransform::new(Arc::clone(
+            &model,
+        ))),
+        allocations_in_steps(vehsim::superelement::Superelement::new(Arc::clone(&model)).unwrap()),
+        allocations_in_steps(
+            vehsim::cartesian::Cartesian::new(Arc::clone(&model), options.cartesian()).unwrap(),
+        ),
+    ];
+    assert_eq!(counts, [0; 4], "allocations in 1499 RK4 steps, by method");
 }
