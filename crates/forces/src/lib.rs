@@ -30,6 +30,7 @@
 mod damper;
 mod gravity;
 mod ground;
+mod iso8608;
 mod parameter;
 mod road;
 mod spring;
@@ -38,6 +39,7 @@ mod tire;
 pub use damper::AsymmetricDamper;
 pub use gravity::Gravity;
 pub use ground::{Ground, Track};
+pub use iso8608::{Iso8608, N0, RoadClass, SPACING, fit_gd_n0};
 pub use parameter::ParameterError;
 pub use road::{FlatRoad, HaversineBump, Interpolation, Road, RoadError, RoadProfile, RoadTable};
 pub use spring::BilinearSpring;

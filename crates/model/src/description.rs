@@ -11,7 +11,9 @@
 //! `[x, y, z]` in a planar model, `[x, y, z]` in a spatial one.
 
 use serde::{Deserialize, Serialize};
-use vehsim_forces::{AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire, Track};
+use vehsim_forces::{
+    AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire, RoadClass, Track,
+};
 use vehsim_integrate::IntegratorKind;
 use vehsim_kinematics::JointKind;
 
@@ -363,8 +365,39 @@ pub enum RoadDescription {
         #[serde(default)]
         interpolation: Interpolation,
     },
+    /// An ISO 8608 random road (`shared/spec/ride.md`): a class or an
+    /// explicit `Gd(n0)`, synthesized from `x = 0` over `length` metres by
+    /// `harmonics` harmonics in `band`, phases from `seed`; in a spatial
+    /// model, two correlated tracks `track_width` apart (or one profile
+    /// under every wheel without it).
+    Iso8608 {
+        /// The class, `"A"` to `"H"` (its geometric mean).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        class: Option<RoadClass>,
+        /// `Gd(n0)` instead of a class, m³ (`n0 = 0.1` cycles/m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gd_n0: Option<f64>,
+        /// The phases' seed, a non-negative integer.
+        seed: i64,
+        /// The synthesized length, m.
+        length: f64,
+        /// `[n_min, n_max]`, cycles/m (default `[0.011, 2.83]`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        band: Option<[f64; 2]>,
+        /// The number of harmonics (default 1000).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        harmonics: Option<i64>,
+        /// The distance between the left and right tracks, m (spatial
+        /// models: two correlated tracks).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        track_width: Option<f64>,
+        /// The coherence model's `[Ω_p, p]` (rad/m; default the class's,
+        /// classes A-E; F-H and an explicit `Gd(n0)` uncorrelated).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        coherence: Option<[f64; 2]>,
+    },
     /// A profile per track (a spatial model): `[road.left]` and
-    /// `[road.right]`, each flat, a bump or a table.
+    /// `[road.right]`, each flat, a bump, a table or a random road.
     Tracks {
         /// Under the left wheels.
         left: Box<RoadDescription>,

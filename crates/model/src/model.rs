@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use vehsim_forces::{
-    AsymmetricDamper, BilinearSpring, Gravity, Ground, HaversineBump, PointFollowerTire,
+    AsymmetricDamper, BilinearSpring, Gravity, Ground, HaversineBump, Iso8608, PointFollowerTire,
     RoadProfile, RoadTable, Track,
 };
 use vehsim_integrate::IntegratorKind;
@@ -458,6 +458,42 @@ impl Model {
         })
     }
 
+    /// The same model with tire `tire` on a road of its own, `profile`
+    /// (along the same heading): what a linearization perturbs to find the
+    /// response to the road under one wheel.
+    ///
+    /// # Panics
+    /// If there is no tire `tire`.
+    pub fn with_tire_road(&self, tire: usize, profile: RoadProfile) -> Model {
+        let mut m = self.clone();
+        let mut tracks = m.ground.tracks().to_vec();
+        tracks.push(profile);
+        m.tires[tire].track = tracks.len() - 1;
+        m.ground = Ground::new(tracks, self.ground.heading());
+        m
+    }
+
+    /// The same model on flat ground (every track flat): the vehicle alone,
+    /// whose modes do not depend on where it stands.
+    pub fn on_flat_road(&self) -> Model {
+        let mut m = self.clone();
+        let flat = vec![RoadProfile::Flat; self.ground.tracks().len()];
+        m.ground = Ground::new(flat, self.ground.heading());
+        m
+    }
+
+    /// The same model with every damper linear, of the coefficient
+    /// `coefficient(law)` in rebound and in compression (the linearization
+    /// of an asymmetric damper, which has no slope at zero rate).
+    pub fn with_linear_dampers(&self, coefficient: impl Fn(&AsymmetricDamper) -> f64) -> Model {
+        let mut m = self.clone();
+        for d in &mut m.dampers {
+            let c = coefficient(&d.law);
+            d.law = AsymmetricDamper { rebound: c, compression: c };
+        }
+        m
+    }
+
     /// The description the model was built from (for writing it back out);
     /// `None` for a model assembled with [`Model::from_tree`].
     pub fn description(&self) -> Option<&ModelDescription> {
@@ -657,22 +693,108 @@ fn ground(
         )),
         (RoadDescription::Tracks { left, right }, Space::Spatial) => {
             let track = |t: Track, d: &RoadDescription| {
-                road(d, dir).map_err(|e| match e {
+                let single = match d {
+                    RoadDescription::Iso8608 { track_width: Some(_), .. } => Err(ModelError::Road(
+                        "track_width: absent: one track's random road is one profile".into(),
+                    )),
+                    d => road(d, dir),
+                };
+                single.map_err(|e| match e {
                     ModelError::Road(m) => ModelError::Road(format!("{}: {m}", t.name())),
                     e => e,
                 })
             };
             Ok(Ground::new(vec![track(Track::Left, left)?, track(Track::Right, right)?], heading))
         }
+        (RoadDescription::Iso8608 { .. }, _) => {
+            let synthesis = iso8608(r, space)?;
+            let tracks = synthesis.tracks().into_iter().map(RoadProfile::Table).collect();
+            Ok(Ground::new(tracks, heading))
+        }
         (r, _) => Ok(Ground::new(vec![road(r, dir)?], heading)),
     }
+}
+
+/// The ISO 8608 synthesis a road description asks for.
+fn iso8608(r: &RoadDescription, space: Space) -> Result<Iso8608, ModelError> {
+    let RoadDescription::Iso8608 {
+        class,
+        gd_n0,
+        seed,
+        length,
+        band,
+        harmonics,
+        track_width,
+        coherence,
+    } = r
+    else {
+        unreachable!("called for an ISO 8608 road")
+    };
+    let field = |field: &str, expected: &str, value: String| {
+        ModelError::Road(format!("{field} must be {expected}, got {value}"))
+    };
+    let gd_n0 = match (class, gd_n0) {
+        (Some(c), None) => c.geometric_mean(),
+        (None, Some(g)) => *g,
+        (Some(c), Some(g)) => {
+            return Err(field(
+                "class",
+                "absent when gd_n0 is given (one or the other)",
+                format!("{} and gd_n0 = {g}", c.name()),
+            ));
+        }
+        (None, None) => {
+            return Err(ModelError::Road(
+                "an iso8608 road needs a class (\"A\" to \"H\") or gd_n0 (m³)".into(),
+            ));
+        }
+    };
+    if *seed < 0 {
+        return Err(field("seed", "a non-negative integer", seed.to_string()));
+    }
+    let harmonics = harmonics.unwrap_or(Iso8608::HARMONICS as i64);
+    if !(1..=100_000).contains(&harmonics) {
+        return Err(field("harmonics", "an integer from 1 to 100000", harmonics.to_string()));
+    }
+    if let (Some(b), Space::Planar) = (track_width, space) {
+        return Err(field("track_width", "absent: a planar model has one track", b.to_string()));
+    }
+    let band = band.map_or(Iso8608::BAND, |[lo, hi]| (lo, hi));
+    let synthesis = Iso8608 {
+        gd_n0,
+        seed: *seed as u64,
+        length: *length,
+        band,
+        harmonics: harmonics as usize,
+        track_width: *track_width,
+        coherence: match coherence {
+            Some([omega_p, p]) => Some((*omega_p, *p)),
+            None => class.and_then(|c| c.coherence()),
+        },
+    };
+    synthesis.validate().map_err(|e| {
+        let expected = match e.field {
+            "band" => "[n_min, n_max] cycles/m, 0 < n_min < n_max, finite".to_owned(),
+            _ => e.expected.to_owned(),
+        };
+        let value = match (e.field, band) {
+            ("band", (lo, hi)) => format!("[{lo}, {hi}]"),
+            _ => e.value.to_string(),
+        };
+        field(e.field, &expected, value)
+    })?;
+    Ok(synthesis)
 }
 
 fn road(r: &RoadDescription, dir: &Path) -> Result<RoadProfile, ModelError> {
     match r {
         RoadDescription::Tracks { .. } => Err(ModelError::Road(
-            "a track's profile is flat, a bump or a table, not 'tracks'".into(),
+            "a track's profile is flat, a bump, a table or iso8608, not 'tracks'".into(),
         )),
+        RoadDescription::Iso8608 { .. } => {
+            let mut tables = iso8608(r, Space::Planar)?.tracks();
+            Ok(RoadProfile::Table(tables.remove(0)))
+        }
         RoadDescription::Flat {} => Ok(RoadProfile::Flat),
         RoadDescription::Bump { height, length, start } => {
             let bump = HaversineBump { height: *height, length: *length, start: *start };

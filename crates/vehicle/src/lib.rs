@@ -37,8 +37,8 @@ pub use models::{
     paper_vehicle, trailing_arm_vehicle,
 };
 pub use simulation::{
-    FormulationOptions, PhysicalRange, RunOptions, SimulationError, Solver, Trajectory,
-    initial_state, run, simulate,
+    FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,
+    Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming, with_method,
 };
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_forces as forces;

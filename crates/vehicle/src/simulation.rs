@@ -328,6 +328,52 @@ impl Trajectory {
     }
 }
 
+/// Work done with one formulation, whichever it is: [`with_method`] builds
+/// the formulation and hands it over, monomorphized for each (no dynamic
+/// dispatch per evaluation).
+pub trait Job {
+    /// What the work gives.
+    type Output;
+    /// Does the work with `formulation`.
+    ///
+    /// # Errors
+    /// The work's.
+    fn run<F: Formulation>(self, formulation: F) -> Result<Self::Output, SimulationError>;
+}
+
+/// `method`'s formulation of `model` (the Cartesian and velocity
+/// transformation ones with `options`' solver and stabilization), handed
+/// to `job`.
+///
+/// # Errors
+/// [`SimulationError::Unsupported`] when the method cannot take the model
+/// (the superelement catalogue), and the job's.
+pub fn with_method<J: Job>(
+    model: &Arc<Model>,
+    method: Method,
+    options: &RunOptions,
+    job: J,
+) -> Result<J::Output, SimulationError> {
+    match method {
+        Method::Cartesian => {
+            let f = Cartesian::new(Arc::clone(model), options.cartesian())
+                .map_err(|e| unsupported(method, e))?;
+            job.run(f)
+        }
+        Method::VelocityTransform => {
+            let solver = match options.formulation.solver {
+                Solver::Structured => VtSolver::Structured,
+                Solver::Dense => VtSolver::Dense,
+            };
+            job.run(VelocityTransform::with_solver(Arc::clone(model), solver))
+        }
+        Method::Superelement => {
+            job.run(Superelement::new(Arc::clone(model)).map_err(|e| unsupported(method, e))?)
+        }
+        Method::Recursive => job.run(Recursive::new(Arc::clone(model))),
+    }
+}
+
 /// Simulates `model` with `method`: the model's run from its static
 /// equilibrium at `start_x` with every body moving forward at `speed`.
 ///
@@ -338,25 +384,34 @@ pub fn simulate(
     method: Method,
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
-    match method {
-        Method::Cartesian => {
-            let mut f = Cartesian::new(Arc::clone(model), options.cartesian())
-                .map_err(|e| unsupported(method, e))?;
-            run(&mut f, options)
+    struct Record<'a>(&'a RunOptions);
+    impl Job for Record<'_> {
+        type Output = Trajectory;
+        fn run<F: Formulation>(self, mut f: F) -> Result<Trajectory, SimulationError> {
+            run(&mut f, self.0)
         }
-        Method::VelocityTransform => {
-            let solver = match options.formulation.solver {
-                Solver::Structured => VtSolver::Structured,
-                Solver::Dense => VtSolver::Dense,
-            };
-            run(&mut VelocityTransform::with_solver(Arc::clone(model), solver), options)
-        }
-        Method::Superelement => {
-            let mut f = Superelement::new(Arc::clone(model)).map_err(|e| unsupported(method, e))?;
-            run(&mut f, options)
-        }
-        Method::Recursive => run(&mut Recursive::new(Arc::clone(model)), options),
     }
+    with_method(model, method, options, Record(options))
+}
+
+/// As [`simulate`], each row handed to `sink` instead of kept.
+///
+/// # Errors
+/// As [`simulate`], and the sink's.
+pub fn simulate_streaming(
+    model: &Arc<Model>,
+    method: Method,
+    options: &RunOptions,
+    sink: &mut dyn RowSink,
+) -> Result<RunInfo, SimulationError> {
+    struct Stream<'a, 'b>(&'a RunOptions, &'b mut dyn RowSink);
+    impl Job for Stream<'_, '_> {
+        type Output = RunInfo;
+        fn run<F: Formulation>(self, mut f: F) -> Result<RunInfo, SimulationError> {
+            run_streaming(&mut f, self.0, self.1)
+        }
+    }
+    with_method(model, method, options, Stream(options, sink))
 }
 
 /// A time `k h` as a message shows it: rounded to the nanosecond, so
@@ -422,6 +477,61 @@ pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), Equilibri
     Ok((eq, v))
 }
 
+/// Where a run's rows go as they are made: [`run`] records them all in a
+/// [`Trajectory`]; a ride or a sweep keeps only what its metrics need.
+pub trait RowSink {
+    /// Called once, before the first row, with every column's name.
+    ///
+    /// # Errors
+    /// When the sink cannot take this run (stops it before any step).
+    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
+        let _ = columns;
+        Ok(())
+    }
+
+    /// Takes one row (`t`, positions, velocities, accelerations,
+    /// diagnostics), already checked against the physical range.
+    ///
+    /// # Errors
+    /// When the sink fails (stops the run).
+    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError>;
+}
+
+/// A run's description without its rows: what [`run_streaming`] returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    /// The method that produced it.
+    pub method: &'static str,
+    /// The model's name.
+    pub model: String,
+    /// The generalized coordinates' names (one per position).
+    pub coordinates: Vec<String>,
+    /// Extra columns after the contract columns.
+    pub diagnostics: Vec<String>,
+    /// Every column's name, `t` first.
+    pub columns: Vec<String>,
+    /// The number of position and velocity columns.
+    pub blocks: (usize, usize),
+    /// The equilibrium the run started from.
+    pub equilibrium: Equilibrium,
+    /// Evaluations of the equations of motion.
+    pub evaluations: usize,
+    /// Wall time of the run (initial state and time stepping).
+    pub wall_time: Duration,
+}
+
+/// Records every row (the sink of [`run`]).
+struct Recorder {
+    data: Vec<f64>,
+}
+
+impl RowSink for Recorder {
+    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
+        self.data.extend_from_slice(row);
+        Ok(())
+    }
+}
+
 /// Runs any formulation (monomorphized: no dynamic dispatch per evaluation).
 ///
 /// # Errors
@@ -430,6 +540,35 @@ pub fn run<F: Formulation>(
     formulation: &mut F,
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
+    let mut recorder = Recorder { data: Vec::new() };
+    let info = run_streaming(formulation, options, &mut recorder)?;
+    let width = info.columns.len();
+    Ok(Trajectory {
+        method: info.method,
+        model: info.model,
+        coordinates: info.coordinates,
+        diagnostics: info.diagnostics,
+        columns: info.columns,
+        blocks: info.blocks,
+        equilibrium: info.equilibrium,
+        evaluations: info.evaluations,
+        wall_time: info.wall_time,
+        width,
+        data: recorder.data,
+    })
+}
+
+/// Runs any formulation, handing each row to `sink` as it is made (nothing
+/// kept here): the settings checked, the static equilibrium found, RK4
+/// stepped, each row range-checked.
+///
+/// # Errors
+/// As [`simulate`], and the sink's.
+pub fn run_streaming<F: Formulation, S: RowSink + ?Sized>(
+    formulation: &mut F,
+    options: &RunOptions,
+    sink: &mut S,
+) -> Result<RunInfo, SimulationError> {
     options.check(formulation.model())?;
     let (equilibrium, v0) = initial_state(formulation.model())?;
     let steps = options.steps();
@@ -447,8 +586,7 @@ pub fn run<F: Formulation>(
         .map(str::to_owned)
         .collect();
     let blocks = (names.position_columns().len(), n);
-    let width = columns.len();
-    let mut data = Vec::with_capacity((steps + 1) * width);
+    sink.begin(&columns)?;
     let fail = |time: f64| move |source| SimulationError::Dynamics { method, time, source };
 
     let started = Instant::now();
@@ -464,27 +602,26 @@ pub fn run<F: Formulation>(
     let h = options.step;
     let bounds = RowBounds::new(&options.range, blocks);
     let mut q = vec![0.0; nq];
-    let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64]| {
-        let start = data.len();
-        data.resize(start + width, 0.0);
-        let row = &mut data[start..];
-        write_row(f, &names, t, x, dx, &mut q, row);
-        bounds.check(row).map_err(|e| e.diverged(method, &columns))
+    let mut row = vec![0.0; columns.len()];
+    let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64], sink: &mut S| {
+        write_row(f, &names, t, x, dx, &mut q, &mut row);
+        bounds.check(&row).map_err(|e| e.diverged(method, &columns))?;
+        sink.row(&row)
     };
     for k in 0..steps {
         let t = k as f64 * h;
         rk4.step_to(formulation, t, &x, &mut next, h).map_err(fail(t))?;
         // k1 of the step is the derivative at the row's state.
-        record(formulation, t, &x, rk4.start_derivative())?;
+        record(formulation, t, &x, rk4.start_derivative(), sink)?;
         std::mem::swap(&mut x, &mut next);
     }
     // The last row's accelerations need one more evaluation.
     let t_end = steps as f64 * h;
     formulation.derivative(t_end, &x, &mut next).map_err(fail(t_end))?;
-    record(formulation, t_end, &x, &next)?;
+    record(formulation, t_end, &x, &next, sink)?;
     let wall_time = started.elapsed();
 
-    Ok(Trajectory {
+    Ok(RunInfo {
         method,
         model: formulation.model().name().to_owned(),
         coordinates: formulation.model().coordinates().to_vec(),
@@ -494,8 +631,6 @@ pub fn run<F: Formulation>(
         equilibrium,
         evaluations: 4 * steps + 1,
         wall_time,
-        width,
-        data,
     })
 }
 

@@ -1,0 +1,30 @@
+//! Linear analysis of a vehicle model through any formulation of its
+//! equations of motion (the `Formulation` seam): nothing here knows which
+//! formulation it is given, so the four can be compared.
+//!
+//! - [`linearize`]: `ẋ = A x` about a state, by central differences of the
+//!   formulation's own accelerations in tangent coordinates (a spatial
+//!   basebody's rotation perturbed by small rotations in its own axes); a
+//!   Cartesian formulation is evaluated at the consistent states of the
+//!   perturbed generalized coordinates, so its linearization is on its
+//!   constraint manifold, in the independent coordinates;
+//! - [`modes`]: the eigenvalues of `A` as natural frequency, damping ratio
+//!   and mode shape, each mode named by its dominant coordinates (kinetic
+//!   energy weights), the cyclic coordinates reported as rigid-body modes;
+//! - [`frequency_response`]: the transmissibility from the road under each
+//!   track (every wheel delayed by its distance at the speed) to the
+//!   chassis' vertical, pitch and roll accelerations.
+//!
+//! The asymmetric damper has no slope at zero rate: the linear model takes
+//! dampers of one coefficient ([`Damping`], default the mean of rebound and
+//! compression).
+
+mod linear;
+mod modes;
+mod response;
+
+pub use linear::{
+    AnalysisError, Damping, Linearization, STEP, accelerations, linear_model, linearize,
+};
+pub use modes::{Mode, modes};
+pub use response::{Response, frequency_response};

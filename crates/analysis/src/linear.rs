@@ -1,0 +1,166 @@
+//! The equations of motion linearized about a state.
+
+use nalgebra::DMatrix;
+use vehsim_model::{DynamicsError, Formulation, Model};
+
+/// Why a linear analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// The formulation could not be evaluated at a perturbed state.
+    #[error("{method} cannot be evaluated near the equilibrium: {source}")]
+    Dynamics {
+        /// The method.
+        method: &'static str,
+        /// Why.
+        source: DynamicsError,
+    },
+    /// The eigenvalue solver did not converge.
+    #[error("the eigenvalues of the linear model were not found ({0})")]
+    Eigen(String),
+    /// The frequency response needs a forward speed.
+    #[error(
+        "the frequency response needs a forward speed above zero (the wheelbase delay), got {0} m/s"
+    )]
+    Speed(f64),
+    /// A model without tires has no road input.
+    #[error("the model has no tire: there is no road input to respond to")]
+    NoTire,
+    /// The formulation could not be built for a perturbed model.
+    #[error("{0}")]
+    Formulation(String),
+}
+
+/// Which coefficient stands for an asymmetric damper in the linear model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Damping {
+    /// The mean of rebound and compression (the central difference across
+    /// zero rate).
+    #[default]
+    Mean,
+    /// The rebound coefficient.
+    Rebound,
+    /// The compression coefficient.
+    Compression,
+    /// No damping (the undamped modes).
+    None,
+}
+
+impl Damping {
+    /// The coefficient of a damper in rebound `rebound`, compression
+    /// `compression`.
+    pub fn coefficient(self, rebound: f64, compression: f64) -> f64 {
+        match self {
+            Self::Mean => 0.5 * (rebound + compression),
+            Self::Rebound => rebound,
+            Self::Compression => compression,
+            Self::None => 0.0,
+        }
+    }
+}
+
+/// The model the linear analysis sees: on flat ground (the road is an
+/// input, not part of the vehicle), every damper of one coefficient, tire
+/// damping removed with [`Damping::None`].
+pub fn linear_model(model: &Model, damping: Damping) -> Model {
+    model.on_flat_road().with_linear_dampers(|d| damping.coefficient(d.rebound, d.compression))
+}
+
+/// The central-difference step of [`linearize`], in the tangent
+/// coordinates (m, rad, m/s, rad/s): the truncation error is `h² f'''/6`,
+/// about 1e-12 of a vehicle's stiffness terms, and the rounding error
+/// `ε |f| / h`, about 1e-10 of them (the test of the quarter car shows the
+/// eigenvalues exact to 1e-9 relative).
+pub const STEP: f64 = 1e-6;
+
+/// `ẋ = A x` about `(q0, v0)`: `x = (δq, δv)` in tangent coordinates (one
+/// per degree of freedom), `A = [0, 1; ∂q̈/∂q, ∂q̈/∂q̇]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// `A`, `2n × 2n`.
+    pub a: DMatrix<f64>,
+    /// The positions linearized about.
+    pub q: Vec<f64>,
+    /// The velocities linearized about.
+    pub v: Vec<f64>,
+    /// The method.
+    pub method: &'static str,
+}
+
+impl Linearization {
+    /// The number of degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.v.len()
+    }
+
+    /// `∂q̈/∂q`.
+    pub fn stiffness(&self) -> DMatrix<f64> {
+        let n = self.dof();
+        self.a.view((n, 0), (n, n)).into_owned()
+    }
+}
+
+/// The generalized accelerations of `f` at `(q, v)`, evaluated through the
+/// formulation's own state (a Cartesian formulation's consistent state).
+///
+/// # Errors
+/// When the formulation cannot be evaluated there.
+pub fn accelerations<F: Formulation>(
+    f: &mut F,
+    q: &[f64],
+    v: &[f64],
+) -> Result<Vec<f64>, DynamicsError> {
+    let mut x = vec![0.0; f.dimension()];
+    f.initial_state(q, v, &mut x)?;
+    let mut dx = vec![0.0; x.len()];
+    f.derivative(0.0, &x, &mut dx)?;
+    let mut a = vec![0.0; f.model().dof()];
+    f.generalized_acceleration(&x, &dx, &mut a);
+    Ok(a)
+}
+
+/// The formulation's equations of motion linearized about `(q0, v0)` by
+/// central differences of step `step` ([`STEP`]) in tangent coordinates:
+/// positions perturbed by `q ⊕ h e_k` (the configuration advanced by a
+/// unit velocity for `h`: a small rotation in the basebody's own axes for a
+/// spatial one), velocities by `h e_k`. The kinematic rows are `δq̇ = δv`,
+/// exactly at a state without rotation.
+///
+/// # Errors
+/// [`AnalysisError::Dynamics`] when an evaluation fails.
+pub fn linearize<F: Formulation>(
+    f: &mut F,
+    q0: &[f64],
+    v0: &[f64],
+    step: f64,
+) -> Result<Linearization, AnalysisError> {
+    let method = f.name();
+    let fail = |source| AnalysisError::Dynamics { method, source };
+    let tree = f.model().tree().clone();
+    let n = tree.nv();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for k in 0..n {
+        a[(k, n + k)] = 1.0;
+    }
+    let mut q = vec![0.0; q0.len()];
+    let mut direction = vec![0.0; n];
+    for k in 0..2 * n {
+        let column = |sign: f64, f: &mut F, q: &mut Vec<f64>, direction: &mut Vec<f64>| {
+            direction.fill(0.0);
+            let mut v = v0.to_vec();
+            if k < n {
+                direction[k] = 1.0;
+                tree.integrate_configuration(q0, direction, sign * step, q);
+            } else {
+                q.copy_from_slice(q0);
+                v[k - n] += sign * step;
+            }
+            accelerations(f, q, &v)
+        };
+        let plus = column(1.0, f, &mut q, &mut direction).map_err(fail)?;
+        let minus = column(-1.0, f, &mut q, &mut direction).map_err(fail)?;
+        for r in 0..n {
+            a[(n + r, k)] = (plus[r] - minus[r]) / (2.0 * step);
+        }
+    }
+    Ok(Linearization { a, q: q0.to_vec(), v: v0.to_vec(), method })
+}
