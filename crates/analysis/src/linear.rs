@@ -41,7 +41,7 @@ pub enum Damping {
     Rebound,
     /// The compression coefficient.
     Compression,
-    /// No damping (the undamped modes).
+    /// No damping, the tires' included (the undamped modes).
     None,
 }
 
@@ -62,7 +62,12 @@ impl Damping {
 /// input, not part of the vehicle), every damper of one coefficient, tire
 /// damping removed with [`Damping::None`].
 pub fn linear_model(model: &Model, damping: Damping) -> Model {
-    model.on_flat_road().with_linear_dampers(|d| damping.coefficient(d.rebound, d.compression))
+    let m =
+        model.on_flat_road().with_linear_dampers(|d| damping.coefficient(d.rebound, d.compression));
+    match damping {
+        Damping::None => m.with_tire_damping(|_| 0.0),
+        _ => m,
+    }
 }
 
 /// The central-difference step of [`linearize`], in the tangent

@@ -2,6 +2,7 @@
 
 use std::f64::consts::PI;
 
+use nalgebra::DMatrix;
 use serde::Serialize;
 use vehsim_kinematics::JointKind;
 use vehsim_model::{Model, Space};
@@ -11,9 +12,10 @@ use crate::{AnalysisError, Linearization};
 /// One mode of the linear model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
-    /// Its dominant coordinates: `bounce`, `pitch`, `roll`, `<body> hop`
-    /// ..., joined by ` + ` when two share the kinetic energy; a rigid
-    /// mode's coordinate (`forward`, `lateral`, `yaw`).
+    /// Its dominant coordinates: `bounce`, `pitch`, `roll`, `<body> hop`,
+    /// `<body> rotation`; every coordinate with at least half the largest
+    /// kinetic energy, joined by ` + ` (in phase) or ` - ` (in antiphase);
+    /// a rigid mode's coordinate (`forward`, `lateral`, `yaw`).
     pub name: String,
     /// The natural frequency `|λ| / 2π`, Hz (0 for a rigid mode).
     pub frequency_hz: f64,
@@ -61,42 +63,99 @@ fn weights(model: &Model, q: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The rigid-body directions of `a` (`2n × 2n`): the null space of
+/// `[∂q̈/∂q; ∂q̈/∂q̇]`, displacements that neither restore nor damp. Each is
+/// returned as `(pivot, direction)` in the unique basis whose pivot
+/// coordinates are 1 in their own direction and 0 in the others (reduced
+/// row echelon form with complete pivoting), in pivot order: on flat
+/// ground `x_B`, and in 3-D also `y_B` and the yaw about the global
+/// vertical (mostly `wz_B`, with a little `wx_B` when the chassis is
+/// pitched at equilibrium).
+fn rigid_directions(a: &DMatrix<f64>, n: usize) -> Vec<(usize, Vec<f64>)> {
+    let mut stacked = DMatrix::zeros(2 * n, n);
+    for r in 0..n {
+        for c in 0..n {
+            stacked[(r, c)] = a[(n + r, c)];
+            stacked[(n + r, c)] = a[(n + r, n + c)];
+        }
+    }
+    let svd = stacked.svd(false, true);
+    let Some(vt) = svd.v_t else { return Vec::new() };
+    let largest = svd.singular_values.max();
+    let null: Vec<usize> =
+        (0..n).filter(|&k| svd.singular_values[k] <= NULL * largest.max(1e-300)).collect();
+    let mut basis = DMatrix::from_fn(null.len(), n, |i, j| vt[(null[i], j)]);
+    let r = null.len();
+    let mut pivots = Vec::with_capacity(r);
+    for i in 0..r {
+        let (mut row, mut col, mut best) = (i, 0, -1.0);
+        for rr in i..r {
+            for cc in (0..n).filter(|c| !pivots.contains(c)) {
+                if basis[(rr, cc)].abs() > best {
+                    (row, col, best) = (rr, cc, basis[(rr, cc)].abs());
+                }
+            }
+        }
+        basis.swap_rows(i, row);
+        let p = basis[(i, col)];
+        for j in 0..n {
+            basis[(i, j)] /= p;
+        }
+        for rr in (0..r).filter(|&rr| rr != i) {
+            let factor = basis[(rr, col)];
+            for j in 0..n {
+                basis[(rr, j)] -= factor * basis[(i, j)];
+            }
+        }
+        pivots.push(col);
+    }
+    let mut directions: Vec<(usize, Vec<f64>)> = pivots
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            // Round-off below the null space's own accuracy is zero.
+            let row = (0..n).map(|j| basis[(i, j)]).map(|v| if v.abs() < 1e-12 { 0.0 } else { v });
+            (p, row.collect())
+        })
+        .collect();
+    directions.sort_by_key(|(p, _)| *p);
+    directions
+}
+
+/// A singular value of `[∂q̈/∂q; ∂q̈/∂q̇]` at most this fraction of the
+/// largest is a rigid-body direction: far below any physical stiffness, far
+/// above the linearization's error (1e-10 of the entries).
+const NULL: f64 = 1e-8;
+
 /// The modes of `linear` (of `model`), rigid ones first, then by frequency.
 ///
-/// A cyclic coordinate (its column of `∂q̈/∂q` and of `∂q̈/∂q̇` zero to
-/// round-off: the forward motion on flat ground, and lateral and yaw in
-/// 3-D) is a rigid-body mode; its two zero eigenvalues are set aside. The
-/// other eigenvalues in the upper half plane are the oscillating modes;
-/// real ones are reported with a damping ratio of 1.
+/// The rigid-body modes are the directions nothing restores or damps (the
+/// null space of `[∂q̈/∂q; ∂q̈/∂q̇]`: the forward motion on flat ground,
+/// and lateral and yaw in 3-D), each named by the coordinate it moves
+/// most and shaped with that coordinate 1 and the other rigid modes'
+/// coordinates 0 (yaw about the vertical: mostly `wz_B`, a little `wx_B`
+/// on a chassis pitched at equilibrium); their two zero eigenvalues each
+/// are set aside. The other eigenvalues in the upper half plane are the
+/// oscillating modes; real ones are reported with a damping ratio of 1.
 ///
 /// # Errors
 /// [`AnalysisError::Eigen`] when the eigenvalue solver fails.
 pub fn modes(linear: &Linearization, model: &Model) -> Result<Vec<Mode>, AnalysisError> {
     let n = linear.dof();
     let a = &linear.a;
-    let scale = a.view((n, 0), (n, 2 * n)).amax().max(1e-300);
     let labels = labels(model);
     let names = model.dof_names();
     let weight = weights(model, &linear.q);
-    let cyclic: Vec<usize> = (0..n)
-        .filter(|&k| {
-            (0..n).all(|r| {
-                a[(n + r, k)].abs() <= 1e-9 * scale && a[(n + r, n + k)].abs() <= 1e-9 * scale
-            })
-        })
-        .collect();
-    let mut out: Vec<Mode> = cyclic
+    let rigid = rigid_directions(a, n);
+    let cyclic: Vec<usize> = rigid.iter().map(|(p, _)| *p).collect();
+    let mut out: Vec<Mode> = rigid
         .iter()
-        .map(|&k| Mode {
-            name: labels[k].clone(),
+        .map(|(k, direction)| Mode {
+            name: labels[*k].clone(),
             frequency_hz: 0.0,
             damping_ratio: 0.0,
             rigid: true,
-            shape: names
-                .iter()
-                .enumerate()
-                .map(|(j, c)| (c.clone(), if j == k { 1.0 } else { 0.0 }))
-                .collect(),
+            shape: names.iter().cloned().zip(direction.iter().copied()).collect(),
         })
         .collect();
 
@@ -126,7 +185,13 @@ pub fn modes(linear: &Linearization, model: &Model) -> Result<Vec<Mode>, Analysi
             let (x, y) = component(k);
             weight[k] * (x * x + y * y)
         };
-        let dominant = (0..n).max_by(|&x, &y| energy(x).total_cmp(&energy(y))).unwrap_or(0);
+        // Energies rounded to 6 digits rank the coordinates, ties in the
+        // coordinates' order: symmetric modes (a warp mode's four equal
+        // wheels) get one dominant coordinate and one name whatever the
+        // round-off of the formulation that found them.
+        let largest = (0..n).map(energy).fold(0.0, f64::max).max(1e-300);
+        let rank = |k: usize| (energy(k) / largest * 1e6).round() as u64;
+        let dominant = (0..n).rev().max_by_key(|&k| rank(k)).unwrap_or(0);
         let (dr, di) = component(dominant);
         let d2 = dr * dr + di * di;
         let shape: Vec<(String, f64)> = (0..n)
@@ -136,13 +201,19 @@ pub fn modes(linear: &Linearization, model: &Model) -> Result<Vec<Mode>, Analysi
                 (names[k].clone(), if d2 > 0.0 { (x * dr + y * di) / d2 } else { 0.0 })
             })
             .collect();
+        // Named by every coordinate holding at least half the largest
+        // kinetic energy, the largest first, each after the sign of its
+        // component (`front_wheel hop - rear_wheel hop`: the wheels in
+        // antiphase).
         let mut ranked: Vec<usize> = (0..n).filter(|k| !cyclic.contains(k)).collect();
-        ranked.sort_by(|&x, &y| energy(y).total_cmp(&energy(x)));
-        let mut name = labels[ranked[0]].clone();
-        if let Some(&second) = ranked.get(1)
-            && energy(second) >= 0.5 * energy(ranked[0])
-        {
-            name = format!("{name} + {}", labels[second]);
+        ranked.sort_by_key(|&k| std::cmp::Reverse(rank(k)));
+        let top = ranked.first().map_or(0, |&k| rank(k));
+        let mut name = String::new();
+        for &k in ranked.iter().take_while(|&&k| 2 * rank(k) >= top) {
+            if !name.is_empty() {
+                name.push_str(if shape[k].1 < 0.0 { " - " } else { " + " });
+            }
+            name.push_str(&labels[k]);
         }
         oscillating.push(Mode {
             name,

@@ -25,8 +25,10 @@ pub const N0: f64 = 0.1;
 /// points).
 pub const SPACING: f64 = 0.02;
 
-/// An ISO 8608 road class by its displacement PSD at `n0`.
+/// An ISO 8608 road class by its displacement PSD at `n0`; read from its
+/// letter, `"A"` to `"H"` (either case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String")]
 pub enum RoadClass {
     /// 16e-6 m³ (below 32e-6).
     A,
@@ -44,6 +46,27 @@ pub enum RoadClass {
     G,
     /// 262144e-6 m³ (above 131072e-6).
     H,
+}
+
+impl std::str::FromStr for RoadClass {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL.into_iter().find(|c| c.name().eq_ignore_ascii_case(s.trim())).ok_or_else(|| {
+            format!(
+                "unknown ISO 8608 road class '{}' (expected one of A, B, C, D, E, F, G, H)",
+                s.escape_default()
+            )
+        })
+    }
+}
+
+impl TryFrom<String> for RoadClass {
+    type Error = String;
+
+    fn try_from(s: String) -> Result<Self, Self::Error> {
+        s.parse()
+    }
 }
 
 impl RoadClass {
@@ -298,18 +321,26 @@ impl Iso8608 {
     }
 }
 
+/// The band of spatial frequencies a profile's `Gd(n0)` is fitted over,
+/// cycles/m *(pinned)*.
+pub const FIT_BAND: (f64, f64) = (0.02, 2.5);
+
 /// The fitted `Gd(n0)` of a profile sampled every `spacing` metres
 /// (`shared/spec/ride.md`): its Welch PSD (Hann, 50 % overlap, 8
 /// segments), then `log Gd(n0)` the mean over the bins in 0.02-2.5
-/// cycles/m of `log G(n_i) + 2 log(n_i / n0)`. `None` when no bin falls in
-/// that band (a profile shorter than about 225 m).
+/// cycles/m of `log G(n_i) + 2 log(n_i / n0)`. `None` when the segments
+/// do not resolve the band's low end (their first bin above 0.02
+/// cycles/m: a profile shorter than 225 m).
 pub fn fit_gd_n0(profile: &[f64], spacing: f64) -> Option<f64> {
     let spectrum = vehsim_signal::welch(profile, 1.0 / spacing, 8);
+    if spectrum.frequency.get(1).is_none_or(|n| *n > FIT_BAND.0 * (1.0 + 1e-9)) {
+        return None;
+    }
     let logs: Vec<f64> = spectrum
         .frequency
         .iter()
         .zip(spectrum.power())
-        .filter(|(n, g)| (0.02..=2.5).contains(*n) && *g > 0.0)
+        .filter(|(n, g)| (FIT_BAND.0..=FIT_BAND.1).contains(*n) && *g > 0.0)
         .map(|(n, g)| g.log10() + 2.0 * (n / N0).log10())
         .collect();
     (!logs.is_empty()).then(|| 10f64.powf(logs.iter().sum::<f64>() / logs.len() as f64))
@@ -318,6 +349,14 @@ pub fn fit_gd_n0(profile: &[f64], spacing: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_profile_too_short_to_resolve_the_band_is_not_fitted() {
+        let r = Iso8608 { length: 224.0, ..road(RoadClass::C, 3) };
+        assert_eq!(fit_gd_n0(&r.sample(SPACING)[0], SPACING), None);
+        let r = Iso8608 { length: 226.0, ..road(RoadClass::C, 3) };
+        assert!(fit_gd_n0(&r.sample(SPACING)[0], SPACING).is_some());
+    }
 
     fn road(class: RoadClass, seed: u64) -> Iso8608 {
         Iso8608 {

@@ -144,6 +144,10 @@ pub struct RoadTable {
     /// Second derivatives at the points (zero for linear interpolation).
     curvature: Vec<f64>,
     interpolation: Interpolation,
+    /// `1 / Δx` of a table whose distances are evenly spaced (to a
+    /// millionth of the spacing): its segment is found by a division, not
+    /// a search (a random road has tens of thousands of points).
+    inverse_spacing: Option<f64>,
 }
 
 impl RoadTable {
@@ -174,7 +178,10 @@ impl RoadTable {
             Interpolation::Linear => vec![0.0; x.len()],
             Interpolation::Cubic => natural_spline(&x, &h),
         };
-        Ok(Self { x, h, curvature, interpolation })
+        let spacing = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
+        let even = x.windows(2).all(|w| ((w[1] - w[0]) - spacing).abs() <= 1e-6 * spacing);
+        let inverse_spacing = even.then(|| 1.0 / spacing);
+        Ok(Self { x, h, curvature, interpolation, inverse_spacing })
     }
 
     /// A table from CSV text: two numeric columns (distance, height) per
@@ -232,6 +239,29 @@ impl RoadTable {
     }
 }
 
+impl RoadTable {
+    /// The segment `[x_k, x_{k+1}]` that holds `x` (`x_0 < x < x_{n-1}`):
+    /// the last `k` with `x_k <= x`, as a binary search finds it; on an
+    /// even grid the division's guess, corrected for rounding.
+    #[inline]
+    pub(crate) fn segment(&self, x: f64) -> usize {
+        let last = self.x.len() - 2;
+        match self.inverse_spacing {
+            Some(inverse) => {
+                let mut k = (((x - self.x[0]) * inverse) as usize).min(last);
+                while k > 0 && self.x[k] > x {
+                    k -= 1;
+                }
+                while k < last && self.x[k + 1] <= x {
+                    k += 1;
+                }
+                k
+            }
+            None => self.x.partition_point(|&xi| xi <= x) - 1,
+        }
+    }
+}
+
 impl Road for RoadTable {
     fn profile(&self, x: f64) -> (f64, f64) {
         let n = self.x.len();
@@ -241,8 +271,7 @@ impl Road for RoadTable {
         if x >= self.x[n - 1] {
             return (self.h[n - 1], 0.0);
         }
-        // The segment [x_k, x_{k+1}] that holds x.
-        let k = self.x.partition_point(|&xi| xi <= x) - 1;
+        let k = self.segment(x);
         let (x0, x1, h0, h1) = (self.x[k], self.x[k + 1], self.h[k], self.h[k + 1]);
         let dx = x1 - x0;
         let (m0, m1) = (self.curvature[k], self.curvature[k + 1]);

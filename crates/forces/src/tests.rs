@@ -208,3 +208,34 @@ fn serde_rejects_unknown_fields_and_round_trips() {
     let back: PointFollowerTire = toml::from_str(&toml::to_string(&paper_tire()).unwrap()).unwrap();
     assert_eq!(back, paper_tire());
 }
+
+proptest! {
+    /// On an even grid the segment comes from a division; it must be the
+    /// one the binary search finds, wherever x falls (on a knot, between
+    /// knots, at the rounding edge of a knot).
+    #[test]
+    fn an_even_table_finds_the_segment_a_search_finds(
+        start in -50.0f64..50.0,
+        spacing in 1e-3f64..2.0,
+        n in 2usize..400,
+        u in 0.0f64..1.0,
+        knot in 0usize..400,
+        nudge in -2i32..=2,
+    ) {
+        let points: Vec<[f64; 2]> =
+            (0..n).map(|k| [start + k as f64 * spacing, (k as f64 * 0.37).sin()]).collect();
+        let table = RoadTable::new(&points, Interpolation::Cubic).unwrap();
+        let x_of = |k: usize| points[k][0];
+        let span = x_of(n - 1) - x_of(0);
+        // A point inside, a knot, and a knot moved by a few ulps.
+        let knot = x_of(knot.min(n - 1));
+        let ulps = f64::from_bits((knot.to_bits() as i64 + i64::from(nudge)) as u64);
+        for x in [x_of(0) + u * span, knot, ulps] {
+            if x <= x_of(0) || x >= x_of(n - 1) {
+                continue;
+            }
+            let searched = points.partition_point(|p| p[0] <= x) - 1;
+            prop_assert_eq!(table.segment(x), searched, "x = {}", x);
+        }
+    }
+}

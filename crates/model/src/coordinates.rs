@@ -128,6 +128,25 @@ impl Coordinates {
             }
         }
     }
+
+    /// The positions `q` of the position columns `columns`: the inverse of
+    /// [`write_positions`](Self::write_positions) (a spatial row's roll,
+    /// pitch and yaw are left out).
+    ///
+    /// # Panics
+    /// If `columns` is not as long as
+    /// [`position_columns`](Self::position_columns) or `q` as
+    /// [`positions`](Self::positions).
+    #[inline]
+    pub fn read_positions(&self, columns: &[f64], q: &mut [f64]) {
+        match self.space {
+            Space::Planar => q.copy_from_slice(columns),
+            Space::Spatial => {
+                q[..7].copy_from_slice(&columns[..7]);
+                q[7..].copy_from_slice(&columns[10..]);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -157,6 +176,9 @@ mod tests {
         c.write_positions(&q, &mut out);
         assert!((out[7] - 0.1).abs() < 1e-14 && (out[8] + 0.2).abs() < 1e-14);
         assert_eq!(&out[10..], &[0.4, 0.5]);
+        let mut back = [0.0; 9];
+        c.read_positions(&out, &mut back);
+        assert_eq!(back, q);
     }
 
     #[test]

@@ -378,6 +378,7 @@ pub enum RoadDescription {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         gd_n0: Option<f64>,
         /// The phases' seed, a non-negative integer.
+        #[serde(deserialize_with = "seed")]
         seed: i64,
         /// The synthesized length, m.
         length: f64,
@@ -385,7 +386,7 @@ pub enum RoadDescription {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         band: Option<[f64; 2]>,
         /// The number of harmonics (default 1000).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "harmonics")]
         harmonics: Option<i64>,
         /// The distance between the left and right tracks, m (spatial
         /// models: two correlated tracks).
@@ -434,4 +435,36 @@ pub struct RunDescription {
     /// The integrator.
     #[serde(default)]
     pub integrator: IntegratorKind,
+}
+
+/// A whole number, the field named when the value is another kind of
+/// number (an enum's buffered content carries no field names of its own).
+fn whole<'de, D: serde::Deserializer<'de>>(d: D, field: &'static str) -> Result<i64, D::Error> {
+    struct Whole(&'static str);
+    impl serde::de::Visitor<'_> for Whole {
+        type Value = i64;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "{}: an integer", self.0)
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<i64, E> {
+            Ok(v)
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<i64, E> {
+            i64::try_from(v).map_err(|_| {
+                E::custom(format!("{} must be an integer below 2^63, got {v}", self.0))
+            })
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<i64, E> {
+            Err(E::custom(format!("{} must be an integer, got {v}", self.0)))
+        }
+    }
+    d.deserialize_any(Whole(field))
+}
+
+fn seed<'de, D: serde::Deserializer<'de>>(d: D) -> Result<i64, D::Error> {
+    whole(d, "seed")
+}
+
+fn harmonics<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<i64>, D::Error> {
+    whole(d, "harmonics").map(Some)
 }

@@ -494,6 +494,32 @@ impl Model {
         m
     }
 
+    /// The same model starting at forward speed `speed` (m/s).
+    ///
+    /// # Errors
+    /// [`ModelError::Field`] for a speed that is not finite.
+    pub fn with_speed(&self, speed: f64) -> Result<Model, ModelError> {
+        if !speed.is_finite() {
+            return Err(ModelError::field("run", "speed", "a finite number", speed));
+        }
+        let mut m = self.clone();
+        m.run.speed = speed;
+        if let Some(d) = &mut m.description {
+            d.run.speed = speed;
+        }
+        Ok(m)
+    }
+
+    /// The same model with every tire's damping `damping(law)`, N·s/m (the
+    /// undamped linear model takes it to 0).
+    pub fn with_tire_damping(&self, damping: impl Fn(&PointFollowerTire) -> f64) -> Model {
+        let mut m = self.clone();
+        for t in &mut m.tires {
+            t.law.damping = damping(&t.law);
+        }
+        m
+    }
+
     /// The description the model was built from (for writing it back out);
     /// `None` for a model assembled with [`Model::from_tree`].
     pub fn description(&self) -> Option<&ModelDescription> {

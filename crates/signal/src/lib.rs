@@ -17,17 +17,18 @@
 //! ```
 //! use vehsim_signal::{MetricsAccumulator, Weighting};
 //!
-//! // A 1 m/s² sine at 4 Hz, sampled at 1 kHz for 20 s, weighted by Wk.
-//! let h = 1e-3;
+//! // A 1 m/s² sine at the 4 Hz band centre 10^0.6 = 3.98 Hz, sampled at
+//! // 1 kHz for 20 s, weighted by Wk.
+//! let (h, f) = (1e-3, 10f64.powf(0.6));
 //! let mut filter = Weighting::Wk.filter(h);
 //! let mut metrics = MetricsAccumulator::new(h, 10.0);
 //! for k in 0..=20_000 {
 //!     let t = k as f64 * h;
-//!     let a = (2.0 * std::f64::consts::PI * 4.0 * t).sin();
+//!     let a = (2.0 * std::f64::consts::PI * f * t).sin();
 //!     metrics.push(t, filter.apply(a));
 //! }
-//! let m = metrics.finish().unwrap();
-//! // The weighted r.m.s. is |Wk(4 Hz)| / √2 (|Wk(4 Hz)| = 0.9648, ISO 8041-1).
+//! let m = metrics.finish()?;
+//! // The weighted r.m.s. is |Wk| / √2, |Wk| = 0.9648 there (ISO 8041-1).
 //! assert!((m.a_w - 0.9648 / 2f64.sqrt()).abs() < 2e-3);
 //! # Ok::<(), vehsim_signal::SignalError>(())
 //! ```
@@ -39,6 +40,6 @@ mod spectrum;
 mod weighting;
 
 pub use comfort::Comfort;
-pub use metrics::{Metrics, MetricsAccumulator, SignalError};
+pub use metrics::{Metrics, MetricsAccumulator, SignalError, sample_step};
 pub use spectrum::{Spectrum, StreamingWelch, welch, welch_cross};
 pub use weighting::{Biquad, Weighting, WeightingFilter};

@@ -48,6 +48,54 @@ pub enum SignalError {
         /// When.
         time: f64,
     },
+    /// A record of fewer than two samples has no sample rate.
+    #[error("a record needs at least two samples to have a sample rate, got {0}")]
+    TooShort(usize),
+    /// The time column and the signal differ in length.
+    #[error("the time column has {times} samples but the signal {samples}")]
+    Lengths {
+        /// Samples of `t`.
+        times: usize,
+        /// Samples of the signal.
+        samples: usize,
+    },
+    /// The sample times are not uniform (to a millionth of the step), or
+    /// do not increase.
+    #[error(
+        "the time column is not uniform: a step of {step} s at the start but {found} s \
+         between samples {} and {} (t = {time} s)", .index + 1, .index + 2
+    )]
+    NotUniform {
+        /// The first step, s.
+        step: f64,
+        /// The step found, s.
+        found: f64,
+        /// The index of the sample the odd step starts at.
+        index: usize,
+        /// Its time, s.
+        time: f64,
+    },
+}
+
+/// The sample step of the times `t`: uniform to a millionth of the step,
+/// and increasing.
+///
+/// # Errors
+/// [`SignalError::TooShort`] for fewer than two samples,
+/// [`SignalError::NotUniform`] for a step that differs from the first (or
+/// a first step that is not positive).
+pub fn sample_step(t: &[f64]) -> Result<f64, SignalError> {
+    if t.len() < 2 {
+        return Err(SignalError::TooShort(t.len()));
+    }
+    let step = t[1] - t[0];
+    for (index, pair) in t.windows(2).enumerate() {
+        let found = pair[1] - pair[0];
+        if !(step > 0.0 && step.is_finite()) || (found - step).abs() > 1e-6 * step {
+            return Err(SignalError::NotUniform { step, found, index, time: pair[0] });
+        }
+    }
+    Ok(step)
 }
 
 /// The metrics of a weighted signal computed as it arrives, sample by
@@ -177,12 +225,63 @@ impl Metrics {
         }
         acc.finish()
     }
+
+    /// The metrics of a recorded, unweighted signal: `signal` sampled at
+    /// the times `t` (uniform), weighted by `weighting` from its first
+    /// sample, over the window from `settle` seconds after that sample.
+    ///
+    /// # Errors
+    /// As [`sample_step`], [`SignalError::Lengths`] when `t` and `signal`
+    /// differ in length, and as [`MetricsAccumulator::finish`].
+    pub fn of_record(
+        t: &[f64],
+        signal: &[f64],
+        weighting: crate::Weighting,
+        settle: f64,
+    ) -> Result<Metrics, SignalError> {
+        if t.len() != signal.len() {
+            return Err(SignalError::Lengths { times: t.len(), samples: signal.len() });
+        }
+        let step = sample_step(t)?;
+        let mut filter = weighting.filter(step);
+        let mut acc = MetricsAccumulator::new(step, t[0] + settle);
+        for (time, a) in t.iter().zip(signal) {
+            acc.push(*time, filter.apply(*a));
+        }
+        acc.finish()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn a_record_needs_uniform_increasing_times() {
+        assert_eq!(sample_step(&[0.0]), Err(SignalError::TooShort(1)));
+        assert_eq!(sample_step(&[0.0, 0.5, 1.0]), Ok(0.5));
+        let e = sample_step(&[0.0, 0.5, 1.0, 1.6]).unwrap_err();
+        assert_eq!(
+            e,
+            SignalError::NotUniform { step: 0.5, found: 0.6000000000000001, index: 2, time: 1.0 }
+        );
+        assert!(e.to_string().contains("between samples 3 and 4"), "{e}");
+        assert!(matches!(sample_step(&[1.0, 0.5, 0.0]), Err(SignalError::NotUniform { .. })));
+        let t: Vec<f64> = (0..4001).map(|k| k as f64 * 1e-3).collect();
+        let x: Vec<f64> = t.iter().map(|t| (2.0 * PI * 3.0 * t).sin()).collect();
+        assert!(matches!(
+            Metrics::of_record(&t, &x[1..], crate::Weighting::Wk, 2.0),
+            Err(SignalError::Lengths { times: 4001, samples: 4000 })
+        ));
+        // A record that starts late: the window is counted from its start.
+        let late: Vec<f64> = t.iter().map(|t| t + 100.0).collect();
+        let a = Metrics::of_record(&t, &x, crate::Weighting::Wd, 2.0).unwrap();
+        let b = Metrics::of_record(&late, &x, crate::Weighting::Wd, 2.0).unwrap();
+        assert_eq!(a.samples, b.samples);
+        // (The late record's step differs from 1 ms by rounding: 1e-11.)
+        assert!((a.a_w / b.a_w - 1.0).abs() < 1e-9, "{} {}", a.a_w, b.a_w);
+    }
 
     #[test]
     fn a_constant_signal() {

@@ -60,12 +60,12 @@ impl Weighting {
     /// All three.
     pub const ALL: [Weighting; 3] = [Weighting::Wk, Weighting::Wd, Weighting::We];
 
-    /// The weighting's name in outputs (`wk`, `wd`, `we`).
+    /// The weighting's name as ISO 2631-1 writes it (`Wk`, `Wd`, `We`).
     pub const fn name(self) -> &'static str {
         match self {
-            Self::Wk => "wk",
-            Self::Wd => "wd",
-            Self::We => "we",
+            Self::Wk => "Wk",
+            Self::Wd => "Wd",
+            Self::We => "We",
         }
     }
 

@@ -24,6 +24,12 @@ pub enum Error {
     /// A simulation stopped.
     #[error(transparent)]
     Simulation(#[from] crate::SimulationError),
+    /// A linear analysis (modes, frequency response) failed.
+    #[error(transparent)]
+    Analysis(#[from] vehsim_analysis::AnalysisError),
+    /// A signal's metrics could not be formed (a window too short ...).
+    #[error(transparent)]
+    Signal(#[from] vehsim_signal::SignalError),
     /// Output could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

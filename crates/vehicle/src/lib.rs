@@ -13,6 +13,8 @@
 //! | [`vehsim_forces`] | spring, damper, tire, gravity, roads |
 //! | [`vehsim_integrate`] | the `OdeSystem` seam and RK4 |
 //! | [`vehsim_model`] | the validated model, applied forces, equilibrium, the `Formulation` trait |
+//! | [`vehsim_signal`] | ISO 2631-1 weightings, comfort metrics, spectra (no mechanics) |
+//! | [`vehsim_analysis`] | linearization at equilibrium, modes, frequency response |
 //!
 //! ```
 //! let model = vehsim::paper_vehicle();
@@ -23,11 +25,14 @@
 pub mod cli;
 pub mod compare;
 mod error;
+pub mod linear;
 mod method;
 mod models;
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod ride;
+pub mod road;
 mod simulation;
 
 pub use error::Error;
@@ -40,12 +45,14 @@ pub use simulation::{
     FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,
     Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming, with_method,
 };
+pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;
 pub use vehsim_model as model;
 pub use vehsim_recursive as recursive;
+pub use vehsim_signal as signal;
 pub use vehsim_superelement as superelement;
 pub use vehsim_topology as topology;
 pub use vehsim_velocity_transform as velocity_transform;

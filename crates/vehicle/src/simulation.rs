@@ -175,6 +175,14 @@ impl RunOptions {
         }
     }
 
+    /// The velocity transformation's solver for these options.
+    pub fn velocity_transform_solver(&self) -> VtSolver {
+        match self.formulation.solver {
+            Solver::Structured => VtSolver::Structured,
+            Solver::Dense => VtSolver::Dense,
+        }
+    }
+
     /// The number of steps, `round(end_time / step)`.
     pub fn steps(&self) -> usize {
         (self.end_time / self.step).round() as usize
@@ -360,13 +368,10 @@ pub fn with_method<J: Job>(
                 .map_err(|e| unsupported(method, e))?;
             job.run(f)
         }
-        Method::VelocityTransform => {
-            let solver = match options.formulation.solver {
-                Solver::Structured => VtSolver::Structured,
-                Solver::Dense => VtSolver::Dense,
-            };
-            job.run(VelocityTransform::with_solver(Arc::clone(model), solver))
-        }
+        Method::VelocityTransform => job.run(VelocityTransform::with_solver(
+            Arc::clone(model),
+            options.velocity_transform_solver(),
+        )),
         Method::Superelement => {
             job.run(Superelement::new(Arc::clone(model)).map_err(|e| unsupported(method, e))?)
         }

@@ -4,10 +4,15 @@
 //! given so tests can drive it. Usage errors exit with 2, failures with 1,
 //! each as one line on the error stream; nothing panics on bad input.
 
+mod comfort;
 mod compare;
 mod equilibrium;
 mod model;
+mod modes;
 mod options;
+mod response;
+mod ride;
+mod road;
 mod simulate;
 
 use std::ffi::OsString;
@@ -38,6 +43,22 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the static equilibrium a run starts from.
     Equilibrium(equilibrium::EquilibriumArgs),
+    /// The modes at the static equilibrium (frequency, damping ratio,
+    /// shape) by one formulation, or by all four side by side.
+    Modes(modes::ModesArgs),
+    /// The transmissibility from the road under each track to the
+    /// chassis' vertical, pitch (and roll) accelerations, 0.1-30 Hz.
+    Response(response::ResponseArgs),
+    /// Write the road under each track (CSV), fit its ISO 8608 class and
+    /// plot its spectrum against the class limits.
+    Road(road::RoadArgs),
+    /// A run on the model's road weighed by ISO 2631-1 (a_w, MTVV, VDV,
+    /// crest factor, comfort), with the tires' dynamic load and lift-off
+    /// and the suspension travel.
+    Ride(ride::RideArgs),
+    /// The ISO 2631-1 metrics of a recorded signal: a CSV with a `t`
+    /// column and the acceleration.
+    Comfort(comfort::ComfortArgs),
     /// Print or check model files.
     Model {
         #[command(subcommand)]
@@ -98,6 +119,11 @@ where
         Command::Compare(args) => compare::run(args, out, err),
         Command::Simulate(args) => simulate::run(args, out, err),
         Command::Equilibrium(args) => equilibrium::run(args, out),
+        Command::Modes(args) => modes::run(args, out),
+        Command::Response(args) => response::run(args, out),
+        Command::Road(args) => road::run(args, out),
+        Command::Ride(args) => ride::run(args, out, err),
+        Command::Comfort(args) => comfort::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
         Command::Model { action: ModelAction::Check { file } } => model::check(&file, out),
     };

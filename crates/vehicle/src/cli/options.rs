@@ -159,3 +159,85 @@ impl FormulationArgs {
         Ok(FormulationOptions { solver, stabilization, constraint_tolerance })
     }
 }
+
+/// The coefficient that stands for each asymmetric damper in a linear model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(super) enum DampingArg {
+    /// The mean of rebound and compression (the default).
+    Mean,
+    /// The rebound coefficient.
+    Rebound,
+    /// The compression coefficient.
+    Compression,
+    /// No damping at all: the undamped modes.
+    None,
+}
+
+impl From<DampingArg> for vehsim_analysis::Damping {
+    fn from(d: DampingArg) -> Self {
+        match d {
+            DampingArg::Mean => Self::Mean,
+            DampingArg::Rebound => Self::Rebound,
+            DampingArg::Compression => Self::Compression,
+            DampingArg::None => Self::None,
+        }
+    }
+}
+
+impl DampingArg {
+    /// How the choice reads in a report's heading.
+    pub(super) fn describe(self) -> &'static str {
+        match self {
+            Self::Mean => "dampers linear at the mean of rebound and compression",
+            Self::Rebound => "dampers linear at their rebound coefficient",
+            Self::Compression => "dampers linear at their compression coefficient",
+            Self::None => "undamped",
+        }
+    }
+}
+
+/// How far from the chassis' mass centre a point of the chassis may be, m:
+/// further is a typing mistake, not a vehicle.
+pub(super) const POINT_RANGE: f64 = 20.0;
+
+/// `--point X,Y` (planar: forward, up) or `X,Y,Z` (spatial: forward, left,
+/// up), m from the chassis' mass centre in its frame; `None` gives the mass
+/// centre.
+pub(super) fn point(
+    text: Option<&str>,
+    space: vehsim_model::Space,
+) -> Result<nalgebra::Vector3<f64>, CliError> {
+    let Some(text) = text else { return Ok(nalgebra::Vector3::zeros()) };
+    let (expected, form) = match space {
+        vehsim_model::Space::Planar => (2, "X,Y (forward, up) for a planar model"),
+        vehsim_model::Space::Spatial => (3, "X,Y,Z (forward, left, up) for a spatial model"),
+    };
+    let parts: Result<Vec<f64>, _> = text.split(',').map(|p| p.trim().parse::<f64>()).collect();
+    let parts = match parts {
+        Ok(p) if p.len() == expected && p.iter().all(|v| v.is_finite()) => p,
+        _ => {
+            return Err(CliError::Usage(format!(
+                "--point must be {form}, finite numbers in metres, got '{}'",
+                vehsim_topology::escape(text)
+            )));
+        }
+    };
+    let p = nalgebra::Vector3::new(parts[0], parts[1], parts.get(2).copied().unwrap_or(0.0));
+    if p.norm() > POINT_RANGE {
+        return Err(CliError::Usage(format!(
+            "--point {} is {:.1} m from the chassis' mass centre: a point of the chassis is within {POINT_RANGE} m of it",
+            vehsim_topology::escape(text),
+            p.norm()
+        )));
+    }
+    Ok(p)
+}
+
+/// A `--settle` or similar duration: finite and not negative.
+pub(super) fn duration(flag: &str, value: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(CliError::Usage(format!("{flag} must be a finite number of seconds >= 0, got {value}")))
+    }
+}
