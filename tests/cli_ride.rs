@@ -118,12 +118,12 @@ fn road_profile_class_and_plots() {
     let csv = std::fs::read_to_string(dir.path().join("road.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("x,h_left,h_right"));
-    assert_eq!(csv.lines().count(), 1 + 50_001);
+    assert_eq!(csv.lines().count(), 1 + 80_001);
     // The profile for a seed is the synthesis's, sample for sample.
     let road = vehsim::forces::Iso8608 {
         gd_n0: vehsim::forces::RoadClass::C.geometric_mean(),
         seed: 1,
-        length: 1000.0,
+        length: 1600.0,
         band: vehsim::forces::Iso8608::BAND,
         harmonics: vehsim::forces::Iso8608::HARMONICS,
         track_width: Some(1.5),
@@ -286,7 +286,7 @@ fn bad_ride_input_is_one_line() {
         &["ride", "--model", &model, "--t-end", "60", "--speed", "30"],
         &dir,
         1,
-        "but its road is tabulated only from 0 m to 1000 m",
+        "but its road is tabulated only from 0 m to 1600 m",
     );
     // Recorded signals: a missing t, an uneven t, too few samples.
     dir.write("no-t.csv", "time,a\n0,1\n0.1,2\n");
@@ -322,7 +322,7 @@ fn bad_random_roads_in_model_files() {
             "class must be absent when gd_n0 is given",
         ),
         ("seed = 1", "seed = 1\ntrack_width = 1.5", "track_width must be absent: a planar model"),
-        ("length = 1000.0", "length = -5.0", "road: length must be a positive finite number"),
+        ("length = 1600.0", "length = -5.0", "road: length must be a positive finite number"),
     ];
     for (from, to, want) in cases {
         assert!(text.contains(from), "{from}");

@@ -103,3 +103,33 @@ fn full_car_evaluations_allocate_nothing() {
     ];
     assert_eq!(counts, [0; 4], "allocations in 1499 RK4 steps, by method");
 }
+
+/// A ride's memory is bounded whatever its length: after the buffers are
+/// made, the rows (the run, the weighting filters, the running r.m.s.,
+/// the tire loads and the travel) allocate nothing, so a run twice as long
+/// allocates exactly as often.
+#[test]
+fn a_ride_allocates_the_same_however_long_it_runs() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates/vehicle/models/full-car-class-c.toml");
+    let model = Arc::new(vehsim::load_model(&path).unwrap());
+    let allocations = |end_time: f64| {
+        let mut options = vehsim::RunOptions::from_model(&model);
+        options.end_time = end_time;
+        let before = count();
+        let report = vehsim::ride::ride(
+            &model,
+            vehsim::Method::Recursive,
+            &options,
+            vehsim::ride::RideOptions::default(),
+            &|_, _| {},
+        )
+        .unwrap();
+        let n = count() - before;
+        drop(report);
+        n
+    };
+    // Both past the 10 s the time history keeps.
+    let (short, long) = (allocations(12.0), allocations(24.0));
+    assert_eq!(short, long, "a 12 s ride allocates {short} times, a 24 s one {long}");
+}

@@ -6,10 +6,11 @@
 //! - the linear model's decay is the nonlinear vehicle's: started in one
 //!   mode at small amplitude, the full model (asymmetric dampers,
 //!   bilinear springs, tires) decays with the logarithmic decrement of the
-//!   damped linear model to 1 %;
-//! - a ride's pitch metrics are the `comfort` metrics of the same run's
-//!   `theta_B_ddot` column (one filter and window, two routes);
-//! - a ride's memory does not grow with the run.
+//!   damped linear model to 1 % (with linear dampers every mode; with the
+//!   paper's asymmetric ones the body modes).
+//!
+//! The CLI's side (`modes`, `response`, `road`, `ride`, `comfort`) is in
+//! `cli_ride.rs`; a ride's bounded memory in `no_allocation.rs`.
 
 use std::path::Path;
 use std::sync::Arc;

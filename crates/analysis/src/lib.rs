@@ -13,7 +13,10 @@
 //!   energy weights), the cyclic coordinates reported as rigid-body modes;
 //! - [`frequency_response`]: the transmissibility from the road under each
 //!   track (every wheel delayed by its distance at the speed) to the
-//!   chassis' vertical, pitch and roll accelerations.
+//!   chassis' vertical, pitch and roll accelerations;
+//! - [`Ride`]: a run's ISO 2631-1 comfort (through `vehsim-signal`), the
+//!   tires' dynamic load and lift-off and the suspension travel, row by
+//!   row from whatever makes the rows.
 //!
 //! The asymmetric damper has no slope at zero rate: the linear model takes
 //! dampers of one coefficient ([`Damping`], default the mean of rebound and
@@ -22,9 +25,11 @@
 mod linear;
 mod modes;
 mod response;
+pub mod ride;
 
 pub use linear::{
     AnalysisError, Damping, Linearization, STEP, accelerations, linear_model, linearize,
 };
 pub use modes::{Mode, modes};
 pub use response::{Response, frequency_response};
+pub use ride::{Ride, RideMetrics, RideOptions};

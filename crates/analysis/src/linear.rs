@@ -28,6 +28,15 @@ pub enum AnalysisError {
     /// The formulation could not be built for a perturbed model.
     #[error("{0}")]
     Formulation(String),
+    /// The static equilibrium was not found.
+    #[error(transparent)]
+    Equilibrium(#[from] vehsim_model::EquilibriumError),
+    /// A signal's metrics could not be formed (a window too short ...).
+    #[error(transparent)]
+    Signal(#[from] vehsim_signal::SignalError),
+    /// A ride would leave its tabulated road.
+    #[error("{0}")]
+    OffTheRoad(String),
 }
 
 /// Which coefficient stands for an asymmetric damper in the linear model.

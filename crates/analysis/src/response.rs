@@ -97,9 +97,7 @@ where
         return Err(AnalysisError::NoTire);
     }
     let linear = linear_model(model, damping);
-    let eq = linear
-        .static_equilibrium(model.run().start_x, &EquilibriumOptions::default())
-        .map_err(|e| AnalysisError::Formulation(e.to_string()))?;
+    let eq = linear.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())?;
     let n = linear.dof();
     // At 1 m/s along the heading: the state about which a road slope is a
     // road rate (the linear model itself does not depend on the speed on

@@ -200,6 +200,50 @@ fn small_sin_cos(theta: f64) -> (f64, f64) {
     (c, s)
 }
 
+/// `x^y` for `x > 0` by arithmetic alone (`exp(y ln x)`, each by its
+/// series after an exact range reduction), to about 1e-14 relative (the
+/// rounding of `y ln x` bounds it): the platform's `pow` may differ by a
+/// unit in the last place between machines, and a profile for a seed must
+/// not.
+fn portable_pow(x: f64, y: f64) -> f64 {
+    portable_exp(y * portable_ln(x))
+}
+
+/// `ln x` for a positive, finite, normal `x`: `x = m 2^e` with
+/// `m` in `[√½, √2)`, `ln m = 2 atanh((m - 1)/(m + 1))`.
+fn portable_ln(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mut m = f64::from_bits((bits & ((1 << 52) - 1)) | (1023 << 52));
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    // |s| < 0.172: s^(2k+1)/(2k+1) is below 1e-17 of s by k = 11.
+    let (mut sum, mut power) = (0.0, s);
+    for k in 0..12 {
+        sum += power / (2 * k + 1) as f64;
+        power *= s2;
+    }
+    e as f64 * std::f64::consts::LN_2 + 2.0 * sum
+}
+
+/// `e^y` for `|y| < 700`: `y = k ln 2 + r` with `|r| <= ½ ln 2`, `e^r` by
+/// its Taylor series, times `2^k` exactly.
+fn portable_exp(y: f64) -> f64 {
+    let k = (y / std::f64::consts::LN_2).round();
+    let r = y - k * std::f64::consts::LN_2;
+    // |r| < 0.35: r^n/n! is below 1e-17 by n = 17.
+    let (mut sum, mut term) = (1.0, 1.0);
+    for n in 1..20 {
+        term *= r / n as f64;
+        sum += term;
+    }
+    sum * f64::from_bits(((k as i64 + 1023) as u64) << 52)
+}
+
 impl Iso8608 {
     /// The default band *(pinned)*: 0.011 to 2.83 cycles/m.
     pub const BAND: (f64, f64) = (0.011, 2.83);
@@ -218,7 +262,9 @@ impl Iso8608 {
         match (self.track_width, self.coherence) {
             (None, _) => 1.0,
             (Some(_), None) => 0.0,
-            (Some(b), Some((omega_p, p))) => (1.0 + (2.0 * PI * n * b / omega_p).powi(2)).powf(-p),
+            (Some(b), Some((omega_p, p))) => {
+                portable_pow(1.0 + (2.0 * PI * n * b / omega_p).powi(2), -p)
+            }
         }
     }
 
@@ -480,8 +526,41 @@ mod tests {
         let (lo, hi) = r.band;
         let expected = r.gd_n0 * N0 * N0 * (1.0 / lo - 1.0 / hi);
         assert!((variance / expected - 1.0).abs() < 0.3, "{variance:e} against {expected:e}");
-        // A pinned value: the first harmonic sum at x = 0 of class C, seed 1.
-        assert!(a[0][0].is_finite());
+    }
+
+    /// The profile for a seed is the same on every machine: the phases come
+    /// from SplitMix64 by rejection, the harmonics advance by rotations and
+    /// the coherence is a power by arithmetic: no libm anywhere, so every
+    /// height is pinned to the bit. These
+    /// are `models/full-car-class-c.toml`'s tracks at x = 0, 246.88 and
+    /// 1000 m.
+    #[test]
+    fn a_seed_gives_the_same_profile_on_every_machine() {
+        let z = road(RoadClass::C, 1).sample(SPACING);
+        let pinned = [
+            (0, 0.004719940705204128, 0.0056509989268071084),
+            (12344, -0.005101623468356902, -0.0004927098767588496),
+            (50000, 0.005040710032555392, 0.006378881377669567),
+        ];
+        for (k, left, right) in pinned {
+            assert_eq!((z[0][k], z[1][k]), (left, right), "at x = {} m", k as f64 * SPACING);
+        }
+    }
+
+    #[test]
+    fn the_portable_power_is_the_platforms_to_1e_14() {
+        // The coherence model's range: bases 1 to about 1e4, exponents to
+        // -3.5; the rounding of y ln x allows |y ln x| units in the last place.
+        for k in 0..270 {
+            let x = 1.0 + (k as f64 * 0.37).powi(2);
+            for y in [-3.5, -2.2, -1.3, -0.8, -0.5, -0.25, 0.5, 1.7] {
+                let (ours, theirs) = (portable_pow(x, y), x.powf(y));
+                let allowed = 2.0 * f64::EPSILON * (2.0 + (y * x.ln()).abs());
+                assert!((ours / theirs - 1.0).abs() <= allowed, "{x}^{y}: {ours} against {theirs}");
+            }
+        }
+        assert_eq!(portable_pow(1.0, -1.3), 1.0);
+        assert!((portable_ln(0.001) - 0.001f64.ln()).abs() < 4.0 * f64::EPSILON * 7.0);
     }
 
     #[test]

@@ -62,8 +62,9 @@ pub enum SignalError {
     /// The sample times are not uniform (to a millionth of the step), or
     /// do not increase.
     #[error(
-        "the time column is not uniform: a step of {step} s at the start but {found} s \
-         between samples {} and {} (t = {time} s)", .index + 1, .index + 2
+        "the time column is not uniform: a step of {} s at the start but {} s \
+         between samples {} and {} (t = {} s)",
+        significant(*.step), significant(*.found), .index + 1, .index + 2, significant(*.time)
     )]
     NotUniform {
         /// The first step, s.
@@ -75,6 +76,16 @@ pub enum SignalError {
         /// Its time, s.
         time: f64,
     },
+}
+
+/// `v` to nine significant digits, as a message prints a time read from a
+/// file (`0.15`, not the `0.14999999999999997` of a difference).
+fn significant(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(8 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
 }
 
 /// The sample step of the times `t`: uniform to a millionth of the step,

@@ -195,6 +195,12 @@ pub(super) fn run(args: ModesArgs, out: &mut dyn Write) -> Result<(), CliError> 
     }
 }
 
+/// `v`, or 0 where it would print as a negative zero with `digits`
+/// decimals (an undamped mode's round-off).
+fn unsigned_zero(v: f64, digits: i32) -> f64 {
+    if v.abs() < 0.5 * 10f64.powi(-digits) { 0.0 } else { v }
+}
+
 /// A shape's components of at least 0.5 % of the dominant one.
 fn shape_text(mode: &Mode) -> String {
     mode.shape
@@ -233,7 +239,10 @@ fn write_table(
             let (f, z) = if m.rigid {
                 ("rigid".to_owned(), String::new())
             } else {
-                (format!("{:.4}", m.frequency_hz), format!("{:.4}", m.damping_ratio))
+                (
+                    format!("{:.4}", m.frequency_hz),
+                    format!("{:.4}", unsigned_zero(m.damping_ratio, 4)),
+                )
             };
             writeln!(
                 out,
@@ -267,7 +276,12 @@ fn write_table(
         for (_, set) in sets {
             match set.get(k) {
                 Some(x) if x.rigid => write!(out, "  {:>12} {:>11}", "rigid", "")?,
-                Some(x) => write!(out, "  {:>12.8} {:>11.8}", x.frequency_hz, x.damping_ratio)?,
+                Some(x) => write!(
+                    out,
+                    "  {:>12.8} {:>11.8}",
+                    x.frequency_hz,
+                    unsigned_zero(x.damping_ratio, 8)
+                )?,
                 None => write!(out, "  {:>24}", "-")?,
             }
         }

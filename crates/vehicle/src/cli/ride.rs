@@ -143,19 +143,19 @@ fn keyed<T: Serialize>(
 }
 
 fn json(report: &RideReport, speed: f64, figures: &[PathBuf]) -> Result<String, std::io::Error> {
-    let p = report.options.point;
+    let p = report.metrics.options.point;
     let doc = JsonRide {
         model: &report.run.model,
         method: report.run.method,
         speed,
-        step: report.step,
-        t_end: report.end,
-        settle: report.options.settle,
+        step: report.metrics.step,
+        t_end: report.metrics.end,
+        settle: report.metrics.options.settle,
         point: [p.x, p.y, p.z],
-        axes: keyed(report.axes.iter().map(|a| (a.axis.name().to_owned(), &a.metrics)))?,
-        total: report.total,
-        tires: keyed(report.tires.iter().map(|t| (t.name.clone(), t)))?,
-        joints: keyed(report.joints.iter().map(|j| (j.name.clone(), j)))?,
+        axes: keyed(report.metrics.axes.iter().map(|a| (a.axis.name().to_owned(), &a.metrics)))?,
+        total: report.metrics.total,
+        tires: keyed(report.metrics.tires.iter().map(|t| (t.name.clone(), t)))?,
+        joints: keyed(report.metrics.joints.iter().map(|j| (j.name.clone(), j)))?,
         figures: figures.iter().map(|f| f.display().to_string()).collect(),
     };
     serde_json::to_string_pretty(&doc).map_err(std::io::Error::other)
@@ -204,14 +204,14 @@ pub(super) fn metrics_row(
 }
 
 fn write_report(report: &RideReport, speed: f64, out: &mut dyn Write) -> std::io::Result<()> {
-    let p = report.options.point;
+    let p = report.metrics.options.point;
     writeln!(
         out,
         "ride of {} by the {} formulation at {speed} m/s: {} s, weighed from {} s at the chassis point ({}, {}, {}) m",
         vehsim_topology::escape(&report.run.model),
         report.run.method,
-        report.end,
-        report.options.settle,
+        report.metrics.end,
+        report.metrics.options.settle,
         p.x,
         p.y,
         p.z
@@ -219,21 +219,21 @@ fn write_report(report: &RideReport, speed: f64, out: &mut dyn Write) -> std::io
     writeln!(out)?;
     writeln!(out, "weighted accelerations (VDV in unit·s^0.75)")?;
     metrics_heading(out, "axis", 5)?;
-    for a in &report.axes {
+    for a in &report.metrics.axes {
         metrics_row(out, a.axis.name(), 5, a.axis.weighting().name(), a.axis.unit(), &a.metrics)?;
     }
-    if let Some(total) = report.total {
+    if let Some(total) = report.metrics.total {
         writeln!(out, "  total of x, y, z: {total:.4e} m/s²")?;
     }
     writeln!(out)?;
     writeln!(out, "tires")?;
-    let width = report.tires.iter().map(|t| t.name.len()).max().unwrap_or(4).max(4);
+    let width = report.metrics.tires.iter().map(|t| t.name.len()).max().unwrap_or(4).max(4);
     writeln!(
         out,
         "  {:<width$} {:>16} {:>26} {:>10}",
         "tire", "static load (N)", "dynamic load coefficient", "lift-off"
     )?;
-    for t in &report.tires {
+    for t in &report.metrics.tires {
         writeln!(
             out,
             "  {:<width$} {:>16.1} {:>26.4} {:>9.2}%",
@@ -245,13 +245,13 @@ fn write_report(report: &RideReport, speed: f64, out: &mut dyn Write) -> std::io
     }
     writeln!(out)?;
     writeln!(out, "suspension travel about the static value (m; rad on a revolute joint)")?;
-    let width = report.joints.iter().map(|j| j.name.len()).max().unwrap_or(5).max(5);
+    let width = report.metrics.joints.iter().map(|j| j.name.len()).max().unwrap_or(5).max(5);
     writeln!(
         out,
         "  {:<width$} {:>12} {:>12} {:>12} {:>18}",
         "joint", "r.m.s.", "min", "max", "past the knee (s)"
     )?;
-    for j in &report.joints {
+    for j in &report.metrics.joints {
         writeln!(
             out,
             "  {:<width$} {:>12.4e} {:>12.4e} {:>12.4e} {:>18.3}",

@@ -158,7 +158,7 @@ pub fn write_response_figures(
 pub fn write_ride_figures(dir: &Path, report: &RideReport) -> Result<Vec<PathBuf>, Error> {
     let model = escape(&report.run.model);
     let mut figures = Vec::new();
-    for axis in &report.axes {
+    for axis in &report.metrics.axes {
         let Some((plain, weighted)) = &axis.spectra else { continue };
         let spectrum = |s: &vehsim_signal::Spectrum| -> Vec<(f64, f64)> {
             s.frequency
@@ -174,7 +174,7 @@ pub fn write_ride_figures(dir: &Path, report: &RideReport) -> Result<Vec<PathBuf
             title: format!(
                 "{} acceleration spectrum ({model}, from {} s)",
                 axis_title(axis.axis),
-                report.options.settle
+                report.metrics.options.settle
             ),
             x_label: "frequency (Hz)".into(),
             y_label: format!("PSD (({unit})²/Hz)"),
@@ -187,9 +187,9 @@ pub fn write_ride_figures(dir: &Path, report: &RideReport) -> Result<Vec<PathBuf
         });
     }
     let history = |pick: fn(&(f64, f64, f64)) -> f64| -> Vec<(f64, f64)> {
-        report.history.iter().map(|row| (row.0, pick(row))).collect()
+        report.metrics.history.iter().map(|row| (row.0, pick(row))).collect()
     };
-    let (start, end) = match (report.history.first(), report.history.last()) {
+    let (start, end) = match (report.metrics.history.first(), report.metrics.history.last()) {
         (Some(a), Some(b)) => (a.0, b.0),
         _ => (0.0, 0.0),
     };
