@@ -92,8 +92,67 @@ pub fn planar_model_shaped(
     })
 }
 
+/// Body `k`'s name in a random model.
+fn name(k: usize) -> String {
+    format!("b{k}")
+}
+
+/// The run settings of every random model: 1 s at 4 m/s from x = 0, RK4
+/// at 1 ms.
+fn test_run() -> RunDescription {
+    RunDescription {
+        speed: 4.0,
+        start_x: 0.0,
+        heading: None,
+        step: 1e-3,
+        end_time: 1.0,
+        integrator: IntegratorKind::Rk4,
+    }
+}
+
+/// Adds the joint `j<child>` carrying body `child` on body `parent`
+/// (`edge`), at `point`, revolute or translational along `axis`, with its
+/// spring (`stiffness, free_length, knee`: a knee makes it 3 times stiffer
+/// past it) and damper (`rebound, compression`).
+fn attach(
+    d: &mut ModelDescription,
+    (parent, child): (usize, usize),
+    point: &[f64],
+    revolute: bool,
+    axis: Option<Vec<f64>>,
+    spring: Option<(f64, f64, Option<f64>)>,
+    damper: Option<(f64, f64)>,
+) {
+    let joint = format!("j{child}");
+    d.joints.push(JointDescription {
+        name: joint.clone(),
+        kind: if revolute {
+            JointKindDescription::Revolute
+        } else {
+            JointKindDescription::Translational
+        },
+        parent: name(parent),
+        child: name(child),
+        point: point.to_vec(),
+        axis,
+        coordinate: None,
+    });
+    if let Some((stiffness, free_length, knee)) = spring {
+        d.springs.push(SpringDescription {
+            name: None,
+            joint: joint.clone(),
+            stiffness,
+            free_length,
+            knee,
+            stiffness_ratio: knee.map(|_| 3.0),
+        });
+    }
+    if let Some((rebound, compression)) = damper {
+        d.dampers.push(DamperDescription { name: None, joint, rebound, compression });
+    }
+}
+
 fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: bool) -> Model {
-    let name = |k: usize| format!("b{k}");
     let mut d = ModelDescription {
         name: "random".into(),
         description: String::new(),
@@ -115,14 +174,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         } else {
             RoadDescription::Flat {}
         },
-        run: RunDescription {
-            speed: 4.0,
-            start_x: 0.0,
-            heading: None,
-            step: 1e-3,
-            end_time: 1.0,
-            integrator: IntegratorKind::Rk4,
-        },
+        run: test_run(),
     };
     // Reference points accumulate down each chain so deep trees spread out.
     let mut points = vec![[0.0, 0.0]];
@@ -137,38 +189,8 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
             inertia: b.inertia.into(),
             mass_centre: Some(vec![point[0] + b.centre_offset[0], point[1] + b.centre_offset[1]]),
         });
-        let joint = format!("j{child}");
-        d.joints.push(JointDescription {
-            name: joint.clone(),
-            kind: if b.revolute {
-                JointKindDescription::Revolute
-            } else {
-                JointKindDescription::Translational
-            },
-            parent: name(p),
-            child: name(child),
-            point: point.to_vec(),
-            axis: (!b.revolute).then(|| vec![b.angle.cos(), b.angle.sin()]),
-            coordinate: None,
-        });
-        if let Some((stiffness, free_length, knee)) = b.spring {
-            d.springs.push(SpringDescription {
-                name: None,
-                joint: joint.clone(),
-                stiffness,
-                free_length,
-                knee,
-                stiffness_ratio: knee.map(|_| 3.0),
-            });
-        }
-        if let Some((rebound, compression)) = b.damper {
-            d.dampers.push(DamperDescription {
-                name: None,
-                joint: joint.clone(),
-                rebound,
-                compression,
-            });
-        }
+        let axis = (!b.revolute).then(|| vec![b.angle.cos(), b.angle.sin()]);
+        attach(&mut d, (p, child), &point, b.revolute, axis, b.spring, b.damper);
         if b.tire {
             d.tires.push(TireDescription {
                 name: None,
@@ -403,7 +425,6 @@ fn spatial_model_from(
     bump: bool,
     damped: bool,
 ) -> Model {
-    let name = |k: usize| format!("b{k}");
     let bump_road = || match damped {
         true => RoadDescription::Bump { height: 0.1, length: 1.2, start: 0.5 },
         false => RoadDescription::Flat {},
@@ -428,14 +449,7 @@ fn spatial_model_from(
             left: Box::new(bump_road()),
             right: Box::new(if bump { bump_road() } else { RoadDescription::Flat {} }),
         },
-        run: RunDescription {
-            speed: 4.0,
-            start_x: 0.0,
-            heading: None,
-            step: 1e-3,
-            end_time: 1.0,
-            integrator: IntegratorKind::Rk4,
-        },
+        run: test_run(),
     };
     // Reference points accumulate down each chain so deep trees spread out.
     let mut points = vec![[0.0; 3]];
@@ -450,38 +464,8 @@ fn spatial_model_from(
             inertia: tensor_description(&tensor(b.mass, b.widths, b.turn)),
             mass_centre: Some((0..3).map(|c| point[c] + b.centre_offset[c]).collect()),
         });
-        let joint = format!("j{child}");
-        d.joints.push(JointDescription {
-            name: joint.clone(),
-            kind: if b.revolute {
-                JointKindDescription::Revolute
-            } else {
-                JointKindDescription::Translational
-            },
-            parent: name(p),
-            child: name(child),
-            point: point.to_vec(),
-            axis: Some(b.axis.to_vec()),
-            coordinate: None,
-        });
-        if let Some((stiffness, free_length)) = b.spring {
-            d.springs.push(SpringDescription {
-                name: None,
-                joint: joint.clone(),
-                stiffness,
-                free_length,
-                knee: None,
-                stiffness_ratio: None,
-            });
-        }
-        if let Some((rebound, compression)) = b.damper {
-            d.dampers.push(DamperDescription {
-                name: None,
-                joint: joint.clone(),
-                rebound,
-                compression,
-            });
-        }
+        let spring = b.spring.map(|(stiffness, free_length)| (stiffness, free_length, None));
+        attach(&mut d, (p, child), &point, b.revolute, Some(b.axis.to_vec()), spring, b.damper);
         if let Some(left) = b.tire {
             d.tires.push(TireDescription {
                 name: None,
