@@ -18,36 +18,34 @@ pub struct PaperTime {
     pub cyber: f64,
 }
 
-impl Method {
-    /// The paper's time for this method (Table 1).
-    pub fn paper_time(self) -> PaperTime {
-        match self {
-            Method::Cartesian => PaperTime { pc_at: 1944.90, cyber: 563.662 },
-            Method::VelocityTransform => PaperTime { pc_at: 1171.89, cyber: 335.241 },
-            Method::Superelement => PaperTime { pc_at: 593.79, cyber: 145.036 },
-            Method::Recursive => PaperTime { pc_at: 163.12, cyber: 28.658 },
-        }
+/// The paper's time for `method` (Table 1).
+pub fn paper_time(method: Method) -> PaperTime {
+    match method {
+        Method::Cartesian => PaperTime { pc_at: 1944.90, cyber: 563.662 },
+        Method::VelocityTransform => PaperTime { pc_at: 1171.89, cyber: 335.241 },
+        Method::Superelement => PaperTime { pc_at: 593.79, cyber: 145.036 },
+        Method::Recursive => PaperTime { pc_at: 163.12, cyber: 28.658 },
     }
+}
 
-    /// The largest deviations from the recursive formula allowed over a
-    /// run in the columns [`Deviation`] checks: round-off for the exact
-    /// rewrites, the constraint tolerance for the Cartesian method (the
-    /// formulation issues' 1e-8 m with projection and 1e-6 m with
-    /// Baumgarte). Planar: `y_B` (m), and ten and a thousand times that for
-    /// `y_B_dot` (m/s) and `y_B_ddot` (m/s²); spatial: `z_B` (m), roll and
-    /// pitch (rad).
-    pub fn tolerance(self, stabilization: Stabilization, space: Space) -> Deviation {
-        let y = match (self, stabilization) {
-            (Method::Cartesian, Stabilization::Projection { .. }) => 1e-8,
-            (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
-            _ => 1e-9,
-        };
-        let values = match space {
-            Space::Planar => [y, 10.0 * y, 1e3 * y],
-            Space::Spatial => [y, y, y],
-        };
-        Deviation { space, values }
-    }
+/// The largest deviations from the recursive formula allowed over a
+/// run in the columns [`Deviation`] checks: round-off for the exact
+/// rewrites, the constraint tolerance for the Cartesian method (the
+/// formulation issues' 1e-8 m with projection and 1e-6 m with
+/// Baumgarte). Planar: `y_B` (m), and ten and a thousand times that for
+/// `y_B_dot` (m/s) and `y_B_ddot` (m/s²); spatial: `z_B` (m), roll and
+/// pitch (rad).
+pub fn tolerance(method: Method, stabilization: Stabilization, space: Space) -> Deviation {
+    let y = match (method, stabilization) {
+        (Method::Cartesian, Stabilization::Projection { .. }) => 1e-8,
+        (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
+        _ => 1e-9,
+    };
+    let values = match space {
+        Space::Planar => [y, 10.0 * y, 1e3 * y],
+        Space::Spatial => [y, y, y],
+    };
+    Deviation { space, values }
 }
 
 /// Largest absolute differences of the chassis' motion, in the columns
@@ -249,7 +247,7 @@ pub fn compare(
             times,
             trajectory,
             deviation: Deviation::zero(model.space()),
-            tolerance: method.tolerance(options.formulation.stabilization, model.space()),
+            tolerance: tolerance(method, options.formulation.stabilization, model.space()),
         });
     }
     let reference = runs

@@ -15,6 +15,7 @@
 //! | [`vehsim_model`] | the validated model, applied forces, equilibrium, the `Formulation` trait |
 //! | [`vehsim_signal`] | ISO 2631-1 weightings, comfort metrics, spectra (no mechanics) |
 //! | [`vehsim_analysis`] | linearization at equilibrium, modes, frequency response |
+//! | [`vehsim_driver`] | a model run by any formulation, its rows recorded or streamed |
 //!
 //! ```
 //! let model = vehsim::paper_vehicle();
@@ -26,27 +27,26 @@ pub mod cli;
 pub mod compare;
 mod error;
 pub mod linear;
-mod method;
 mod models;
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod ride;
 pub mod road;
-mod simulation;
 
 pub use error::Error;
-pub use method::Method;
 pub use models::{
     PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
     paper_vehicle, trailing_arm_vehicle,
 };
-pub use simulation::{
-    FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,
-    Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming, with_method,
-};
 pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
+pub use vehsim_driver as driver;
+pub use vehsim_driver::{
+    FormulationOptions, Job, Method, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError,
+    Solver, Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming,
+    with_method,
+};
 pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;

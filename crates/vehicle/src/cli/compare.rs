@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::CliError;
 use super::options::{FormulationArgs, RunArgs};
-use crate::compare::{Comparison, Deviation, compare};
+use crate::compare::{Comparison, Deviation, compare, paper_time};
 use crate::{Method, model_or_default};
 
 #[derive(Debug, Args)]
@@ -108,7 +108,7 @@ fn speedup(cyber_s: f64, median_ms: f64) -> f64 {
 
 fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
     let reference = c.reference().median_ms();
-    let paper_ref = Method::Recursive.paper_time();
+    let paper_ref = paper_time(Method::Recursive);
     let doc = JsonComparison {
         model: c.model.clone(),
         steps: c.options.steps(),
@@ -118,7 +118,7 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
             .runs
             .iter()
             .map(|r| {
-                let p = r.method.paper_time();
+                let p = paper_time(r.method);
                 let columns = Deviation::columns(r.deviation.space);
                 let mut m = serde_json::Map::new();
                 m.insert("name".into(), r.method.name().into());
@@ -158,7 +158,7 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
 
 fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
     let reference = c.reference();
-    let (rec_ms, paper_ref) = (reference.median_ms(), Method::Recursive.paper_time());
+    let (rec_ms, paper_ref) = (reference.median_ms(), paper_time(Method::Recursive));
     writeln!(
         out,
         "{}: {} RK4 steps of {} s ({} evaluations per run); {} timed runs per method after a warm-up",
@@ -188,7 +188,7 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
         "x Cyber 180/830"
     )?;
     for r in &c.runs {
-        let p = r.method.paper_time();
+        let p = paper_time(r.method);
         writeln!(
             out,
             "{:<20} {:>10.2} {:>17} {:>6.2}   {:>11.2} {:>6.2}   {:>12.3} {:>6.2}   {:>14.0}",

@@ -725,7 +725,7 @@ fn write_row<F: Formulation>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::PAPER_VEHICLE_TOML;
+    const PAPER_VEHICLE_TOML: &str = include_str!("../../vehicle/models/paper-vehicle.toml");
 
     fn paper() -> Model {
         Model::from_toml(PAPER_VEHICLE_TOML, std::path::Path::new(".")).unwrap()
