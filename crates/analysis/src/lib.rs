@@ -32,4 +32,4 @@ pub use linear::{
 };
 pub use modes::{Mode, modes};
 pub use response::{Response, frequency_response};
-pub use ride::{Ride, RideMetrics, RideOptions};
+pub use ride::{Ride, RideMetrics, RideOptions, RowForces};

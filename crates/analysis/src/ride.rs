@@ -192,6 +192,51 @@ impl Moments {
     }
 }
 
+/// The applied forces at a row's state: the tire loads, the springs' and
+/// dampers' forces of the row's positions and velocities. A row is `t`,
+/// the position columns, the velocities, ... in the model's order (see
+/// [`Ride`]).
+pub struct RowForces<'a> {
+    model: &'a Model,
+    blocks: (usize, usize),
+    state: KinematicState,
+    applied: AppliedForces,
+    q: Vec<f64>,
+}
+
+impl<'a> RowForces<'a> {
+    /// Workspace for `model`'s rows.
+    pub fn new(model: &'a Model) -> Self {
+        Self {
+            model,
+            blocks: (model.names().position_columns().len(), model.dof()),
+            state: model.tree().new_state(),
+            applied: model.new_applied_forces(),
+            q: vec![0.0; model.nq()],
+        }
+    }
+
+    /// The forces at `row`'s state.
+    ///
+    /// # Panics
+    /// If the row is shorter than the model's positions and velocities.
+    pub fn at(&mut self, row: &[f64]) -> &AppliedForces {
+        let (np, nv) = self.blocks;
+        self.model.names().read_positions(&row[1..1 + np], &mut self.q);
+        let v = &row[1 + np..1 + np + nv];
+        let tree = self.model.tree();
+        tree.update(&mut self.state, &self.q, v);
+        let (nqb, nvb) = (tree.basebody().nq(), tree.basebody().nv());
+        self.model.applied_forces(&self.state, &self.q[nqb..], &v[nvb..], &mut self.applied);
+        &self.applied
+    }
+
+    /// The generalized positions of the last row given to [`at`](Self::at).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+}
+
 /// A ride's metrics, built row by row.
 ///
 /// Each row is `t`, the position columns
@@ -207,9 +252,7 @@ pub struct Ride<'a> {
     axes: Vec<(Axis, WeightingFilter, MetricsAccumulator)>,
     spectra: Vec<(StreamingWelch, StreamingWelch)>,
     blocks: (usize, usize),
-    state: KinematicState,
-    applied: AppliedForces,
-    q: Vec<f64>,
+    forces: RowForces<'a>,
     tires: Vec<Moments>,
     joints: Vec<Moments>,
     statics: Vec<f64>,
@@ -298,9 +341,7 @@ impl<'a> Ride<'a> {
             axes,
             spectra,
             blocks: (model.names().position_columns().len(), model.dof()),
-            state: model.tree().new_state(),
-            applied: model.new_applied_forces(),
-            q: vec![0.0; model.nq()],
+            forces: RowForces::new(model),
             tires: vec![Moments::default(); model.tires().len()],
             joints: vec![Moments::default(); joints],
             statics: flat.q[nqb..].to_vec(),
@@ -402,19 +443,14 @@ impl<'a> Ride<'a> {
         }
         // Tire loads and joint travel at the row's state.
         if in_window {
-            let (np, nv) = self.blocks;
-            self.model.names().read_positions(&row[1..1 + np], &mut self.q);
-            let v = &row[1 + np..1 + np + nv];
-            let tree = self.model.tree();
-            tree.update(&mut self.state, &self.q, v);
-            let (nqb, nvb) = (tree.basebody().nq(), tree.basebody().nv());
-            self.model.applied_forces(&self.state, &self.q[nqb..], &v[nvb..], &mut self.applied);
-            for (m, f) in self.tires.iter_mut().zip(&self.applied.tires) {
+            let applied = self.forces.at(row);
+            for (m, f) in self.tires.iter_mut().zip(&applied.tires) {
                 m.push(*f, *f <= 0.0);
             }
             let springs = self.model.springs();
+            let nqb = self.model.tree().basebody().nq();
             for (k, m) in self.joints.iter_mut().enumerate() {
-                let d = self.q[nqb + k];
+                let d = self.forces.q()[nqb + k];
                 let body = k + 1;
                 let past = springs
                     .iter()

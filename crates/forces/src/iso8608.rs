@@ -153,12 +153,28 @@ pub struct Iso8608 {
     pub coherence: Option<(f64, f64)>,
 }
 
-/// SplitMix64 (Steele, Lea and Flood 2014).
+/// SplitMix64 (Steele, Lea and Flood 2014): a small, fast generator whose
+/// stream depends only on its seed (the same numbers on every machine).
+/// The random roads' phases come from it, and so do a sweep's draws.
+///
+/// ```
+/// use vehsim_forces::SplitMix64;
+/// let mut rng = SplitMix64::new(7);
+/// let u = rng.uniform();
+/// assert!((0.0..1.0).contains(&u));
+/// assert_eq!(SplitMix64::new(7).uniform(), u);
+/// ```
 #[derive(Debug, Clone, Copy)]
-struct SplitMix64(u64);
+pub struct SplitMix64(u64);
 
 impl SplitMix64 {
-    fn next(&mut self) -> u64 {
+    /// The generator seeded with `seed`.
+    pub const fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -166,9 +182,14 @@ impl SplitMix64 {
         z ^ (z >> 31)
     }
 
+    /// Uniform on `[0, 1)`, 53 random bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
     /// Uniform on `[-1, 1)`.
     fn symmetric(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 
     /// `(cos φ, sin φ)` of a phase `φ` uniform on `[0, 2π)`.
@@ -324,7 +345,7 @@ impl Iso8608 {
         let n = self.harmonics;
         let (lo, hi) = self.band;
         let dn = (hi - lo) / n as f64;
-        let mut rng = SplitMix64(self.seed);
+        let mut rng = SplitMix64::new(self.seed);
         let left: Vec<(f64, f64)> = (0..n).map(|_| rng.phasor()).collect();
         let right: Option<Vec<(f64, f64)>> =
             self.track_width.map(|_| (0..n).map(|_| rng.phasor()).collect());

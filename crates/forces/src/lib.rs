@@ -39,7 +39,7 @@ mod tire;
 pub use damper::AsymmetricDamper;
 pub use gravity::Gravity;
 pub use ground::{Ground, Track};
-pub use iso8608::{Iso8608, N0, RoadClass, SPACING, fit_gd_n0};
+pub use iso8608::{Iso8608, N0, RoadClass, SPACING, SplitMix64, fit_gd_n0};
 pub use parameter::ParameterError;
 pub use road::{FlatRoad, HaversineBump, Interpolation, Road, RoadError, RoadProfile, RoadTable};
 pub use spring::BilinearSpring;

@@ -30,6 +30,15 @@ pub enum Error {
     /// A signal's metrics could not be formed (a window too short ...).
     #[error(transparent)]
     Signal(#[from] vehsim_signal::SignalError),
+    /// A sweep file is not a valid sweep, or its output folder cannot be
+    /// used.
+    #[error("{}: {source}", path.display())]
+    Sweep {
+        /// The sweep file.
+        path: PathBuf,
+        /// The first mistake.
+        source: Box<vehsim_sweep::SweepError>,
+    },
     /// Output could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

@@ -16,6 +16,7 @@
 //! | [`vehsim_signal`] | ISO 2631-1 weightings, comfort metrics, spectra (no mechanics) |
 //! | [`vehsim_analysis`] | linearization at equilibrium, modes, frequency response |
 //! | [`vehsim_driver`] | a model run by any formulation, its rows recorded or streamed |
+//! | [`vehsim_sweep`] | grids and Monte Carlo draws over a model's parameters, on every core, as tables |
 //!
 //! ```
 //! let model = vehsim::paper_vehicle();
@@ -33,12 +34,14 @@ pub mod output;
 pub mod plot;
 pub mod ride;
 pub mod road;
+pub mod sweep;
 
 pub use error::Error;
 pub use models::{
     PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
     paper_vehicle, trailing_arm_vehicle,
 };
+pub use sweep::{load_sweep, sweep_from_toml};
 pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_driver as driver;

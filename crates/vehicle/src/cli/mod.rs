@@ -14,6 +14,7 @@ mod response;
 mod ride;
 mod road;
 mod simulate;
+mod sweep;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -56,6 +57,9 @@ enum Command {
     /// crest factor, comfort), with the tires' dynamic load and lift-off
     /// and the suspension travel.
     Ride(ride::RideArgs),
+    /// Many runs: a grid or Monte Carlo draws over a model's parameters,
+    /// on every core, as one table (results.csv, results.parquet).
+    Sweep(sweep::SweepArgs),
     /// The ISO 2631-1 metrics of a recorded signal: a CSV with a `t`
     /// column and the acceleration.
     Comfort(comfort::ComfortArgs),
@@ -124,6 +128,7 @@ where
         Command::Road(args) => road::run(args, out),
         Command::Ride(args) => ride::run(args, out, err),
         Command::Comfort(args) => comfort::run(args, out),
+        Command::Sweep(args) => sweep::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
         Command::Model { action: ModelAction::Check { file } } => model::check(&file, out),
     };

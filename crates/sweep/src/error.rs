@@ -1,0 +1,56 @@
+//! What a sweep can fail with before or around its runs. A case whose run
+//! fails is no error of the sweep: its row records the message.
+
+use std::path::PathBuf;
+
+/// Why a sweep could not be set up, run or written. Each prints as one
+/// line naming what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The sweep file is not TOML of the expected shape.
+    #[error("sweep file: {0}")]
+    Syntax(String),
+    /// A field of the sweep file is wrong (a path, a range, a metric ...).
+    #[error("sweep file: {0}")]
+    Spec(String),
+    /// The base model is not a valid model.
+    #[error("base model: {0}")]
+    Model(#[source] vehsim_model::ModelError),
+    /// One case's model is not valid (checked before anything runs).
+    #[error("case {case} ({values}): {source}")]
+    Case {
+        /// The case's number.
+        case: u64,
+        /// Its parameters, `path = value, ...`.
+        values: String,
+        /// The model's first mistake.
+        source: Box<vehsim_model::ModelError>,
+    },
+    /// `--resume` in a folder that does not hold this sweep's unfinished run.
+    #[error("{}: {reason}", dir.display())]
+    Resume {
+        /// The output folder.
+        dir: PathBuf,
+        /// What is there instead.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+impl SweepError {
+    pub(crate) fn spec(message: impl Into<String>) -> Self {
+        Self::Spec(message.into())
+    }
+
+    pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.into();
+        move |source| Self::Io { path, source }
+    }
+}

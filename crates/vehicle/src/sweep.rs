@@ -1,0 +1,54 @@
+//! Sweeps (`vehsim sweep`): [`vehsim_sweep`] with the sweep file's base
+//! model resolved the way every command resolves a model (a file relative
+//! to the sweep file, or the embedded paper vehicle).
+
+use std::path::Path;
+
+use vehsim_model::Model;
+pub use vehsim_sweep::{
+    BaseModel, CONSTRAINT_VIOLATION, LIFT_OFF, Outcome, Row, Settings, Stat, Sweep, SweepError,
+    SweepFile, Table, UNFINISHED, metrics, path, spec, write_atomically,
+};
+
+use crate::{Error, PAPER_VEHICLE_TOML};
+
+/// Reads and checks a sweep file: its model, parameters and metrics, and
+/// every case's model.
+///
+/// # Errors
+/// [`Error::Read`] when a file cannot be read, [`Error::Model`] naming the
+/// base model file, [`Error::Sweep`] naming the sweep file and its first
+/// mistake.
+pub fn load_sweep(path: &Path) -> Result<Sweep, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| Error::Read { path: path.to_owned(), source })?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    sweep_from_toml(&text, dir).map_err(|e| match e {
+        Error::Sweep { source, .. } => Error::Sweep { path: path.to_owned(), source },
+        e => e,
+    })
+}
+
+/// A sweep from its file's text, its base model (if named) relative to
+/// `dir`.
+///
+/// # Errors
+/// As [`load_sweep`], the sweep file named `<sweep>`.
+pub fn sweep_from_toml(text: &str, dir: &Path) -> Result<Sweep, Error> {
+    let sweep_error = |source| Error::Sweep { path: "<sweep>".into(), source: Box::new(source) };
+    let file = SweepFile::from_toml(text).map_err(sweep_error)?;
+    let base = match &file.model {
+        None => BaseModel { text: PAPER_VEHICLE_TOML.to_owned(), dir: ".".into() },
+        Some(model) => {
+            let path = dir.join(model);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|source| Error::Read { path: path.clone(), source })?;
+            let model_dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+            // The model's own mistakes are named by its file.
+            Model::from_toml(&text, &model_dir)
+                .map_err(|source| Error::Model { path: path.clone(), source })?;
+            BaseModel { text, dir: model_dir }
+        }
+    };
+    Sweep::new(file, base).map_err(sweep_error)
+}
