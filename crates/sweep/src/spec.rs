@@ -324,6 +324,19 @@ impl Sweep {
     /// [`SweepError::Model`] for the base model, [`SweepError::Case`] for
     /// a case whose model is not valid.
     pub fn new(file: SweepFile, base: BaseModel) -> Result<Self, SweepError> {
+        let sweep = Self::trusted(file, base)?;
+        sweep.check_cases()?;
+        Ok(sweep)
+    }
+
+    /// As [`new`](Self::new) without building every case's model first:
+    /// for a sweep already checked elsewhere (the client of a Dask
+    /// cluster, whose workers each run a part). A case whose model is not
+    /// valid becomes a failed row.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), except [`SweepError::Case`].
+    pub fn trusted(file: SweepFile, base: BaseModel) -> Result<Self, SweepError> {
         let fingerprint = format!("{file:?}\n{}", base.text);
         // The base model: its own checks first, so its mistakes are named
         // as its own.
@@ -334,8 +347,7 @@ impl Sweep {
 
         let methods = methods(&file.methods)?;
         for (path, value) in &file.set {
-            let p = ParameterPath::parse(path, &root, takes_float)
-                .map_err(|e| SweepError::spec(format!("set: {e}")))?;
+            let p = model_path(path, &root).map_err(|e| SweepError::spec(format!("set: {e}")))?;
             if !value.is_finite() {
                 return Err(SweepError::spec(format!(
                     "set: '{path}' must be a finite number, got {value}"
@@ -408,7 +420,7 @@ impl Sweep {
         }
         let layout = crate::metrics::Layout::new(&model, &metrics, ride);
         let name = file.name.clone().unwrap_or_else(|| model.name().to_owned());
-        let sweep = Self {
+        Ok(Self {
             name,
             base: root,
             dir: base.dir,
@@ -423,9 +435,7 @@ impl Sweep {
             cases,
             fingerprint,
             layout,
-        };
-        sweep.check_cases()?;
-        Ok(sweep)
+        })
     }
 
     /// Builds every case's model once (on every core), the first invalid
@@ -559,6 +569,16 @@ fn takes_float(root: &Value) -> bool {
     root.clone().try_into::<ModelDescription>().is_ok()
 }
 
+/// A parameter path checked against a model file's TOML `root` (see
+/// [`ParameterPath`]), integer fields told from float ones by the model's
+/// own shape.
+///
+/// # Errors
+/// As [`ParameterPath::parse`].
+pub fn model_path(text: &str, root: &Value) -> Result<ParameterPath, String> {
+    ParameterPath::parse(text, root, takes_float)
+}
+
 fn is_random_road(root: &Value) -> bool {
     root.get("road").and_then(|r| r.get("kind")).and_then(Value::as_str) == Some("iso8608")
 }
@@ -590,7 +610,7 @@ fn finite(what: &str, x: Option<f64>) -> Result<f64, String> {
 }
 
 fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
-    let path = ParameterPath::parse(&p.path, root, takes_float)?;
+    let path = model_path(&p.path, root)?;
     let range = p.from.is_some() || p.to.is_some() || p.count.is_some() || p.scale.is_some();
     let draw = p.distribution.is_some()
         || [p.low, p.high, p.mean, p.std, p.median, p.sigma].iter().any(Option::is_some);

@@ -41,7 +41,7 @@ pub use models::{
     PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
     paper_vehicle, trailing_arm_vehicle,
 };
-pub use sweep::{load_sweep, sweep_from_toml};
+pub use sweep::{load_sweep, resolve_sweep, sweep_from_toml};
 pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_driver as driver;

@@ -35,7 +35,21 @@ pub fn load_sweep(path: &Path) -> Result<Sweep, Error> {
 /// # Errors
 /// As [`load_sweep`], the sweep file named `<sweep>`.
 pub fn sweep_from_toml(text: &str, dir: &Path) -> Result<Sweep, Error> {
-    let sweep_error = |source| Error::Sweep { path: "<sweep>".into(), source: Box::new(source) };
+    let (file, base) = resolve_sweep(text, dir)?;
+    Sweep::new(file, base).map_err(sweep_error)
+}
+
+fn sweep_error(source: SweepError) -> Error {
+    Error::Sweep { path: "<sweep>".into(), source: Box::new(source) }
+}
+
+/// A sweep file's text parsed, and its base model read (a file relative to
+/// `dir`, or the paper vehicle) and checked: what [`Sweep::new`] and
+/// [`Sweep::trusted`] take.
+///
+/// # Errors
+/// As [`load_sweep`].
+pub fn resolve_sweep(text: &str, dir: &Path) -> Result<(SweepFile, BaseModel), Error> {
     let file = SweepFile::from_toml(text).map_err(sweep_error)?;
     let base = match &file.model {
         None => BaseModel { text: PAPER_VEHICLE_TOML.to_owned(), dir: ".".into() },
@@ -50,5 +64,5 @@ pub fn sweep_from_toml(text: &str, dir: &Path) -> Result<Sweep, Error> {
             BaseModel { text, dir: model_dir }
         }
     };
-    Sweep::new(file, base).map_err(sweep_error)
+    Ok((file, base))
 }

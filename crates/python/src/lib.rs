@@ -1,0 +1,341 @@
+//! The Python binding of vehsim: the module `vehsim._vehsim` behind the
+//! `vehsim` Python package. No logic of its own: models, runs, the paper's
+//! comparison and sweeps are the Rust API's ([`vehsim`], [`vehsim_sweep`]),
+//! here with Python types, numpy arrays and the GIL released while Rust
+//! runs. Every error is a `vehsim.VehsimError` carrying vehsim's one-line
+//! message.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use toml::Value;
+use vehsim::model::{EquilibriumOptions, Model};
+use vehsim::{Method, RunOptions};
+use vehsim_sweep::{Settings, Sweep, Table, model_path};
+
+create_exception!(
+    _vehsim,
+    VehsimError,
+    PyException,
+    "A vehsim error: a bad model or sweep file, a run that is refused or fails, output that cannot be written. The message is vehsim's."
+);
+
+fn error(e: impl ToString) -> PyErr {
+    VehsimError::new_err(e.to_string())
+}
+
+/// A validated vehicle model, its parameters readable and settable by
+/// their path in the model file.
+#[pyclass(name = "Model", module = "vehsim._vehsim")]
+struct PyModel {
+    root: Value,
+    dir: PathBuf,
+    model: Arc<Model>,
+}
+
+impl PyModel {
+    fn new(text: &str, dir: PathBuf, name: &str) -> PyResult<Self> {
+        let model = Model::from_toml(text, &dir).map_err(|e| error(format!("{name}: {e}")))?;
+        let root: Value = toml::from_str(text).map_err(|e| error(format!("{name}: {e}")))?;
+        Ok(Self { root, dir, model: Arc::new(model) })
+    }
+
+    fn options(&self, dt: Option<f64>, t_end: Option<f64>, force: bool) -> RunOptions {
+        let mut options = RunOptions::from_model(&self.model);
+        if let Some(dt) = dt {
+            options.step = dt;
+        }
+        if let Some(t_end) = t_end {
+            options.end_time = t_end;
+        }
+        options.force = force;
+        options
+    }
+}
+
+fn method(name: &str) -> PyResult<Method> {
+    name.parse().map_err(error)
+}
+
+#[pymethods]
+impl PyModel {
+    /// The model in a model file (road tables relative to its folder).
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| error(format!("cannot read {}: {e}", path.display())))?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::new(&text, dir, &path.display().to_string())
+    }
+
+    /// The model in a model file's text (road tables relative to `dir`).
+    #[staticmethod]
+    #[pyo3(signature = (text, dir = None))]
+    fn from_toml(text: &str, dir: Option<PathBuf>) -> PyResult<Self> {
+        Self::new(text, dir.unwrap_or_else(|| PathBuf::from(".")), "<model>")
+    }
+
+    /// The paper's vehicle, the default model.
+    #[staticmethod]
+    fn paper_vehicle() -> PyResult<Self> {
+        Self::new(vehsim::PAPER_VEHICLE_TOML, PathBuf::from("."), "paper-vehicle")
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// The generalized coordinates' names.
+    #[getter]
+    fn coordinates(&self) -> Vec<String> {
+        self.model.coordinates().to_vec()
+    }
+
+    /// The number of degrees of freedom.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// The number at `path` in the model file (`springs.front_spring.stiffness`).
+    fn get(&self, path: &str) -> PyResult<f64> {
+        let p = model_path(path, &self.root).map_err(error)?;
+        p.get(&self.root).map_err(error)
+    }
+
+    /// Sets the number at `path`; the model is checked again, and left as
+    /// it was when the new value is not valid.
+    fn set(&mut self, path: &str, value: f64) -> PyResult<()> {
+        let p = model_path(path, &self.root).map_err(error)?;
+        let mut root = self.root.clone();
+        p.set(&mut root, value).map_err(error)?;
+        let description: vehsim::model::ModelDescription =
+            root.clone().try_into().map_err(|e: toml::de::Error| error(e.message()))?;
+        let model = Model::new(description, &self.dir)
+            .map_err(|e| error(format!("{path} = {value}: {e}")))?;
+        self.root = root;
+        self.model = Arc::new(model);
+        Ok(())
+    }
+
+    /// The model file's text, with any values set.
+    fn to_toml(&self) -> PyResult<String> {
+        toml::to_string(&self.root).map_err(error)
+    }
+
+    /// The static equilibrium the runs start from.
+    fn equilibrium<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let model = Arc::clone(&self.model);
+        let eq = py
+            .detach(|| {
+                model.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())
+            })
+            .map_err(error)?;
+        let d = PyDict::new(py);
+        d.set_item("coordinates", self.model.coordinates().to_vec())?;
+        d.set_item("q", eq.q.into_pyarray(py))?;
+        d.set_item("tire_forces", eq.tire_forces.into_pyarray(py))?;
+        d.set_item("residual", eq.residual)?;
+        d.set_item("iterations", eq.iterations)?;
+        Ok(d)
+    }
+
+    /// A run by `method`: the column names and the rows as a 2-D array.
+    #[pyo3(signature = (method = "recursive", dt = None, t_end = None, force = false))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        method: &str,
+        dt: Option<f64>,
+        t_end: Option<f64>,
+        force: bool,
+    ) -> PyResult<(Vec<String>, Bound<'py, numpy::PyArray2<f64>>)> {
+        let method = self::method(method)?;
+        let options = self.options(dt, t_end, force);
+        let model = Arc::clone(&self.model);
+        let run = py.detach(|| vehsim::simulate(&model, method, &options)).map_err(error)?;
+        let (rows, width) = (run.len(), run.columns().len());
+        let data: Vec<f64> = run.rows().flatten().copied().collect();
+        let array = Array2::from_shape_vec((rows, width), data).map_err(error)?;
+        Ok((run.columns().to_vec(), array.into_pyarray(py)))
+    }
+
+    /// The paper's comparison on this model: every method timed (median of
+    /// `repeat` runs) and checked against the recursive formula.
+    #[pyo3(signature = (repeat = 3, dt = None, t_end = None))]
+    fn compare<'py>(
+        &self,
+        py: Python<'py>,
+        repeat: usize,
+        dt: Option<f64>,
+        t_end: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let options = self.options(dt, t_end, false);
+        let model = Arc::clone(&self.model);
+        let c = py
+            .detach(|| vehsim::compare::compare(&model, &options, repeat, |_, _, _| {}))
+            .map_err(error)?;
+        let columns = vehsim::compare::Deviation::columns(self.model.space());
+        let runs = PyList::empty(py);
+        for r in &c.runs {
+            let d = PyDict::new(py);
+            d.set_item("method", r.method.name())?;
+            d.set_item("median_ms", r.median_ms())?;
+            d.set_item("min_ms", r.min_ms())?;
+            d.set_item("max_ms", r.max_ms())?;
+            let deviation = PyDict::new(py);
+            let tolerance = PyDict::new(py);
+            for (k, column) in columns.iter().enumerate() {
+                deviation.set_item(*column, r.deviation.values[k])?;
+                tolerance.set_item(*column, r.tolerance.values[k])?;
+            }
+            d.set_item("deviation", deviation)?;
+            d.set_item("tolerance", tolerance)?;
+            d.set_item("ratio", r.median_ms() / c.reference().median_ms())?;
+            runs.append(d)?;
+        }
+        let out = PyDict::new(py);
+        out.set_item("model", &c.model)?;
+        out.set_item("runs", runs)?;
+        let skipped: Vec<(String, String)> =
+            c.skipped.iter().map(|(m, why)| (m.name().to_owned(), why.clone())).collect();
+        out.set_item("skipped", skipped)?;
+        out.set_item("agree", c.check().is_ok())?;
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Model('{}', {} dof)", self.model.name(), self.model.dof())
+    }
+}
+
+/// A checked sweep (its file's text and the folder its paths are relative
+/// to).
+#[pyclass(name = "Sweep", module = "vehsim._vehsim", frozen)]
+struct PySweep {
+    sweep: Sweep,
+}
+
+/// A table as a dict of columns: `case` (int64), `method`, the parameters
+/// and metrics (float64, NaN where empty), `status`, `error` (None where
+/// the run did not fail).
+fn columns<'py>(py: Python<'py>, table: &Table) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let case: Vec<i64> = table.rows.iter().map(|r| r.case as i64).collect();
+    d.set_item("case", case.into_pyarray(py))?;
+    let method: Vec<&str> = table.rows.iter().map(|r| r.method.name()).collect();
+    d.set_item("method", method)?;
+    for (k, name) in table.names.iter().enumerate() {
+        let column: Vec<f64> = table.rows.iter().map(|r| r.values[k]).collect();
+        d.set_item(name, PyArray1::from_vec(py, column))?;
+    }
+    let status: Vec<&str> = table.rows.iter().map(|r| r.status()).collect();
+    d.set_item("status", status)?;
+    let errors: Vec<Option<&str>> = table.rows.iter().map(|r| r.error.as_deref()).collect();
+    d.set_item("error", errors)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PySweep {
+    /// The sweep in a sweep file's `text`, its model path relative to
+    /// `dir`. With `check`, every case's model is built first (a bad value
+    /// is an error here); without, a bad case becomes a failed row (for
+    /// workers running parts of a sweep checked elsewhere).
+    #[new]
+    #[pyo3(signature = (text, dir = None, check = true))]
+    fn new(py: Python<'_>, text: &str, dir: Option<PathBuf>, check: bool) -> PyResult<Self> {
+        let dir = dir.unwrap_or_else(|| PathBuf::from("."));
+        let sweep = py
+            .detach(|| {
+                let (file, base) = vehsim::resolve_sweep(text, &dir)?;
+                let sweep = if check { Sweep::new(file, base) } else { Sweep::trusted(file, base) };
+                sweep.map_err(|source| vehsim::Error::Sweep {
+                    path: "sweep".into(),
+                    source: Box::new(source),
+                })
+            })
+            .map_err(error)?;
+        Ok(Self { sweep })
+    }
+
+    /// The sweep's name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.sweep.name()
+    }
+
+    /// The number of cases.
+    #[getter]
+    fn cases(&self) -> usize {
+        self.sweep.cases()
+    }
+
+    /// The methods each case runs with.
+    #[getter]
+    fn methods(&self) -> Vec<&'static str> {
+        self.sweep.methods().iter().map(|m| m.name()).collect()
+    }
+
+    /// Every column's name, in order.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.sweep.table(Vec::new()).header().iter().map(|s| (*s).to_owned()).collect()
+    }
+
+    /// Runs every case (on `jobs` threads, every core by default), writing
+    /// the table to `out` when given (and finishing an unfinished sweep
+    /// there with `resume`); returns the table's columns.
+    #[pyo3(signature = (jobs = None, out = None, resume = false))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        jobs: Option<usize>,
+        out: Option<PathBuf>,
+        resume: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let settings = Settings { jobs, out: out.as_deref(), resume, progress: None };
+        let outcome = py.detach(|| self.sweep.run(&settings)).map_err(error)?;
+        columns(py, &outcome.table)
+    }
+
+    /// Runs the cases numbered `cases` (on every core) and returns their
+    /// rows' columns: a part of the sweep, for a worker of a cluster.
+    fn run_cases<'py>(&self, py: Python<'py>, cases: Vec<u64>) -> PyResult<Bound<'py, PyDict>> {
+        if let Some(bad) = cases.iter().find(|c| **c as usize >= self.sweep.cases()) {
+            return Err(error(format!(
+                "case {bad} is beyond the sweep's {} cases",
+                self.sweep.cases()
+            )));
+        }
+        let rows = py.detach(|| self.sweep.run_cases(&cases));
+        columns(py, &self.sweep.table(rows))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Sweep('{}', {} cases x {} methods)",
+            self.sweep.name(),
+            self.sweep.cases(),
+            self.sweep.methods().len()
+        )
+    }
+}
+
+/// The module `vehsim._vehsim`.
+#[pymodule]
+fn _vehsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyModel>()?;
+    m.add_class::<PySweep>()?;
+    m.add("VehsimError", m.py().get_type::<VehsimError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
