@@ -325,3 +325,45 @@ fn the_shipped_sweeps_run() {
     assert!(masses.windows(2).all(|w| w[0] != w[1]), "{masses:?}");
     assert!(masses.iter().all(|m| (1427.25 - 300.0..1427.25 + 300.0).contains(m)), "{masses:?}");
 }
+
+#[test]
+fn a_ride_sweep_of_a_spatial_car_has_the_ride_columns() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = TempDir::new("cli-sweep-ride");
+    let model = root.join("models/full-car-class-c.toml");
+    dir.write(
+        "ride.toml",
+        &format!(
+            "model = {:?}\nmethods = [\"recursive\", \"superelement\"]\n\
+             set = {{ \"run.end_time\" = 3.2 }}\n\
+             [[parameter]]\npath = \"run.speed\"\nvalues = [10.0, 20.0]\n",
+            model.display().to_string()
+        ),
+    );
+    let out = run_vehsim(&["sweep", "ride.toml"], dir.path(), b"");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("all runs ok"), "{}", stdout(&out));
+    let (header, rows) = read_csv(&dir.path().join("ride-results/results.csv"));
+    for name in [
+        "z_B.max",
+        "ride.z.a_w",
+        "ride.yaw.vdv",
+        "ride.total",
+        "ride.tire_fl.dlc",
+        "ride.tire_rr.lift_off_fraction",
+    ] {
+        assert!(header.iter().any(|h| h == name), "{name} in {header:?}");
+    }
+    let travel: Vec<&String> = header.iter().filter(|h| h.ends_with(".travel_rms")).collect();
+    assert_eq!(travel.len(), 4, "{travel:?}");
+    assert_eq!(rows.len(), 4);
+    // The two formulations agree on the ride.
+    let a_w: Vec<f64> =
+        rows.iter().map(|r| field(&header, r, "ride.z.a_w").parse().unwrap()).collect();
+    assert!(a_w.iter().all(|a| *a > 0.0), "{a_w:?}");
+    assert!(
+        (a_w[0] - a_w[1]).abs() < 1e-9 * a_w[0] && (a_w[2] - a_w[3]).abs() < 1e-9 * a_w[2],
+        "{a_w:?}"
+    );
+    assert!(a_w[2] > a_w[0], "faster is rougher: {a_w:?}");
+}

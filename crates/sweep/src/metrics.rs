@@ -42,8 +42,8 @@ impl Layout {
                 names.push(format!("ride.{}.dlc", tire.name));
                 names.push(format!("ride.{}.lift_off_fraction", tire.name));
             }
-            let nvb = model.tree().basebody().nv();
-            for joint in &model.coordinates()[nvb..] {
+            // The joint variables follow the basebody's coordinates.
+            for joint in &model.coordinates()[model.tree().basebody().nq()..] {
                 names.push(format!("ride.{joint}.travel_rms"));
             }
         }
@@ -169,7 +169,7 @@ impl<'a> CaseSink<'a> {
                 values.push(joint.travel_rms);
             }
         }
-        debug_assert_eq!(values.len(), self.layout.names.len());
+        assert_eq!(values.len(), self.layout.names.len(), "a value per metric column");
         Ok(values)
     }
 }

@@ -1,7 +1,7 @@
 //! `vehsim compare`: the paper's study on this machine — Table 1 and
 //! Figs. 9-12.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -65,18 +65,10 @@ pub(super) fn run(
         ));
     }
 
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new((Method::ALL.len() as u64) * (args.repeat + 1));
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} {msg:<20} [{bar:30}] {pos}/{len} runs",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = super::progress_bar(
+        (Method::ALL.len() as u64) * (args.repeat + 1),
+        "{spinner} {msg:<20} [{bar:30}] {pos}/{len} runs",
+    );
     let comparison = compare(&model, &options, args.repeat as usize, |method, done, _| {
         bar.set_message(method.name());
         bar.set_position(done as u64);

@@ -173,6 +173,21 @@ fn one_line_usage_error(text: &str) -> String {
     format!("{message}{tips}; see 'vehsim --help'")
 }
 
+/// A progress bar of `len` steps drawn with `template` on standard error
+/// when it is a terminal; hidden otherwise (piped, in CI).
+fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
 /// A command's failure.
 #[derive(Debug, thiserror::Error)]
 enum CliError {

@@ -1,7 +1,7 @@
 //! `vehsim ride`: a run on the model's road, weighed by ISO 2631-1, with
 //! the tires' dynamic loads and the suspension travel.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -75,18 +75,10 @@ pub(super) fn run(
         settle: duration("--settle", args.settle)?,
         spectra: args.plot.is_some(),
     };
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(options.steps() as u64 + 1);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} ride [{bar:30}] {percent:>3}% of {len} steps, {eta} left",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = super::progress_bar(
+        options.steps() as u64 + 1,
+        "{spinner} ride [{bar:30}] {percent:>3}% of {len} steps, {eta} left",
+    );
     let progress = |done: usize, _total: usize| bar.set_position(done as u64);
     let report = ride(&model, args.method.into(), &options, ride_options, &progress);
     bar.finish_and_clear();

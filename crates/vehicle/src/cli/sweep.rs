@@ -1,7 +1,7 @@
 //! `vehsim sweep`: many runs of a model over a grid or Monte Carlo draws of
 //! its parameters, on every core, written as one table.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -40,18 +40,10 @@ pub(super) fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> 
         PathBuf::from(format!("{stem}-results"))
     });
     let runs = sweep.cases() * sweep.methods().len();
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(sweep.cases() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} sweep [{bar:30}] {pos}/{len} cases, {per_sec}, {eta} left",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = super::progress_bar(
+        sweep.cases() as u64,
+        "{spinner} sweep [{bar:30}] {pos}/{len} cases, {per_sec}, {eta} left",
+    );
     let progress = |done: usize, _total: usize| bar.set_position(done as u64);
     let started = Instant::now();
     let settings = Settings {
