@@ -367,3 +367,42 @@ fn a_ride_sweep_of_a_spatial_car_has_the_ride_columns() {
     );
     assert!(a_w[2] > a_w[0], "faster is rougher: {a_w:?}");
 }
+
+/// On a terminal the progress bar is drawn from the worker threads; the
+/// sweep must still finish (a lock on standard error held by the main
+/// thread once blocked them). Run under `script` for a pseudo-terminal,
+/// where the machine has it.
+#[test]
+fn a_sweep_on_a_terminal_draws_its_bar_and_finishes() {
+    let Ok(status) = Command::new("script").arg("--version").output() else { return };
+    if !status.status.success() {
+        return;
+    }
+    let dir = TempDir::new("cli-sweep-tty");
+    dir.write("tty.toml", &LONG.replace("count = 40", "count = 6"));
+    let command = format!("{} sweep tty.toml --out out", vehsim_binary().display());
+    let mut child = Command::new("script")
+        .args(["-qec", &command, "typescript"])
+        .current_dir(dir.path())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(120) {
+            child.kill().unwrap();
+            panic!("the sweep on a terminal did not finish");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success());
+    let screen = String::from_utf8_lossy(&std::fs::read(dir.path().join("typescript")).unwrap())
+        .into_owned();
+    assert!(screen.contains("/12 cases, "), "{screen}");
+    assert!(screen.contains("wrote out/results.csv"), "{screen}");
+}

@@ -95,8 +95,10 @@ error. Errors are one line on standard error.
 /// Runs `vehsim` with the process's arguments and streams.
 pub fn main() -> ExitCode {
     let stdout = std::io::stdout();
-    let stderr = std::io::stderr();
-    ExitCode::from(run(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock()))
+    // Standard error stays unlocked between writes: progress bars drawn
+    // from worker threads (`vehsim sweep`) write to it too, and a lock
+    // held here for the whole run would block them forever.
+    ExitCode::from(run(std::env::args_os(), &mut stdout.lock(), &mut std::io::stderr()))
 }
 
 /// Runs `vehsim` with `args` (the program name first), writing results to
@@ -181,10 +183,13 @@ fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(template)
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let style = indicatif::ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        // `{rate}`: steps per second as a whole number.
+        .with_key("rate", |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{:.0}/s", state.per_sec());
+        });
+    bar.set_style(style);
     bar
 }
 

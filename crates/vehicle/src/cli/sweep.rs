@@ -42,7 +42,7 @@ pub(super) fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> 
     let runs = sweep.cases() * sweep.methods().len();
     let bar = super::progress_bar(
         sweep.cases() as u64,
-        "{spinner} sweep [{bar:30}] {pos}/{len} cases, {per_sec}, {eta} left",
+        "{spinner} sweep [{bar:30}] {pos}/{len} cases, {rate}, {eta} left",
     );
     let progress = |done: usize, _total: usize| bar.set_position(done as u64);
     let started = Instant::now();
