@@ -9,8 +9,9 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 use vehsim_forces::RoadProfile;
+use vehsim_kinematics::planar::{PlanarBody, PlanarTree};
 use vehsim_kinematics::{KinematicState, euler};
-use vehsim_model::{AppliedForces, EquilibriumOptions, Model, Space};
+use vehsim_model::{AppliedForces, EquilibriumOptions, Model, PlanarBodies, Space};
 use vehsim_signal::{
     Metrics, MetricsAccumulator, SignalError, Spectrum, StreamingWelch, Weighting, WeightingFilter,
 };
@@ -195,22 +196,38 @@ impl Moments {
 /// The applied forces at a row's state: the tire loads, the springs' and
 /// dampers' forces of the row's positions and velocities. A row is `t`,
 /// the position columns, the velocities, ... in the model's order (see
-/// [`Ride`]).
+/// [`Ride`]). A planar model's bodies are placed by the planar recursions
+/// (the recursive formula's), a spatial one's by the 3-D ones.
 pub struct RowForces<'a> {
     model: &'a Model,
     blocks: (usize, usize),
-    state: KinematicState,
+    bodies: Bodies,
     applied: AppliedForces,
     q: Vec<f64>,
+}
+
+/// The kinematic state [`RowForces`] keeps.
+enum Bodies {
+    Planar { tree: PlanarTree, state: Vec<PlanarBody>, reference: Vec<Matrix3<f64>> },
+    Spatial(KinematicState),
 }
 
 impl<'a> RowForces<'a> {
     /// Workspace for `model`'s rows.
     pub fn new(model: &'a Model) -> Self {
+        let tree = model.tree();
+        let bodies = match PlanarTree::new(tree) {
+            Some(planar) => Bodies::Planar {
+                state: vec![PlanarBody::default(); planar.len()],
+                tree: planar,
+                reference: tree.reference_frames().iter().map(|f| f.rotation).collect(),
+            },
+            None => Bodies::Spatial(tree.new_state()),
+        };
         Self {
             model,
             blocks: (model.names().position_columns().len(), model.dof()),
-            state: model.tree().new_state(),
+            bodies,
             applied: model.new_applied_forces(),
             q: vec![0.0; model.nq()],
         }
@@ -225,9 +242,19 @@ impl<'a> RowForces<'a> {
         self.model.names().read_positions(&row[1..1 + np], &mut self.q);
         let v = &row[1 + np..1 + np + nv];
         let tree = self.model.tree();
-        tree.update(&mut self.state, &self.q, v);
         let (nqb, nvb) = (tree.basebody().nq(), tree.basebody().nv());
-        self.model.applied_forces(&self.state, &self.q[nqb..], &v[nvb..], &mut self.applied);
+        let (q, qj, vj) = (&self.q, &self.q[nqb..], &v[nvb..]);
+        match &mut self.bodies {
+            Bodies::Planar { tree, state, reference } => {
+                tree.update(state, q, v);
+                let motions = PlanarBodies { state, reference };
+                self.model.applied_forces(&motions, qj, vj, &mut self.applied);
+            }
+            Bodies::Spatial(state) => {
+                tree.update(state, q, v);
+                self.model.applied_forces(state, qj, vj, &mut self.applied);
+            }
+        }
         &self.applied
     }
 
