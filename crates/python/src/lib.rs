@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyList};
 use toml::Value;
 use vehsim::model::{EquilibriumOptions, Model};
 use vehsim::{Method, RunOptions};
-use vehsim_sweep::{Settings, Sweep, Table, model_path};
+use vehsim_sweep::{Settings, Sweep, Table, build_model, model_path};
 
 create_exception!(
     _vehsim,
@@ -117,9 +117,7 @@ impl PyModel {
         let p = model_path(path, &self.root).map_err(error)?;
         let mut root = self.root.clone();
         p.set(&mut root, value).map_err(error)?;
-        let description: vehsim::model::ModelDescription =
-            root.clone().try_into().map_err(|e: toml::de::Error| error(e.message()))?;
-        let model = Model::new(description, &self.dir)
+        let model = build_model(root.clone(), &self.dir)
             .map_err(|e| error(format!("{path} = {value}: {e}")))?;
         self.root = root;
         self.model = Arc::new(model);
@@ -254,16 +252,10 @@ impl PySweep {
     #[pyo3(signature = (text, dir = None, check = true))]
     fn new(py: Python<'_>, text: &str, dir: Option<PathBuf>, check: bool) -> PyResult<Self> {
         let dir = dir.unwrap_or_else(|| PathBuf::from("."));
-        let sweep = py
-            .detach(|| {
-                let (file, base) = vehsim::resolve_sweep(text, &dir)?;
-                let sweep = if check { Sweep::new(file, base) } else { Sweep::trusted(file, base) };
-                sweep.map_err(|source| vehsim::Error::Sweep {
-                    path: "sweep".into(),
-                    source: Box::new(source),
-                })
-            })
-            .map_err(error)?;
+        let sweep = py.detach(|| {
+            let (file, base) = vehsim::resolve_sweep(text, &dir).map_err(error)?;
+            if check { Sweep::new(file, base) } else { Sweep::trusted(file, base) }.map_err(error)
+        })?;
         Ok(Self { sweep })
     }
 

@@ -13,6 +13,10 @@ pub enum SweepError {
     /// A field of the sweep file is wrong (a path, a range, a metric ...).
     #[error("sweep file: {0}")]
     Spec(String),
+    /// The settings of a run are not usable (no threads, a resume with no
+    /// output folder).
+    #[error("{0}")]
+    Settings(String),
     /// The base model is not a valid model.
     #[error("base model: {0}")]
     Model(#[source] vehsim_model::ModelError),

@@ -39,6 +39,7 @@ pub use metrics::{CONSTRAINT_VIOLATION, LIFT_OFF, Layout};
 pub use path::ParameterPath;
 pub use run::{Outcome, Settings, UNFINISHED};
 pub use spec::{
-    BaseModel, Distribution, Metric, Parameter, Stat, Sweep, SweepFile, Values, model_path,
+    BaseModel, Distribution, Metric, Parameter, Stat, Sweep, SweepFile, Values, build_model,
+    model_path,
 };
 pub use table::{Row, Table, write_atomically};

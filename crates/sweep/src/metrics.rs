@@ -54,6 +54,16 @@ impl Layout {
     pub fn names(&self) -> &[String] {
         &self.names
     }
+
+    /// The statistics of the runs' columns, in the table's order.
+    pub fn metrics(&self) -> &[Metric] {
+        &self.metrics
+    }
+
+    /// Whether the ride metrics are taken.
+    pub fn ride(&self) -> bool {
+        self.ride
+    }
 }
 
 /// Running statistics of one column.

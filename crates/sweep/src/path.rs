@@ -98,18 +98,24 @@ impl ParameterPath {
     /// When `root` does not have the path, or `value` is not a whole number
     /// and the field holds integers.
     pub fn set(&self, root: &mut Value, value: f64) -> Result<(), String> {
+        self.check(value)?;
         let mut node = root;
         for key in &self.keys {
             node = child_mut(node, key).map_err(|e| format!("'{}': {e}", self.text))?;
         }
-        *node = if self.integer {
-            if value.fract() != 0.0 || !value.is_finite() || value.abs() > 9.0e15 {
-                return Err(format!("'{}' takes a whole number, got {value}", self.text));
-            }
-            Value::Integer(value as i64)
-        } else {
-            Value::Float(value)
-        };
+        *node = if self.integer { Value::Integer(value as i64) } else { Value::Float(value) };
+        Ok(())
+    }
+
+    /// Whether the field takes `value`: any number, or a whole one where
+    /// the field takes only integers.
+    ///
+    /// # Errors
+    /// A one-line message naming the path.
+    pub fn check(&self, value: f64) -> Result<(), String> {
+        if self.integer && (value.fract() != 0.0 || !value.is_finite() || value.abs() > 9.0e15) {
+            return Err(format!("'{}' takes a whole number, got {value}", self.text));
+        }
         Ok(())
     }
 }

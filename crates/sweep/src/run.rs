@@ -111,7 +111,7 @@ impl Sweep {
     fn run_method(&self, model: &Arc<Model>, method: Method) -> Result<Vec<f64>, String> {
         let run = || -> Result<Vec<f64>, String> {
             let options = RunOptions::from_model(model);
-            if self.ride {
+            if self.ride() {
                 let (eq, _) = initial_state(model).map_err(|e| e.to_string())?;
                 check_road(model, &eq.q, options.end_time).map_err(|e| e.to_string())?;
             }
@@ -144,7 +144,7 @@ impl Sweep {
     /// runs are no error: their rows say why.
     pub fn run(&self, settings: &Settings) -> Result<Outcome, SweepError> {
         if settings.jobs == Some(0) {
-            return Err(SweepError::spec("jobs must be at least 1"));
+            return Err(SweepError::Settings("jobs must be at least 1".to_owned()));
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(settings.jobs.unwrap_or(0))
@@ -165,7 +165,7 @@ impl Sweep {
                 self.begin(dir, unfinished)?;
             }
         } else if settings.resume {
-            return Err(SweepError::spec("resume needs an output folder"));
+            return Err(SweepError::Settings("resume needs an output folder".to_owned()));
         }
         let resumed: usize =
             finished.iter().flatten().map(|rows| rows.len() / self.methods.len()).sum();

@@ -306,8 +306,6 @@ pub struct Sweep {
     pub(crate) parameters: Vec<Parameter>,
     pub(crate) draws: usize,
     pub(crate) seed: u64,
-    pub(crate) metrics: Vec<Metric>,
-    pub(crate) ride: bool,
     pub(crate) chunk: usize,
     pub(crate) grid: Vec<usize>,
     pub(crate) cases: usize,
@@ -428,8 +426,6 @@ impl Sweep {
             parameters,
             draws,
             seed,
-            metrics,
-            ride,
             chunk,
             grid,
             cases,
@@ -474,12 +470,12 @@ impl Sweep {
 
     /// The metrics over columns.
     pub fn metrics(&self) -> &[Metric] {
-        &self.metrics
+        self.layout.metrics()
     }
 
     /// Whether each row has the ride metrics.
     pub fn ride(&self) -> bool {
-        self.ride
+        self.layout.ride()
     }
 
     /// Cases per chunk written to disk.
@@ -546,10 +542,7 @@ impl Sweep {
                 value: v.to_string(),
             })?;
         }
-        let description: ModelDescription = root.try_into().map_err(|e: toml::de::Error| {
-            ModelError::Syntax { line: 0, column: 0, message: e.message().trim_end().to_owned() }
-        })?;
-        Model::new(description, &self.dir)
+        build_model(root, &self.dir)
     }
 
     /// A text that changes whenever the sweep or its model does (a
@@ -562,6 +555,19 @@ impl Sweep {
     pub fn dir(&self) -> &Path {
         &self.dir
     }
+}
+
+/// The model of a model file's TOML `root` (as edited by parameter paths),
+/// road tables read relative to `dir`.
+///
+/// # Errors
+/// The model's first mistake ([`ModelError::Syntax`] without a line when
+/// the TOML no longer has the model's shape).
+pub fn build_model(root: Value, dir: &Path) -> Result<Model, ModelError> {
+    let description: ModelDescription = root.try_into().map_err(|e: toml::de::Error| {
+        ModelError::Syntax { line: 0, column: 0, message: e.message().trim_end().to_owned() }
+    })?;
+    Model::new(description, dir)
 }
 
 /// Whether a model file's TOML still has the model's shape.
@@ -700,10 +706,7 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
         }
     };
     if let Values::Grid(v) = &values {
-        for x in v {
-            let mut probe = root.clone();
-            path.set(&mut probe, *x)?;
-        }
+        v.iter().try_for_each(|x| path.check(*x))?;
     }
     let name = p.name.clone().unwrap_or_else(|| p.path.clone());
     if name.is_empty() || reserved(&name) {

@@ -137,8 +137,7 @@ impl Table {
     }
 
     /// Reads rows written by [`write_csv`](Self::write_csv) (the resumed
-    /// chunks of a sweep): `methods` names the methods a row may have,
-    /// `width` the numeric columns.
+    /// chunks of a sweep) under the `header` they must have.
     ///
     /// # Errors
     /// A message naming the line that does not fit.
