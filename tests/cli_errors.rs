@@ -438,8 +438,9 @@ fn an_equilibrium_that_is_not_found_is_reported() {
         let out = run_vehsim(&[command, "--model", "floating.toml"], dir.path(), b"");
         fails(&out, 1, "static equilibrium not found: ");
     }
-    // A chassis too heavy for its tires to lift.
-    let heavy = edited("mass = 1427.25", "mass = 1e30");
+    // A chassis too heavy for its tires to lift (within the largest mass
+    // a model may have, 1e9 kg).
+    let heavy = edited("mass = 1427.25", "mass = 1e8");
     dir.write("heavy.toml", &heavy);
     let out = run_vehsim(&["equilibrium", "--model", "heavy.toml"], dir.path(), b"");
     fails(&out, 1, "static equilibrium not found: ");

@@ -375,14 +375,27 @@ impl Iso8608 {
 
     /// Each track's profile as a road table (cubic spline through the
     /// profile sampled every [`SPACING`]).
-    pub fn tracks(&self) -> Vec<RoadTable> {
+    ///
+    /// # Errors
+    /// When the parameters, each in its range, still make a profile that
+    /// is not finite (a track width or coherence so large that the
+    /// coherence overflows, a `Gd(n0)` so large that the heights do).
+    pub fn tracks(&self) -> Result<Vec<RoadTable>, ParameterError> {
         self.sample(SPACING)
             .iter()
             .map(|z| {
+                if let Some(h) = z.iter().find(|h| !h.is_finite()) {
+                    return Err(ParameterError {
+                        field: "the profile",
+                        expected: "finite: gd_n0, band, track_width and coherence this large \
+                                   overflow the synthesis",
+                        value: *h,
+                    });
+                }
                 let points: Vec<[f64; 2]> =
                     z.iter().enumerate().map(|(k, h)| [k as f64 * SPACING, *h]).collect();
-                RoadTable::new(&points, Interpolation::Cubic)
-                    .expect("a synthesized profile has increasing, finite points")
+                Ok(RoadTable::new(&points, Interpolation::Cubic)
+                    .expect("a synthesized profile has increasing, finite points"))
             })
             .collect()
     }

@@ -2,7 +2,7 @@
 
 /// A force-law parameter outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} must be {expected}, got {value}")]
+#[error("{field} must be {expected}, got {}", vehsim_text::Number(*.value))]
 pub struct ParameterError {
     /// The parameter's field name, as in a model file.
     pub field: &'static str,

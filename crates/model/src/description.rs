@@ -75,6 +75,29 @@ impl ModelDescription {
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         toml::to_string(self)
     }
+
+    /// The files the model reads besides its own (road tables), as
+    /// written: relative to the model file's folder. What a model is made
+    /// of is its text and these files' contents (a sweep's fingerprint
+    /// covers both).
+    pub fn files(&self) -> Vec<&str> {
+        let mut files = Vec::new();
+        self.road.files(&mut files);
+        files
+    }
+}
+
+impl RoadDescription {
+    fn files<'a>(&'a self, out: &mut Vec<&'a str>) {
+        match self {
+            Self::Table { file: Some(file), .. } => out.push(file),
+            Self::Tracks { left, right } => {
+                left.files(out);
+                right.files(out);
+            }
+            _ => {}
+        }
+    }
 }
 
 fn standard_gravity() -> f64 {

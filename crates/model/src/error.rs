@@ -68,6 +68,15 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// Two force elements of one kind share a name (a name picks one
+    /// element: in parameter paths, in output columns).
+    #[error("duplicate {kind} name '{}'", escape(.name))]
+    DuplicateElement {
+        /// `tire`, `spring` or `damper`.
+        kind: &'static str,
+        /// The name given twice.
+        name: String,
+    },
     /// The road profile is unusable.
     #[error("road: {0}")]
     Road(String),
@@ -79,13 +88,13 @@ impl ModelError {
         location: impl Into<String>,
         field: impl Into<String>,
         expected: impl Into<String>,
-        value: impl ToString,
+        value: impl Shown,
     ) -> Self {
         Self::Field {
             location: location.into(),
             field: field.into(),
             expected: expected.into(),
-            value: value.to_string(),
+            value: value.shown(),
         }
     }
 
@@ -98,7 +107,50 @@ impl ModelError {
         let before = &text[..offset];
         let line = before.matches('\n').count() + 1;
         let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        let message = error.message().replace('\n', " ").trim().to_owned();
+        let message = escape(error.message().replace('\n', " ").trim()).into_owned();
         Self::Syntax { line, column, message }
+    }
+}
+
+/// A value as a [`ModelError::Field`] message shows it: numbers as a person
+/// reads them ([`vehsim_text::number`]: `1e-300`, not 302 characters),
+/// text as it is.
+pub(crate) trait Shown {
+    fn shown(self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(self) -> String {
+        vehsim_text::number(self)
+    }
+}
+
+impl Shown for &f64 {
+    fn shown(self) -> String {
+        vehsim_text::number(*self)
+    }
+}
+
+impl Shown for String {
+    fn shown(self) -> String {
+        self
+    }
+}
+
+impl Shown for &str {
+    fn shown(self) -> String {
+        self.to_owned()
+    }
+}
+
+impl Shown for &String {
+    fn shown(self) -> String {
+        self.clone()
+    }
+}
+
+impl Shown for usize {
+    fn shown(self) -> String {
+        self.to_string()
     }
 }

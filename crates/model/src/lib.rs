@@ -83,7 +83,10 @@ pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
 pub use error::ModelError;
 pub use formulation::{DynamicsError, Formulation};
 pub use generalized::{Energy, GeneralizedForces};
-pub use model::{Body, BodyLoads, JointDamper, JointSpring, MAX_STEPS, Model, RunSettings, Tire};
+pub use model::{
+    Body, BodyLoads, JointDamper, JointSpring, MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH, MAX_MASS,
+    MAX_STEPS, Model, RunSettings, Tire,
+};
 pub use space::Space;
 pub use stiffness::{JointMode, StepLimit};
 

@@ -167,6 +167,21 @@ pub struct Model {
 /// not fit in memory).
 pub const MAX_STEPS: usize = 50_000_000;
 
+/// The largest mass of a body, kg (a loaded ore carrier is 4e8 kg). Beyond
+/// it a model is refused with the mass named, before its arithmetic
+/// overflows into an equilibrium or an inertia that merely looks singular.
+pub const MAX_MASS: f64 = 1e9;
+
+/// The largest entry of an inertia tensor (or planar moment), kg·m².
+pub const MAX_INERTIA: f64 = 1e12;
+
+/// The largest distance of a point from the model's origin, m, in any
+/// coordinate (a chain of twenty thousand one-metre links fits).
+pub const MAX_LENGTH: f64 = 1e6;
+
+/// The largest gravitational acceleration, m/s² (a hundred times Earth's).
+pub const MAX_GRAVITY: f64 = 1e3;
+
 impl Model {
     /// Parses and validates a model from TOML text; road tables named by
     /// file are read relative to `dir`.
@@ -186,12 +201,14 @@ impl Model {
         let d = &description;
         let space = d.space;
         finite_at_least("model", "gravity", d.gravity, 0.0)?;
+        at_most("model", "gravity", d.gravity, MAX_GRAVITY, "m/s²")?;
 
         // Bodies and their inertias, and the tree's shape.
         let mut builder = Topology::builder();
         for b in &d.bodies {
             let location = format!("body '{}'", escape(&b.name));
             positive(&location, "mass", b.mass)?;
+            at_most(&location, "mass", b.mass, MAX_MASS, "kg")?;
             inertia(space, &location, &b.inertia)?;
             if b.basebody && b.mass_centre.is_some() {
                 return Err(ModelError::field(
@@ -299,7 +316,10 @@ impl Model {
         }
         let names = Coordinates::new(space, &joint_names);
 
-        // Force elements.
+        // Force elements, each named once within its kind.
+        unique_names("spring", "springs", d.springs.iter().map(|s| &s.name))?;
+        unique_names("damper", "dampers", d.dampers.iter().map(|s| &s.name))?;
+        unique_names("tire", "tires", d.tires.iter().map(|t| &t.name))?;
         let joint_body = |element: String, joint: &str| {
             topology
                 .joint_index(joint)
@@ -618,6 +638,24 @@ impl Model {
     }
 }
 
+/// Refuses two elements of one kind with the same name (an unnamed element
+/// is `list[k]`, as its columns are headed).
+fn unique_names<'a>(
+    kind: &'static str,
+    list: &str,
+    names: impl Iterator<Item = &'a Option<String>>,
+) -> Result<(), ModelError> {
+    let mut seen = std::collections::HashSet::new();
+    for (k, name) in names.enumerate() {
+        let name = name.clone().unwrap_or_else(|| format!("{list}[{k}]"));
+        if seen.contains(&name) {
+            return Err(ModelError::DuplicateElement { kind, name });
+        }
+        seen.insert(name);
+    }
+    Ok(())
+}
+
 fn element_name(kind: &str, list: &str, k: usize, name: &Option<String>) -> String {
     match name {
         Some(n) => format!("{kind} '{}'", escape(n)),
@@ -633,6 +671,26 @@ fn positive(location: &str, field: &str, value: f64) -> Result<(), ModelError> {
     }
 }
 
+/// `value` no larger than `max` (a physical bound, named with its unit).
+fn at_most(
+    location: &str,
+    field: &str,
+    value: f64,
+    max: f64,
+    unit: &str,
+) -> Result<(), ModelError> {
+    if value.abs() <= max {
+        Ok(())
+    } else {
+        Err(ModelError::field(
+            location,
+            field,
+            format!("at most {} {unit} in size", vehsim_text::number(max)),
+            value,
+        ))
+    }
+}
+
 fn finite_at_least(location: &str, field: &str, value: f64, min: f64) -> Result<(), ModelError> {
     if value.is_finite() && value >= min {
         Ok(())
@@ -642,7 +700,7 @@ fn finite_at_least(location: &str, field: &str, value: f64, min: f64) -> Result<
 }
 
 fn format_vector(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    let parts: Vec<String> = v.iter().map(|x| vehsim_text::number(*x)).collect();
     format!("[{}]", parts.join(", "))
 }
 
@@ -674,11 +732,23 @@ fn vector(
             ));
         }
     };
-    if out.iter().all(|x| x.is_finite()) {
-        Ok(out)
-    } else {
-        Err(ModelError::field(location, field, "a vector of finite numbers", format_vector(v)))
+    if !out.iter().all(|x| x.is_finite()) {
+        return Err(ModelError::field(
+            location,
+            field,
+            "a vector of finite numbers",
+            format_vector(v),
+        ));
     }
+    if out.iter().any(|x| x.abs() > MAX_LENGTH) {
+        return Err(ModelError::field(
+            location,
+            field,
+            format!("a vector within ±{} m of the origin", vehsim_text::number(MAX_LENGTH)),
+            format_vector(v),
+        ));
+    }
+    Ok(out)
 }
 
 fn check_coordinate(name: &str, taken: &[String]) -> Result<(), ModelError> {
@@ -734,7 +804,12 @@ fn ground(
         }
         (RoadDescription::Iso8608 { .. }, _) => {
             let synthesis = iso8608(r, space)?;
-            let tracks = synthesis.tracks().into_iter().map(RoadProfile::Table).collect();
+            let tracks = synthesis
+                .tracks()
+                .map_err(road_error)?
+                .into_iter()
+                .map(RoadProfile::Table)
+                .collect();
             Ok(Ground::new(tracks, heading))
         }
         (r, _) => Ok(Ground::new(vec![road(r, dir)?], heading)),
@@ -812,13 +887,18 @@ fn iso8608(r: &RoadDescription, space: Space) -> Result<Iso8608, ModelError> {
     Ok(synthesis)
 }
 
+/// A road parameter's error as the model reports it.
+fn road_error(e: vehsim_forces::ParameterError) -> ModelError {
+    ModelError::field("road", e.field, e.expected, e.value)
+}
+
 fn road(r: &RoadDescription, dir: &Path) -> Result<RoadProfile, ModelError> {
     match r {
         RoadDescription::Tracks { .. } => Err(ModelError::Road(
             "a track's profile is flat, a bump, a table or iso8608, not 'tracks'".into(),
         )),
         RoadDescription::Iso8608 { .. } => {
-            let mut tables = iso8608(r, Space::Planar)?.tracks();
+            let mut tables = iso8608(r, Space::Planar)?.tracks().map_err(road_error)?;
             Ok(RoadProfile::Table(tables.remove(0)))
         }
         RoadDescription::Flat {} => Ok(RoadProfile::Flat),
@@ -934,6 +1014,7 @@ fn inertia(
     let rows = match (d, space) {
         (InertiaDescription::Moment(j), Space::Planar) => {
             positive(location, "inertia", *j)?;
+            at_most(location, "inertia", *j, MAX_INERTIA, "kg·m²")?;
             return Ok(Matrix3::identity() * *j);
         }
         (InertiaDescription::Moment(j), Space::Spatial) => {
@@ -977,6 +1058,12 @@ fn check_tensor(location: &str, tensor: &Matrix3<f64>) -> Result<(), ModelError>
         |expected: &str| Err(ModelError::field(location, "inertia", expected, format_rows(&rows)));
     if !tensor.iter().all(|x| x.is_finite()) {
         return fail("a tensor of finite numbers");
+    }
+    if tensor.iter().any(|x| x.abs() > MAX_INERTIA) {
+        return fail(&format!(
+            "a tensor of entries at most {} kg·m² in size",
+            vehsim_text::number(MAX_INERTIA)
+        ));
     }
     let scale = tensor.abs().max();
     if (tensor - tensor.transpose()).abs().max() > 1e-9 * scale {

@@ -341,21 +341,6 @@ impl TopologyBuilder {
 #[cfg(test)]
 mod tests;
 
-/// A name as messages echo it: control characters (a newline, a tab, an
-/// escape) written as Rust escapes (`\n`, `\t`, `\u{1b}`), so a message
-/// that quotes a user's name stays on one line.
-///
-/// ```
-/// assert_eq!(vehsim_topology::escape("d\n3"), "d\\n3");
-/// assert_eq!(vehsim_topology::escape("front_wheel"), "front_wheel");
-/// ```
-pub fn escape(name: &str) -> std::borrow::Cow<'_, str> {
-    if name.chars().any(char::is_control) {
-        name.chars()
-            .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
-            .collect::<String>()
-            .into()
-    } else {
-        name.into()
-    }
-}
+/// A name as messages echo it ([`vehsim_text::escape`], re-exported here
+/// where the names are defined).
+pub use vehsim_text::escape;
