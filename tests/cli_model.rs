@@ -5,7 +5,7 @@ use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
 const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
 
 #[test]
-fn default_model_checks_with_five_dof_and_the_path_matrix() {
+fn default_model_checks_with_five_dof_and_the_path_matrix_when_asked() {
     let dir = TempDir::new("cli-model");
     let printed = run_vehsim(&["model", "default"], dir.path(), b"");
     assert!(printed.status.success(), "{}", stderr(&printed));
@@ -13,7 +13,17 @@ fn default_model_checks_with_five_dof_and_the_path_matrix() {
     assert!(checked.status.success(), "{}", stderr(&checked));
     assert_eq!(
         stdout(&checked).trim(),
-        "paper-vehicle: 3 bodies, 2 joints, 5 degrees of freedom (x_B, y_B, theta_B, d_2, d_3), path matrix [[1,0,0],[1,1,0],[1,0,1]]"
+        "paper-vehicle: 3 bodies, 2 joints, 5 degrees of freedom (x_B, y_B, theta_B, d_2, d_3)"
+    );
+    // The path matrix only when asked, a row per line.
+    let with_matrix =
+        run_vehsim(&["model", "check", "--path-matrix", "-"], dir.path(), &printed.stdout);
+    assert!(with_matrix.status.success(), "{}", stderr(&with_matrix));
+    assert_eq!(
+        stdout(&with_matrix),
+        "paper-vehicle: 3 bodies, 2 joints, 5 degrees of freedom (x_B, y_B, theta_B, d_2, d_3)\n\
+         path matrix (Eq. 8), rows and columns in body order: chassis, front_wheel, rear_wheel\n\
+         1 0 0\n1 1 0\n1 0 1\n"
     );
     // The shipped file itself checks the same.
     let file = dir.write("paper.toml", PAPER);

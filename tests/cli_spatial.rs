@@ -19,9 +19,11 @@ fn model_check_and_equilibrium_of_the_full_car() {
     assert_eq!(
         stdout(&out).trim(),
         "full-car: 5 bodies, 4 joints, 10 degrees of freedom (x_B, y_B, z_B, e0_B, e1_B, e2_B, \
-         e3_B, d_fl, d_fr, d_rl, d_rr), path matrix [[1,0,0,0,0],[1,1,0,0,0],[1,0,1,0,0],\
-         [1,0,0,1,0],[1,0,0,0,1]]"
+         e3_B, d_fl, d_fr, d_rl, d_rr)"
     );
+    let out =
+        run_vehsim(&["model", "check", "--path-matrix", car.to_str().unwrap()], dir.path(), b"");
+    assert!(stdout(&out).ends_with("1 0 0 0 0\n1 1 0 0 0\n1 0 1 0 0\n1 0 0 1 0\n1 0 0 0 1\n"));
     let out =
         run_vehsim(&["equilibrium", "--model", car.to_str().unwrap(), "--json"], dir.path(), b"");
     assert!(out.status.success(), "{}", stderr(&out));

@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 use vehsim_cartesian::Stabilization;
 use vehsim_model::{Model, Space};
 
-use crate::{Method, RunOptions, SimulationError, Trajectory, simulate};
+use crate::{Method, RunOptions, Trajectory, simulate};
+use vehsim_driver::SimulationError;
 
 /// The paper's Table 1: simulation time of its 4 s run, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,19 +205,42 @@ impl Comparison {
     }
 }
 
+/// How many timed runs a comparison makes of each method.
+pub const REPEATS: std::ops::RangeInclusive<usize> = 1..=1000;
+
+/// Why a comparison could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompareError {
+    /// A number of timed runs outside [`REPEATS`].
+    #[error(
+        "repeat must be a whole number of timed runs from {} to {}, got {given}",
+        REPEATS.start(),
+        REPEATS.end(),
+        given = .0
+    )]
+    Repeats(usize),
+    /// A run failed.
+    #[error(transparent)]
+    Run(#[from] SimulationError),
+}
+
 /// Runs every method on `model`: a warm-up run, then `repeats` timed runs;
 /// `progress(method, done, total)` is called before each run.
 ///
 /// # Errors
-/// When a run fails (the superelement method's refusal of a model outside
-/// its catalogue is recorded in [`Comparison::skipped`] instead).
+/// [`CompareError::Repeats`] for a number of runs outside [`REPEATS`],
+/// [`CompareError::Run`] when a run fails (the superelement method's
+/// refusal of a model outside its catalogue is recorded in
+/// [`Comparison::skipped`] instead).
 pub fn compare(
     model: &Arc<Model>,
     options: &RunOptions,
     repeats: usize,
     mut progress: impl FnMut(Method, usize, usize),
-) -> Result<Comparison, SimulationError> {
-    let repeats = repeats.max(1);
+) -> Result<Comparison, CompareError> {
+    if !REPEATS.contains(&repeats) {
+        return Err(CompareError::Repeats(repeats));
+    }
     let total = Method::ALL.len() * (repeats + 1);
     let mut done = 0;
     let mut runs = Vec::new();
@@ -230,7 +254,7 @@ pub fn compare(
                 done += repeats + 1;
                 continue;
             }
-            Err(e) => return Err(e),
+            Err(e) => return Err(e.into()),
         };
         done += 1;
         let mut times = Vec::with_capacity(repeats);

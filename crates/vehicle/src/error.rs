@@ -24,6 +24,9 @@ pub enum Error {
     /// A simulation stopped.
     #[error(transparent)]
     Simulation(#[from] crate::SimulationError),
+    /// A comparison of the methods could not be made.
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
     /// A linear analysis (modes, frequency response) failed.
     #[error(transparent)]
     Analysis(#[from] vehsim_analysis::AnalysisError),

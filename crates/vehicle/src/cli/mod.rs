@@ -78,6 +78,10 @@ enum ModelAction {
     Check {
         /// The model file.
         file: PathBuf,
+        /// Also print the path matrix π of the paper's Eq. (8), one row
+        /// per line (n × n: large for a model of thousands of bodies).
+        #[arg(long)]
+        path_matrix: bool,
     },
 }
 
@@ -132,7 +136,9 @@ where
         Command::Comfort(args) => comfort::run(args, out),
         Command::Sweep(args) => sweep::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
-        Command::Model { action: ModelAction::Check { file } } => model::check(&file, out),
+        Command::Model { action: ModelAction::Check { file, path_matrix } } => {
+            model::check(&file, path_matrix, out)
+        }
     };
     match result {
         Ok(()) => 0,
