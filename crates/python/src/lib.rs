@@ -19,15 +19,19 @@ use vehsim::model::{EquilibriumOptions, Model};
 use vehsim::{Method, RunOptions};
 use vehsim_sweep::{Settings, Sweep, Table, build_model, model_path};
 
+// Named by its full module path, so that pickle (a Dask worker's error on
+// its way to the client) finds the class again.
 create_exception!(
-    _vehsim,
+    vehsim._vehsim,
     VehsimError,
     PyException,
     "A vehsim error: a bad model or sweep file, a run that is refused or fails, output that cannot be written. The message is vehsim's."
 );
 
+/// A `VehsimError` with vehsim's message, its control and invisible
+/// characters escaped as the CLI prints them.
 fn error(e: impl ToString) -> PyErr {
-    VehsimError::new_err(e.to_string())
+    VehsimError::new_err(vehsim::text::escape(&e.to_string()).into_owned())
 }
 
 /// A validated vehicle model, its parameters readable and settable by
@@ -275,6 +279,14 @@ impl PySweep {
     #[getter]
     fn methods(&self) -> Vec<&'static str> {
         self.sweep.methods().iter().map(|m| m.name()).collect()
+    }
+
+    /// What the sweep is made of, as text: the sweep file, the base
+    /// model's text, and the checksum of every file the model reads. Two
+    /// sweeps with one fingerprint run the same cases to the same rows.
+    #[getter]
+    fn fingerprint(&self) -> &str {
+        self.sweep.fingerprint()
     }
 
     /// Every column's name, in order.

@@ -75,6 +75,31 @@ def test_a_worker_killed_mid_sweep_loses_nothing(client):
     assert len(client.scheduler_info()["workers"]) == 2
 
 
+def test_a_cluster_never_runs_a_stale_model(client, root, tmp_path):
+    # Two sweeps with the same spec, the model file edited between them:
+    # each cluster table is the local table of the model as it then was
+    # (the workers once kept the first model by the spec's text).
+    model = tmp_path / "model.toml"
+    paper = (root / "models" / "paper-vehicle.toml").read_text()
+    model.write_text(paper)
+    assert "stiffness = 2.764e5" in paper
+    spec = tmp_path / "sweep.toml"
+    spec.write_text('model = "model.toml"\n' + SWEEP)
+    before = vehsim.dask.sweep(spec, client, chunk=10)
+    assert before.equals(vehsim.sweep(spec))
+    model.write_text(paper.replace("stiffness = 2.764e5", "stiffness = 1.764e5", 1))
+    after = vehsim.dask.sweep(spec, client, chunk=10)
+    assert after.equals(vehsim.sweep(spec))
+    assert not after.equals(before)
+    # A worker that reads other files than its client checked refuses the
+    # part instead of running another model.
+    model.write_text(paper.replace("stiffness = 2.764e5", "stiffness = 1.5e5", 1))
+    stale = vehsim.Sweep.from_file(spec)
+    model.write_text(paper)
+    with pytest.raises(vehsim.VehsimError, match="this worker reads other files than the client checked"):
+        vehsim.dask.sweep(stale, client, chunk=60)
+
+
 def test_parts_cover_every_case_once():
     assert vehsim.dask.parts(5, 2) == [[0, 1], [2, 3], [4]]
     with pytest.raises(ValueError):

@@ -172,6 +172,31 @@ def test_bad_sweeps_are_vehsim_errors(tmp_path):
         s.run(jobs=0)
 
 
+def test_huge_sweeps_and_thread_counts_are_refused_before_anything_runs():
+    # These counts once killed the interpreter (an 800 GB allocation) or
+    # raised a PanicException ("capacity overflow").
+    for count in [18446744073709551615, 100000000000, 1000000000]:
+        text = f'[[parameter]]\npath = "run.speed"\nfrom = 1.0\nto = 2.0\ncount = {count}'
+        with pytest.raises(vehsim.VehsimError, match=f"count must be at most 100000000 .*, got {count}"):
+            vehsim.Sweep(text)
+    s = vehsim.Sweep(SHORT_SWEEP)
+    with pytest.raises(vehsim.VehsimError, match="jobs must be at most .* threads per core"):
+        s.run(jobs=100000)
+
+
+def test_compare_refuses_what_the_cli_refuses():
+    m = vehsim.Model.paper_vehicle()
+    for repeat in [0, 1001]:
+        with pytest.raises(vehsim.VehsimError, match=f"repeat must be a whole number of timed runs from 1 to 1000, got {repeat}"):
+            m.compare(repeat=repeat, t_end=0.1)
+
+
+def test_duplicate_element_names_are_refused(root):
+    text = (root / "models" / "full-car-class-c.toml").read_text()
+    with pytest.raises(vehsim.VehsimError, match="duplicate tire name 'tire_fl'"):
+        vehsim.Model.from_toml(text.replace('name = "tire_fr"', 'name = "tire_fl"'))
+
+
 def test_the_shipped_example_sweep_runs(root):
     t = vehsim.sweep(root / "examples" / "sweeps" / "spring-speed.toml")
     assert t.rows == 60 and set(t["status"]) == {"ok"}

@@ -38,6 +38,17 @@ pub enum SweepError {
         /// What is there instead.
         reason: String,
     },
+    /// Another process is running a sweep in the output folder.
+    #[error(
+        "{}: is in use by another sweep{holder}: wait for it to finish, or choose another output folder",
+        dir.display()
+    )]
+    InUse {
+        /// The output folder.
+        dir: PathBuf,
+        /// ` (process N)` when the lock file says which.
+        holder: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -50,7 +61,9 @@ pub enum SweepError {
 
 impl SweepError {
     pub(crate) fn spec(message: impl Into<String>) -> Self {
-        Self::Spec(message.into())
+        // The message quotes the sweep file (paths, columns, names): its
+        // control and invisible characters escaped, as a model's are.
+        Self::Spec(vehsim_text::escape(&message.into()).into_owned())
     }
 
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {

@@ -27,6 +27,7 @@
 //! assert!(table.rows.iter().all(|r| r.error.is_none()));
 //! ```
 
+mod checksum;
 mod error;
 pub mod metrics;
 pub mod path;
@@ -37,9 +38,9 @@ mod table;
 pub use error::SweepError;
 pub use metrics::{CONSTRAINT_VIOLATION, LIFT_OFF, Layout};
 pub use path::ParameterPath;
-pub use run::{Outcome, Settings, UNFINISHED};
+pub use run::{JOBS_PER_CORE, LOCK, Outcome, Settings, UNFINISHED, check_jobs, max_jobs};
 pub use spec::{
-    BaseModel, Distribution, Metric, Parameter, Stat, Sweep, SweepFile, Values, build_model,
+    BaseModel, Distribution, Metric, Parameter, Range, Stat, Sweep, SweepFile, Values, build_model,
     model_path,
 };
 pub use table::{Row, Table, write_atomically};

@@ -114,7 +114,11 @@ impl ParameterPath {
     /// A one-line message naming the path.
     pub fn check(&self, value: f64) -> Result<(), String> {
         if self.integer && (value.fract() != 0.0 || !value.is_finite() || value.abs() > 9.0e15) {
-            return Err(format!("'{}' takes a whole number, got {value}", self.text));
+            return Err(format!(
+                "'{}' takes a whole number, got {}",
+                self.text,
+                vehsim_text::number(value)
+            ));
         }
         Ok(())
     }

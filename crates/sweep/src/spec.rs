@@ -39,6 +39,8 @@ use toml::Value;
 use vehsim_driver::Method;
 use vehsim_model::{Model, ModelDescription, ModelError, Space};
 
+use vehsim_text::number;
+
 use crate::SweepError;
 use crate::path::ParameterPath;
 
@@ -203,7 +205,8 @@ impl SweepFile {
                 .span()
                 .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
                 .map_or(String::new(), |l| format!("line {l}: "));
-            SweepError::Syntax(format!("{line}{}", e.message().trim_end()))
+            let message = vehsim_text::escape(e.message().trim_end()).into_owned();
+            SweepError::Syntax(format!("{line}{message}"))
         })
     }
 }
@@ -224,8 +227,70 @@ pub struct Parameter {
 pub enum Values {
     /// A grid axis: these values, in order.
     Grid(Vec<f64>),
+    /// A grid axis: a range's values, each computed when a case needs it
+    /// (a range of the largest allowed count holds no list).
+    Range(Range),
     /// A Monte Carlo draw.
     Draw(Distribution),
+}
+
+impl Values {
+    /// The number of values of a grid axis (`None` for a draw).
+    pub fn grid_len(&self) -> Option<usize> {
+        match self {
+            Self::Grid(v) => Some(v.len()),
+            Self::Range(r) => Some(r.count),
+            Self::Draw(_) => None,
+        }
+    }
+
+    /// Value `k` of a grid axis.
+    ///
+    /// # Panics
+    /// For a draw, or `k` beyond [`grid_len`](Self::grid_len).
+    pub fn at(&self, k: usize) -> f64 {
+        match self {
+            Self::Grid(v) => v[k],
+            Self::Range(r) => r.value(k),
+            Self::Draw(_) => panic!("a draw has no grid values"),
+        }
+    }
+}
+
+/// `count` values from `from` to `to`, both included, evenly spaced or
+/// evenly spaced in their logarithms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// The first value.
+    pub from: f64,
+    /// The last value.
+    pub to: f64,
+    /// How many values (one only when `from == to`).
+    pub count: usize,
+    /// Their spacing.
+    pub scale: Scale,
+}
+
+impl Range {
+    /// Value `k`: the ends exactly, the others by their spacing.
+    ///
+    /// # Panics
+    /// If `k` is not below `count`.
+    pub fn value(&self, k: usize) -> f64 {
+        assert!(k < self.count, "value {k} of a range of {}", self.count);
+        let Self { from, to, count, scale } = *self;
+        if k == 0 {
+            return from;
+        }
+        if k == count - 1 {
+            return to;
+        }
+        let s = k as f64 / (count - 1) as f64;
+        match scale {
+            Scale::Linear => from + (to - from) * s,
+            Scale::Log => (from.ln() + (to.ln() - from.ln()) * s).exp(),
+        }
+    }
 }
 
 /// A distribution to draw from.
@@ -323,7 +388,7 @@ impl Sweep {
     /// a case whose model is not valid.
     pub fn new(file: SweepFile, base: BaseModel) -> Result<Self, SweepError> {
         let sweep = Self::trusted(file, base)?;
-        sweep.check_cases()?;
+        sweep.check(None)?;
         Ok(sweep)
     }
 
@@ -335,10 +400,10 @@ impl Sweep {
     /// # Errors
     /// As [`new`](Self::new), except [`SweepError::Case`].
     pub fn trusted(file: SweepFile, base: BaseModel) -> Result<Self, SweepError> {
-        let fingerprint = format!("{file:?}\n{}", base.text);
         // The base model: its own checks first, so its mistakes are named
         // as its own.
         let described = ModelDescription::from_toml(&base.text).map_err(SweepError::Model)?;
+        let fingerprint = fingerprint(&file, &base, &described);
         let model = Model::new(described, &base.dir).map_err(SweepError::Model)?;
         let mut root: Value = toml::from_str(&base.text)
             .map_err(|e| SweepError::Syntax(format!("base model: {}", e.message())))?;
@@ -348,7 +413,8 @@ impl Sweep {
             let p = model_path(path, &root).map_err(|e| SweepError::spec(format!("set: {e}")))?;
             if !value.is_finite() {
                 return Err(SweepError::spec(format!(
-                    "set: '{path}' must be a finite number, got {value}"
+                    "set: '{path}' must be a finite number, got {}",
+                    number(*value)
                 )));
             }
             p.set(&mut root, *value).map_err(|e| SweepError::spec(format!("set: {e}")))?;
@@ -397,18 +463,19 @@ impl Sweep {
                 ));
             }
         };
-        let grid: Vec<usize> = parameters
-            .iter()
-            .filter_map(|p| match &p.values {
-                Values::Grid(v) => Some(v.len()),
-                Values::Draw(_) => None,
-            })
-            .collect();
+        let grid: Vec<usize> = parameters.iter().filter_map(|p| p.values.grid_len()).collect();
         let cases = grid
             .iter()
             .try_fold(draws, |n, &k| n.checked_mul(k))
             .filter(|&n| n <= MAX_CASES)
-            .ok_or_else(|| SweepError::spec(format!("more than {MAX_CASES} cases")))?;
+            .ok_or_else(|| {
+                let counts: Vec<String> = grid.iter().map(usize::to_string).collect();
+                let draws = if draws > 1 { format!(" x {draws} draws") } else { String::new() };
+                SweepError::spec(format!(
+                    "the sweep has more than {MAX_CASES} cases, the most it may have ({}{draws})",
+                    counts.join(" x ")
+                ))
+            })?;
 
         let metrics = metrics(&file.metrics, &model)?;
         let ride = file.ride.unwrap_or_else(|| is_random_road(&root));
@@ -435,16 +502,31 @@ impl Sweep {
     }
 
     /// Builds every case's model once (on every core), the first invalid
-    /// one an error.
-    fn check_cases(&self) -> Result<(), SweepError> {
+    /// one an error: what [`new`](Self::new) does after
+    /// [`trusted`](Self::trusted). `progress(cases checked, cases in all)`
+    /// is called as the cases are checked, from any thread (a sweep of
+    /// the largest size takes minutes here).
+    ///
+    /// # Errors
+    /// [`SweepError::Case`] for the first case found invalid.
+    pub fn check(
+        &self,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<(), SweepError> {
         use rayon::prelude::*;
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let checked = AtomicUsize::new(0);
         (0..self.cases as u64).into_par_iter().try_for_each(|case| {
             let values = self.values(case);
-            self.model(&values).map(drop).map_err(|source| SweepError::Case {
+            self.model(&values).map_err(|source| SweepError::Case {
                 case,
                 values: self.describe(&values),
                 source: Box::new(source),
-            })
+            })?;
+            if let Some(progress) = progress {
+                progress(checked.fetch_add(1, Ordering::Relaxed) + 1, self.cases);
+            }
+            Ok(())
         })
     }
 
@@ -508,14 +590,14 @@ impl Sweep {
         self.parameters
             .iter()
             .map(|p| match &p.values {
-                Values::Grid(v) => {
-                    axis += 1;
-                    v[index[axis - 1]]
-                }
                 Values::Draw(d) => {
                     let u1 = 1.0 - rng.uniform();
                     let u2 = rng.uniform();
                     d.sample(u1, u2)
+                }
+                grid => {
+                    axis += 1;
+                    grid.at(index[axis - 1])
                 }
             })
             .collect()
@@ -523,8 +605,12 @@ impl Sweep {
 
     /// `path = value, ...` for messages.
     pub fn describe(&self, values: &[f64]) -> String {
-        let parts: Vec<String> =
-            self.parameters.iter().zip(values).map(|(p, v)| format!("{} = {v}", p.path)).collect();
+        let parts: Vec<String> = self
+            .parameters
+            .iter()
+            .zip(values)
+            .map(|(p, v)| format!("{} = {}", p.path, number(*v)))
+            .collect();
         if parts.is_empty() { "the base model".to_owned() } else { parts.join(", ") }
     }
 
@@ -539,14 +625,15 @@ impl Sweep {
                 location: format!("parameter '{}'", p.path),
                 field: "its value".to_owned(),
                 expected: "a whole number".to_owned(),
-                value: v.to_string(),
+                value: number(*v),
             })?;
         }
         build_model(root, &self.dir)
     }
 
-    /// A text that changes whenever the sweep or its model does (a
-    /// resumed sweep must be the one begun).
+    /// A text that changes whenever the sweep, its model or a file the
+    /// model reads does (a resumed sweep must be the one begun; a worker
+    /// of a cluster must run the sweep its client checked).
     pub fn fingerprint(&self) -> &str {
         &self.fingerprint
     }
@@ -555,6 +642,22 @@ impl Sweep {
     pub fn dir(&self) -> &Path {
         &self.dir
     }
+}
+
+/// What a sweep is made of, as text: the sweep file as read, the base
+/// model's text, and the size and checksum of every file the model reads
+/// (its road tables). A resume, or a worker of a cluster, that finds
+/// another fingerprint would run another sweep. A file that cannot be read
+/// is left out: the model's own check names it.
+fn fingerprint(file: &SweepFile, base: &BaseModel, model: &ModelDescription) -> String {
+    let mut text = format!("{file:?}\n{}", base.text);
+    for name in model.files() {
+        if let Ok(bytes) = std::fs::read(base.dir.join(name)) {
+            let sum = crate::checksum::checksum(&bytes);
+            text.push_str(&format!("\nfile {name:?}: {} bytes, checksum {sum}", bytes.len()));
+        }
+    }
+    text
 }
 
 /// The model of a model file's TOML `root` (as edited by parameter paths),
@@ -610,7 +713,7 @@ fn methods(names: &[String]) -> Result<Vec<Method>, SweepError> {
 fn finite(what: &str, x: Option<f64>) -> Result<f64, String> {
     match x {
         Some(x) if x.is_finite() => Ok(x),
-        Some(x) => Err(format!("{what} must be a finite number, got {x}")),
+        Some(x) => Err(format!("{what} must be a finite number, got {}", number(x))),
         None => Err(format!("{what} is missing")),
     }
 }
@@ -626,7 +729,7 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
                 return Err("values is empty".to_owned());
             }
             if let Some(x) = values.iter().find(|x| !x.is_finite()) {
-                return Err(format!("values must be finite numbers, got {x}"));
+                return Err(format!("values must be finite numbers, got {}", number(*x)));
             }
             Values::Grid(values.clone())
         }
@@ -635,14 +738,25 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
             let count = p.count.ok_or("count is missing")?;
             if count == 0 || (count == 1 && from != to) {
                 return Err(format!(
-                    "count must be at least 2 for a range from {from} to {to}, got {count}"
+                    "count must be at least 2 for a range from {} to {}, got {count}",
+                    number(from),
+                    number(to)
+                ));
+            }
+            if count > MAX_CASES {
+                return Err(format!(
+                    "count must be at most {MAX_CASES} (the most cases a sweep may have), got {count}"
                 ));
             }
             let scale = p.scale.unwrap_or(Scale::Linear);
             if scale == Scale::Log && (from <= 0.0 || to <= 0.0) {
-                return Err(format!("a log range needs positive ends, got {from} to {to}"));
+                return Err(format!(
+                    "a log range needs positive ends, got {} to {}",
+                    number(from),
+                    number(to)
+                ));
             }
-            Values::Grid(range_values(from, to, count, scale))
+            Values::Range(Range { from, to, count, scale })
         }
         (None, false, true) => {
             if path.integer() {
@@ -667,7 +781,11 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
                     ])?;
                     let (low, high) = (finite("low", p.low)?, finite("high", p.high)?);
                     if low >= high {
-                        return Err(format!("low must be below high, got {low} and {high}"));
+                        return Err(format!(
+                            "low must be below high, got {} and {}",
+                            number(low),
+                            number(high)
+                        ));
                     }
                     Distribution::Uniform { low, high }
                 }
@@ -680,7 +798,7 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
                     ])?;
                     let (mean, std) = (finite("mean", p.mean)?, finite("std", p.std)?);
                     if std <= 0.0 {
-                        return Err(format!("std must be positive, got {std}"));
+                        return Err(format!("std must be positive, got {}", number(std)));
                     }
                     Distribution::Normal { mean, std }
                 }
@@ -689,7 +807,9 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
                     let (median, sigma) = (finite("median", p.median)?, finite("sigma", p.sigma)?);
                     if median <= 0.0 || sigma <= 0.0 {
                         return Err(format!(
-                            "median and sigma must be positive, got {median} and {sigma}"
+                            "median and sigma must be positive, got {} and {}",
+                            number(median),
+                            number(sigma)
                         ));
                     }
                     Distribution::LogNormal { median, sigma }
@@ -705,8 +825,9 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
             );
         }
     };
-    if let Values::Grid(v) = &values {
-        v.iter().try_for_each(|x| path.check(*x))?;
+    if let Some(n) = values.grid_len() {
+        // Every value of a whole-number field checked (no list is made).
+        (0..n).try_for_each(|k| path.check(values.at(k)))?;
     }
     let name = p.name.clone().unwrap_or_else(|| p.path.clone());
     if name.is_empty() || reserved(&name) {
@@ -718,25 +839,6 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
 /// Column names the table uses itself.
 fn reserved(name: &str) -> bool {
     matches!(name, "case" | "method" | "status" | "error")
-}
-
-/// `count` values from `from` to `to`, both included.
-fn range_values(from: f64, to: f64, count: usize, scale: Scale) -> Vec<f64> {
-    if count == 1 {
-        return vec![from];
-    }
-    let last = (count - 1) as f64;
-    (0..count)
-        .map(|k| {
-            let s = k as f64 / last;
-            match (k, scale) {
-                (0, _) => from,
-                (k, _) if k == count - 1 => to,
-                (_, Scale::Linear) => from + (to - from) * s,
-                (_, Scale::Log) => (from.ln() + (to.ln() - from.ln()) * s).exp(),
-            }
-        })
-        .collect()
 }
 
 fn metrics(files: &[MetricFile], model: &Model) -> Result<Vec<Metric>, SweepError> {
@@ -789,11 +891,15 @@ mod tests {
 
     #[test]
     fn ranges_include_both_ends() {
-        assert_eq!(range_values(1.0, 3.0, 3, Scale::Linear), [1.0, 2.0, 3.0]);
-        let log = range_values(1.0, 100.0, 3, Scale::Log);
+        let values = |from, to, count, scale| {
+            let r = Range { from, to, count, scale };
+            (0..count).map(|k| r.value(k)).collect::<Vec<f64>>()
+        };
+        assert_eq!(values(1.0, 3.0, 3, Scale::Linear), [1.0, 2.0, 3.0]);
+        let log = values(1.0, 100.0, 3, Scale::Log);
         assert_eq!((log[0], log[2]), (1.0, 100.0));
         assert!((log[1] - 10.0).abs() < 1e-12);
-        assert_eq!(range_values(5.0, 5.0, 1, Scale::Linear), [5.0]);
+        assert_eq!(values(5.0, 5.0, 1, Scale::Linear), [5.0]);
     }
 
     #[test]

@@ -41,7 +41,7 @@ pub use models::{
     PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
     paper_vehicle, trailing_arm_vehicle,
 };
-pub use sweep::{load_sweep, resolve_sweep, sweep_from_toml};
+pub use sweep::{load_sweep, load_sweep_with_progress, resolve_sweep, sweep_from_toml};
 pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_driver as driver;
@@ -57,5 +57,6 @@ pub use vehsim_model as model;
 pub use vehsim_recursive as recursive;
 pub use vehsim_signal as signal;
 pub use vehsim_superelement as superelement;
+pub use vehsim_text as text;
 pub use vehsim_topology as topology;
 pub use vehsim_velocity_transform as velocity_transform;

@@ -6,8 +6,9 @@ use std::path::Path;
 
 use vehsim_model::Model;
 pub use vehsim_sweep::{
-    BaseModel, CONSTRAINT_VIOLATION, LIFT_OFF, Outcome, Row, Settings, Stat, Sweep, SweepError,
-    SweepFile, Table, UNFINISHED, metrics, path, spec, write_atomically,
+    BaseModel, CONSTRAINT_VIOLATION, JOBS_PER_CORE, LIFT_OFF, Outcome, Row, Settings, Stat, Sweep,
+    SweepError, SweepFile, Table, UNFINISHED, check_jobs, max_jobs, metrics, path, spec,
+    write_atomically,
 };
 
 use crate::{Error, PAPER_VEHICLE_TOML};
@@ -20,13 +21,29 @@ use crate::{Error, PAPER_VEHICLE_TOML};
 /// base model file, [`Error::Sweep`] naming the sweep file and its first
 /// mistake.
 pub fn load_sweep(path: &Path) -> Result<Sweep, Error> {
+    load_sweep_with_progress(path, None)
+}
+
+/// As [`load_sweep`], `progress(cases checked, cases in all)` called as
+/// every case's model is checked ([`Sweep::check`]).
+///
+/// # Errors
+/// As [`load_sweep`].
+pub fn load_sweep_with_progress(
+    path: &Path,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> Result<Sweep, Error> {
     let text = std::fs::read_to_string(path)
         .map_err(|source| Error::Read { path: path.to_owned(), source })?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    sweep_from_toml(&text, dir).map_err(|e| match e {
+    let named = |e: Error| match e {
         Error::Sweep { source, .. } => Error::Sweep { path: path.to_owned(), source },
         e => e,
-    })
+    };
+    let (file, base) = resolve_sweep(&text, dir).map_err(named)?;
+    let sweep = Sweep::trusted(file, base).map_err(sweep_error).map_err(named)?;
+    sweep.check(progress).map_err(sweep_error).map_err(named)?;
+    Ok(sweep)
 }
 
 /// A sweep from its file's text, its base model (if named) relative to

@@ -273,6 +273,13 @@ class Sweep:
     def columns(self) -> list[str]:
         return self._inner.columns
 
+    @property
+    def fingerprint(self) -> str:
+        """What the sweep is made of, as text: the sweep file, the base
+        model's text and the checksum of every file the model reads (its
+        road tables), as read when this sweep was made."""
+        return self._inner.fingerprint
+
     def run(
         self,
         jobs: int | None = None,

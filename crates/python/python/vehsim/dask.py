@@ -16,7 +16,10 @@ no case is lost or repeated. Only the client changes between a laptop
             table = vehsim.dask.sweep("examples/sweeps/spring-speed.toml", client)
 
 The workers need the ``vehsim`` package installed (and the model files the
-sweep names, at the same paths).
+sweep names, at the same paths, with the same contents: a worker that reads
+other files than the client checked refuses the part rather than run
+another model). Install Dask with the package's extra:
+``pip install "./crates/python[dask]"`` (or ``pip install "dask[distributed]"``).
 """
 
 from __future__ import annotations
@@ -33,13 +36,23 @@ __all__ = ["gather", "parts", "submit", "sweep"]
 
 
 @lru_cache(maxsize=8)
-def _worker_sweep(text: str, dir: str) -> _vehsim.Sweep:
-    # Parsed once per worker process; checked on the client.
-    return _vehsim.Sweep(text, dir, False)
+def _worker_sweep(text: str, dir: str, fingerprint: str) -> _vehsim.Sweep:
+    # Parsed once per worker process and per content of everything the
+    # sweep reads (the client's fingerprint is part of the key: an edited
+    # model or road table is a new sweep); every case was checked on the
+    # client.
+    sweep = _vehsim.Sweep(text, dir, False)
+    if sweep.fingerprint != fingerprint:
+        raise _vehsim.VehsimError(
+            f"sweep '{sweep.name}': this worker reads other files than the client checked "
+            f"(the model or a road table under {dir!r} differs, or changed during the sweep): "
+            "give the workers the client's files and run the sweep again"
+        )
+    return sweep
 
 
-def _run_part(text: str, dir: str, cases: list[int], columns: list[str]) -> Table:
-    return Table(_worker_sweep(text, dir).run_cases(cases), columns)
+def _run_part(text: str, dir: str, fingerprint: str, cases: list[int], columns: list[str]) -> Table:
+    return Table(_worker_sweep(text, dir, fingerprint).run_cases(cases), columns)
 
 
 def parts(cases: int, chunk: int) -> list[list[int]]:
@@ -72,7 +85,9 @@ def submit(spec: Sweep | str | os.PathLike[str], client: Any, chunk: int | None 
     run = uuid.uuid4().hex
     keys = [f"vehsim-sweep-{run}-{k}" for k in range(len(pieces))]
     return [
-        client.submit(_run_part, s.text, s.dir, piece, columns, key=key, pure=False, retries=2)
+        client.submit(
+            _run_part, s.text, s.dir, s.fingerprint, piece, columns, key=key, pure=False, retries=2
+        )
         for piece, key in zip(pieces, keys)
     ]
 

@@ -8,8 +8,8 @@ use std::time::Instant;
 use clap::Args;
 
 use super::CliError;
-use crate::load_sweep;
-use crate::sweep::Settings;
+use crate::load_sweep_with_progress;
+use crate::sweep::{Settings, check_jobs};
 
 /// `vehsim sweep`'s arguments.
 #[derive(Debug, Args)]
@@ -31,10 +31,17 @@ pub struct SweepArgs {
 }
 
 pub(super) fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    if args.jobs == Some(0) {
-        return Err(CliError::Usage("--jobs must be at least 1".into()));
+    if let Some(jobs) = args.jobs {
+        check_jobs(jobs).map_err(|e| CliError::Usage(format!("--{e}")))?;
     }
-    let sweep = load_sweep(&args.spec)?;
+    let checking =
+        super::progress_bar(0, "{spinner} checking [{bar:30}] {pos}/{len} cases, {eta} left");
+    let checked = |done: usize, total: usize| {
+        checking.set_length(total as u64);
+        checking.set_position(done as u64);
+    };
+    let sweep = load_sweep_with_progress(&args.spec, Some(&checked))?;
+    checking.finish_and_clear();
     let dir = args.out.unwrap_or_else(|| {
         let stem = args.spec.file_stem().unwrap_or_default().to_string_lossy();
         PathBuf::from(format!("{stem}-results"))
@@ -58,7 +65,7 @@ pub(super) fn run(args: SweepArgs, out: &mut dyn Write) -> Result<(), CliError> 
     })?;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    let threads = args.jobs.unwrap_or_else(rayon::current_num_threads);
+    let threads = args.jobs.unwrap_or_else(rayon::current_num_threads).min(sweep.cases().max(1));
     let failed: Vec<_> = outcome.table.rows.iter().filter(|r| r.error.is_some()).collect();
     let ran = outcome.ran * sweep.methods().len();
     writeln!(
