@@ -22,7 +22,7 @@ use vehsim::velocity_transform::VelocityTransform;
 use vehsim::{Method, RunOptions, simulate};
 
 fn full_car() -> Arc<Model> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/vehicle/models/full-car.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/full-car.toml");
     Arc::new(vehsim::load_model(&path).expect("the shipped full car"))
 }
 

@@ -8,7 +8,7 @@ use std::process::Output;
 use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
 
 const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
-const FULL_CAR: &str = include_str!("../crates/vehicle/models/full-car.toml");
+const FULL_CAR: &str = vehsim::models::FULL_CAR_TOML;
 
 /// The paper model with `from` replaced by `to` (which must apply).
 fn edited(from: &str, to: &str) -> String {

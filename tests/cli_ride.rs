@@ -9,7 +9,7 @@ use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
 
 fn shipped(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/vehicle/models")
+        .join("models")
         .join(name)
         .to_str()
         .expect("UTF-8 path")

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
 
 fn full_car() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/vehicle/models/full-car.toml")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/full-car.toml")
 }
 
 #[test]

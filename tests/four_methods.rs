@@ -72,8 +72,8 @@ fn four_methods_agree_on_the_trailing_arm_vehicle() {
 /// The model file of the `own_vehicle` example, read as a user's file.
 #[test]
 fn four_methods_agree_on_the_three_axle_truck() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/vehicle/models/three-axle-truck.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/three-axle-truck.toml");
     check_model(vehsim::load_model(&path).unwrap_or_else(|e| panic!("{e}")));
 }
 

@@ -22,11 +22,8 @@ use vehsim::sweep::{Settings, Sweep};
 use vehsim::{Method, RunOptions, load_model, resolve_sweep, simulate};
 use vehsim_suite::TempDir;
 
-const MODELS: [&str; 3] = [
-    vehsim::PAPER_VEHICLE_TOML,
-    vehsim::TRAILING_ARM_TOML,
-    include_str!("../models/full-car-class-c.toml"),
-];
+const MODELS: [&str; 3] =
+    [vehsim::PAPER_VEHICLE_TOML, vehsim::TRAILING_ARM_TOML, vehsim::models::FULL_CAR_CLASS_C_TOML];
 
 const SWEEPS: [&str; 3] = [
     include_str!("../examples/sweeps/spring-speed.toml"),

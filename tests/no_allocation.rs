@@ -87,8 +87,7 @@ fn the_counter_counts() {
 /// Cartesian one with its projection after each step).
 #[test]
 fn full_car_evaluations_allocate_nothing() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/vehicle/models/full-car.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/full-car.toml");
     let model = Arc::new(vehsim::load_model(&path).unwrap());
     let options = vehsim::RunOptions::from_model(&model);
     let counts = [
@@ -110,8 +109,8 @@ fn full_car_evaluations_allocate_nothing() {
 /// allocates exactly as often.
 #[test]
 fn a_ride_allocates_the_same_however_long_it_runs() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/vehicle/models/full-car-class-c.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/full-car-class-c.toml");
     let model = Arc::new(vehsim::load_model(&path).unwrap());
     let allocations = |end_time: f64| {
         let mut options = vehsim::RunOptions::from_model(&model);

@@ -23,7 +23,7 @@ use vehsim::recursive::Recursive;
 use vehsim::{Method, RunOptions};
 
 fn shipped(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/vehicle/models").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
     vehsim::load_model(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 

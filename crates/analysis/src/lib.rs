@@ -30,6 +30,6 @@ pub mod ride;
 pub use linear::{
     AnalysisError, Damping, Linearization, STEP, accelerations, linear_model, linearize,
 };
-pub use modes::{Mode, modes};
+pub use modes::{Mode, ModeDifference, mode_difference, modes};
 pub use response::{Response, frequency_response};
 pub use ride::{Ride, RideMetrics, RideOptions, RowForces};

@@ -725,10 +725,9 @@ fn write_row<F: Formulation>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    const PAPER_VEHICLE_TOML: &str = include_str!("../../vehicle/models/paper-vehicle.toml");
 
     fn paper() -> Model {
-        Model::from_toml(PAPER_VEHICLE_TOML, std::path::Path::new(".")).unwrap()
+        vehsim_models::paper_vehicle()
     }
 
     #[test]

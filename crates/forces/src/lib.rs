@@ -33,6 +33,7 @@ mod ground;
 mod iso8608;
 mod parameter;
 mod road;
+mod sample;
 mod spring;
 mod tire;
 
@@ -42,6 +43,7 @@ pub use ground::{Ground, Track};
 pub use iso8608::{Iso8608, N0, RoadClass, SPACING, SplitMix64, fit_gd_n0};
 pub use parameter::ParameterError;
 pub use road::{FlatRoad, HaversineBump, Interpolation, Road, RoadError, RoadProfile, RoadTable};
+pub use sample::RoadSample;
 pub use spring::BilinearSpring;
 pub use tire::PointFollowerTire;
 

@@ -632,6 +632,16 @@ impl Model {
         &self.run
     }
 
+    /// The model's road sampled every [`vehsim_forces::SPACING`] over its
+    /// extent ([`Ground::extent`]), or on flat ground over the run's travel
+    /// with 5 m either side (`vehsim road`).
+    pub fn road_sample(&self) -> vehsim_forces::RoadSample {
+        let run = &self.run;
+        let (a, b) = (run.start_x, run.start_x + run.speed * run.end_time);
+        let (first, last) = self.ground.extent().unwrap_or((a.min(b) - 5.0, a.max(b) + 5.0));
+        self.ground.sample(first, last)
+    }
+
     /// The total mass, kg.
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()

@@ -1,6 +1,8 @@
 //! The Python binding of vehsim: the module `vehsim._vehsim` behind the
 //! `vehsim` Python package. No logic of its own: models, runs, the paper's
-//! comparison and sweeps are the Rust API's ([`vehsim`], [`vehsim_sweep`]),
+//! comparison and sweeps are the Rust API's ([`vehsim_model`],
+//! [`vehsim_driver`], [`vehsim_study`], [`vehsim_sweep`]; never the CLI's
+//! facade, so no clap, plotting or progress bars are built into it),
 //! here with Python types, numpy arrays and the GIL released while Rust
 //! runs. Every error is a `vehsim.VehsimError` carrying vehsim's one-line
 //! message.
@@ -15,8 +17,8 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use toml::Value;
-use vehsim::model::{EquilibriumOptions, Model};
-use vehsim::{Method, RunOptions};
+use vehsim_driver::{Method, RunOptions};
+use vehsim_model::{EquilibriumOptions, Model};
 use vehsim_sweep::{Settings, Sweep, Table, build_model, model_path};
 
 // Named by its full module path, so that pickle (a Dask worker's error on
@@ -31,7 +33,7 @@ create_exception!(
 /// A `VehsimError` with vehsim's message, its control and invisible
 /// characters escaped as the CLI prints them.
 fn error(e: impl ToString) -> PyErr {
-    VehsimError::new_err(vehsim::text::escape(&e.to_string()).into_owned())
+    VehsimError::new_err(vehsim_text::escape(&e.to_string()).into_owned())
 }
 
 /// A validated vehicle model, its parameters readable and settable by
@@ -88,7 +90,7 @@ impl PyModel {
     /// The paper's vehicle, the default model.
     #[staticmethod]
     fn paper_vehicle() -> PyResult<Self> {
-        Self::new(vehsim::PAPER_VEHICLE_TOML, PathBuf::from("."), "paper-vehicle")
+        Self::new(vehsim_models::PAPER_VEHICLE_TOML, PathBuf::from("."), "paper-vehicle")
     }
 
     /// The model's name.
@@ -163,7 +165,7 @@ impl PyModel {
         let method = self::method(method)?;
         let options = self.options(dt, t_end, force);
         let model = Arc::clone(&self.model);
-        let run = py.detach(|| vehsim::simulate(&model, method, &options)).map_err(error)?;
+        let run = py.detach(|| vehsim_driver::simulate(&model, method, &options)).map_err(error)?;
         let (rows, width) = (run.len(), run.columns().len());
         let data: Vec<f64> = run.rows().flatten().copied().collect();
         let array = Array2::from_shape_vec((rows, width), data).map_err(error)?;
@@ -183,9 +185,9 @@ impl PyModel {
         let options = self.options(dt, t_end, false);
         let model = Arc::clone(&self.model);
         let c = py
-            .detach(|| vehsim::compare::compare(&model, &options, repeat, |_, _, _| {}))
+            .detach(|| vehsim_study::compare(&model, &options, repeat, |_, _, _| {}))
             .map_err(error)?;
-        let columns = vehsim::compare::Deviation::columns(self.model.space());
+        let columns = vehsim_study::Deviation::columns(self.model.space());
         let runs = PyList::empty(py);
         for r in &c.runs {
             let d = PyDict::new(py);
@@ -257,7 +259,7 @@ impl PySweep {
     fn new(py: Python<'_>, text: &str, dir: Option<PathBuf>, check: bool) -> PyResult<Self> {
         let dir = dir.unwrap_or_else(|| PathBuf::from("."));
         let sweep = py.detach(|| {
-            let (file, base) = vehsim::resolve_sweep(text, &dir).map_err(error)?;
+            let (file, base) = vehsim_sweep::resolve(text, &dir).map_err(error)?;
             if check { Sweep::new(file, base) } else { Sweep::trusted(file, base) }.map_err(error)
         })?;
         Ok(Self { sweep })

@@ -1,5 +1,20 @@
 //! The paper's study: every method on one model, timed and checked
-//! against the recursive formula (`vehsim compare`).
+//! against the recursive formula, beside the paper's Table 1 (`vehsim
+//! compare`, and `Model.compare` in Python: both sit on this crate and
+//! only print what it computes).
+//!
+//! ```
+//! use std::sync::Arc;
+//! use vehsim_driver::RunOptions;
+//!
+//! let model = Arc::new(vehsim_models::paper_vehicle());
+//! let mut options = RunOptions::from_model(&model);
+//! options.end_time = 0.2;
+//! let study = vehsim_study::compare(&model, &options, 1, |_, _, _| {}).unwrap();
+//! assert!(study.check().is_ok(), "the four methods agree");
+//! assert_eq!(study.runs.len(), 4);
+//! assert!(vehsim_study::compare(&model, &options, 0, |_, _, _| {}).is_err());
+//! ```
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -7,8 +22,7 @@ use std::time::{Duration, Instant};
 use vehsim_cartesian::Stabilization;
 use vehsim_model::{Model, Space};
 
-use crate::{Method, RunOptions, Trajectory, simulate};
-use vehsim_driver::SimulationError;
+use vehsim_driver::{Method, RunOptions, SimulationError, Trajectory, simulate};
 
 /// The paper's Table 1: simulation time of its 4 s run, seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]

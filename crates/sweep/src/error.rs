@@ -17,6 +17,23 @@ pub enum SweepError {
     /// output folder).
     #[error("{0}")]
     Settings(String),
+    /// A file the sweep names (its base model) cannot be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The base model file the sweep names is not a valid model (named by
+    /// its own file).
+    #[error("{}: {source}", path.display())]
+    ModelFile {
+        /// The model file.
+        path: PathBuf,
+        /// Its first mistake.
+        source: vehsim_model::ModelError,
+    },
     /// The base model is not a valid model.
     #[error("base model: {0}")]
     Model(#[source] vehsim_model::ModelError),

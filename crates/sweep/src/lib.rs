@@ -13,7 +13,7 @@
 //!
 //! ```
 //! use vehsim_sweep::{BaseModel, Settings, Sweep, SweepFile};
-//! # let model = include_str!("../../vehicle/models/paper-vehicle.toml");
+//! let model = vehsim_models::PAPER_VEHICLE_TOML;
 //! let file = SweepFile::from_toml(r#"
 //!     set = { "run.end_time" = 0.5 }
 //!     [[parameter]]
@@ -41,6 +41,6 @@ pub use path::ParameterPath;
 pub use run::{JOBS_PER_CORE, LOCK, Outcome, Settings, UNFINISHED, check_jobs, max_jobs};
 pub use spec::{
     BaseModel, Distribution, Metric, Parameter, Range, Stat, Sweep, SweepFile, Values, build_model,
-    model_path,
+    model_path, resolve,
 };
 pub use table::{Row, Table, write_atomically};

@@ -357,6 +357,32 @@ pub struct BaseModel {
     pub dir: PathBuf,
 }
 
+/// A sweep file's text parsed, and its base model read and checked: the
+/// file it names relative to `dir`, or the paper's vehicle when it names
+/// none. What [`Sweep::new`] and [`Sweep::trusted`] take.
+///
+/// # Errors
+/// [`SweepError::Syntax`] for the sweep file, [`SweepError::Read`] when
+/// the model file cannot be read, [`SweepError::ModelFile`] naming the
+/// model file and its first mistake.
+pub fn resolve(text: &str, dir: &Path) -> Result<(SweepFile, BaseModel), SweepError> {
+    let file = SweepFile::from_toml(text)?;
+    let base = match &file.model {
+        None => BaseModel { text: vehsim_models::PAPER_VEHICLE_TOML.to_owned(), dir: ".".into() },
+        Some(model) => {
+            let path = dir.join(model);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|source| SweepError::Read { path: path.clone(), source })?;
+            let model_dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+            // The model's own mistakes are named by its file.
+            Model::from_toml(&text, &model_dir)
+                .map_err(|source| SweepError::ModelFile { path: path.clone(), source })?;
+            BaseModel { text, dir: model_dir }
+        }
+    };
+    Ok((file, base))
+}
+
 /// The most cases a sweep may have.
 pub const MAX_CASES: usize = 100_000_000;
 

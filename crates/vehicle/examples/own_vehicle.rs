@@ -17,8 +17,9 @@ use std::sync::Arc;
 use vehsim::model::Model;
 use vehsim::{Method, RunOptions, simulate};
 
-/// The model file, as a user would write it: `models/three-axle-truck.toml`.
-const TRUCK: &str = include_str!("../models/three-axle-truck.toml");
+/// The model file, as a user would write it: `models/three-axle-truck.toml`
+/// (shipped, so the example needs no path).
+const TRUCK: &str = vehsim::models::THREE_AXLE_TRUCK_TOML;
 
 fn main() -> Result<(), Box<dyn Error>> {
     // Parse and validate: topology, parameters, force elements, road.

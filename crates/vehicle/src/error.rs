@@ -26,7 +26,7 @@ pub enum Error {
     Simulation(#[from] crate::SimulationError),
     /// A comparison of the methods could not be made.
     #[error(transparent)]
-    Compare(#[from] crate::compare::CompareError),
+    Compare(#[from] vehsim_study::CompareError),
     /// A linear analysis (modes, frequency response) failed.
     #[error(transparent)]
     Analysis(#[from] vehsim_analysis::AnalysisError),

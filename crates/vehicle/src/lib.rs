@@ -1,9 +1,9 @@
 //! vehsim: multibody vehicle dynamics with the four formulations of
 //! "Comparative study of dynamic analysis techniques in vehicle simulation".
 //!
-//! This crate is the facade: it ships the paper's vehicle as the default
-//! model ([`paper_vehicle`]), loads users' model files ([`load_model`]) and
-//! holds the `vehsim` command-line tool. The work is done in the layers
+//! This crate is the facade: it loads users' model files ([`load_model`];
+//! the paper's vehicle, [`paper_vehicle`], is the default) and holds the
+//! `vehsim` command-line tool, its plots and output writers. The work is done in the layers
 //! below, which can be used on their own:
 //!
 //! | crate | job |
@@ -17,6 +17,9 @@
 //! | [`vehsim_analysis`] | linearization at equilibrium, modes, frequency response |
 //! | [`vehsim_driver`] | a model run by any formulation, its rows recorded or streamed |
 //! | [`vehsim_sweep`] | grids and Monte Carlo draws over a model's parameters, on every core, as tables |
+//! | [`vehsim_study`] | the paper's comparison of the four methods (`vehsim compare`) |
+//! | [`vehsim_models`] | the shipped models, embedded |
+//! | [`vehsim_text`] | names and numbers in messages |
 //!
 //! ```
 //! let model = vehsim::paper_vehicle();
@@ -25,22 +28,17 @@
 //! ```
 
 pub mod cli;
-pub mod compare;
 mod error;
+mod files;
 pub mod linear;
-mod models;
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod ride;
-pub mod road;
 pub mod sweep;
 
 pub use error::Error;
-pub use models::{
-    PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, load_model, model_or_default, multi_axle_vehicle,
-    paper_vehicle, trailing_arm_vehicle,
-};
+pub use files::{load_model, model_or_default};
 pub use sweep::{load_sweep, load_sweep_with_progress, resolve_sweep, sweep_from_toml};
 pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
@@ -54,8 +52,13 @@ pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;
 pub use vehsim_kinematics as kinematics;
 pub use vehsim_model as model;
+pub use vehsim_models as models;
+pub use vehsim_models::{
+    PAPER_VEHICLE_TOML, TRAILING_ARM_TOML, multi_axle_vehicle, paper_vehicle, trailing_arm_vehicle,
+};
 pub use vehsim_recursive as recursive;
 pub use vehsim_signal as signal;
+pub use vehsim_study as compare;
 pub use vehsim_superelement as superelement;
 pub use vehsim_text as text;
 pub use vehsim_topology as topology;

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use vehsim_analysis::{Damping, Mode, Response, STEP, frequency_response, linear_model, linearize};
+pub use vehsim_analysis::{ModeDifference, mode_difference};
 use vehsim_cartesian::Cartesian;
 use vehsim_model::{EquilibriumOptions, Formulation, Model};
 use vehsim_recursive::Recursive;
@@ -103,76 +104,4 @@ pub fn response(
         }
     };
     Ok(result?)
-}
-
-/// How far the modes of several formulations are apart: the formulations
-/// are rewrites of one set of equations, so their modes must agree.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ModeDifference {
-    /// The largest relative difference of a natural frequency.
-    pub frequency: f64,
-    /// The largest difference of a damping ratio.
-    pub damping_ratio: f64,
-    /// The largest difference of a mode shape's component (the dominant
-    /// component is 1); modes of a repeated frequency, whose shapes are any
-    /// combination within their eigenspace, are left out.
-    pub shape: f64,
-}
-
-impl ModeDifference {
-    /// The tolerance the formulations' modes are held to (relative
-    /// frequency, damping ratio and shape component).
-    pub const TOLERANCE: f64 = 1e-6;
-
-    /// Whether every difference is within [`TOLERANCE`](Self::TOLERANCE).
-    pub fn within_tolerance(&self) -> bool {
-        self.frequency <= Self::TOLERANCE
-            && self.damping_ratio <= Self::TOLERANCE
-            && self.shape <= Self::TOLERANCE
-    }
-}
-
-/// The largest differences between `reference`'s modes and each of
-/// `others`, mode by mode in order.
-///
-/// # Errors
-/// A one-line description when two sets differ in their number of modes or
-/// in which are rigid.
-pub fn mode_difference(reference: &[Mode], others: &[&[Mode]]) -> Result<ModeDifference, String> {
-    let mut d = ModeDifference::default();
-    let repeated = |k: usize| {
-        let f = reference[k].frequency_hz;
-        reference.iter().enumerate().any(|(j, m)| {
-            j != k && !m.rigid && (m.frequency_hz - f).abs() <= 1e-6 * f.abs().max(1e-300)
-        })
-    };
-    for other in others {
-        if other.len() != reference.len() {
-            return Err(format!(
-                "one formulation finds {} modes and another {}",
-                reference.len(),
-                other.len()
-            ));
-        }
-        for (k, (a, b)) in reference.iter().zip(other.iter()).enumerate() {
-            if a.rigid != b.rigid {
-                return Err(format!(
-                    "mode {} ({}) is rigid by one formulation and not by another",
-                    k + 1,
-                    a.name
-                ));
-            }
-            if a.rigid {
-                continue;
-            }
-            d.frequency = d.frequency.max((a.frequency_hz - b.frequency_hz).abs() / a.frequency_hz);
-            d.damping_ratio = d.damping_ratio.max((a.damping_ratio - b.damping_ratio).abs());
-            if !repeated(k) {
-                for ((_, x), (_, y)) in a.shape.iter().zip(&b.shape) {
-                    d.shape = d.shape.max((x - y).abs());
-                }
-            }
-        }
-    }
-    Ok(d)
 }

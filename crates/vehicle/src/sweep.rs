@@ -4,14 +4,13 @@
 
 use std::path::Path;
 
-use vehsim_model::Model;
 pub use vehsim_sweep::{
     BaseModel, CONSTRAINT_VIOLATION, JOBS_PER_CORE, LIFT_OFF, Outcome, Row, Settings, Stat, Sweep,
     SweepError, SweepFile, Table, UNFINISHED, check_jobs, max_jobs, metrics, path, spec,
     write_atomically,
 };
 
-use crate::{Error, PAPER_VEHICLE_TOML};
+use crate::Error;
 
 /// Reads and checks a sweep file: its model, parameters and metrics, and
 /// every case's model.
@@ -61,25 +60,15 @@ fn sweep_error(source: SweepError) -> Error {
 }
 
 /// A sweep file's text parsed, and its base model read (a file relative to
-/// `dir`, or the paper vehicle) and checked: what [`Sweep::new`] and
-/// [`Sweep::trusted`] take.
+/// `dir`, or the paper vehicle) and checked: [`vehsim_sweep::resolve`],
+/// its errors as the facade's.
 ///
 /// # Errors
 /// As [`load_sweep`].
 pub fn resolve_sweep(text: &str, dir: &Path) -> Result<(SweepFile, BaseModel), Error> {
-    let file = SweepFile::from_toml(text).map_err(sweep_error)?;
-    let base = match &file.model {
-        None => BaseModel { text: PAPER_VEHICLE_TOML.to_owned(), dir: ".".into() },
-        Some(model) => {
-            let path = dir.join(model);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|source| Error::Read { path: path.clone(), source })?;
-            let model_dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
-            // The model's own mistakes are named by its file.
-            Model::from_toml(&text, &model_dir)
-                .map_err(|source| Error::Model { path: path.clone(), source })?;
-            BaseModel { text, dir: model_dir }
-        }
-    };
-    Ok((file, base))
+    vehsim_sweep::resolve(text, dir).map_err(|e| match e {
+        SweepError::Read { path, source } => Error::Read { path, source },
+        SweepError::ModelFile { path, source } => Error::Model { path, source },
+        e => sweep_error(e),
+    })
 }

@@ -9,7 +9,6 @@ use clap::Args;
 use super::CliError;
 use crate::model_or_default;
 use crate::output::write_file_atomically;
-use crate::road::RoadSample;
 
 #[derive(Debug, Args)]
 pub(super) struct RoadArgs {
@@ -35,7 +34,7 @@ pub(super) fn run(args: RoadArgs, out: &mut dyn Write) -> Result<(), CliError> {
             "this vehsim was built without the 'plot' feature: --plot is not available".into(),
         ));
     }
-    let sample = RoadSample::of(&model);
+    let sample = model.road_sample();
     let (first, last) = (sample.x[0], sample.x[sample.x.len() - 1]);
     writeln!(
         out,

@@ -11,7 +11,7 @@ use vehsim_topology::escape;
 use super::{Figure, Line, PALETTE, Scale, write_all};
 use crate::Error;
 use crate::ride::{Axis, RideReport};
-use crate::road::RoadSample;
+use vehsim_forces::RoadSample;
 
 /// A line in the palette's `k`-th style.
 fn line(k: usize, label: impl Into<String>, points: Vec<(f64, f64)>) -> Line {
