@@ -23,13 +23,17 @@
 //! compression).
 
 mod linear;
+mod methods;
 mod modes;
 mod response;
 pub mod ride;
+mod ride_run;
 
 pub use linear::{
     AnalysisError, Damping, Linearization, STEP, accelerations, linear_model, linearize,
 };
+pub use methods::{ModeSets, log_frequencies, modes_by, modes_by_methods, response_by};
 pub use modes::{Mode, ModeDifference, mode_difference, modes};
 pub use response::{Response, frequency_response};
-pub use ride::{Ride, RideMetrics, RideOptions, RowForces};
+pub use ride::{Ride, RideMetrics, RideOptions, RowForces, check_road};
+pub use ride_run::{RideReport, ride};

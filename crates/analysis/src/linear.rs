@@ -25,9 +25,16 @@ pub enum AnalysisError {
     /// A model without tires has no road input.
     #[error("the model has no tire: there is no road input to respond to")]
     NoTire,
-    /// The formulation could not be built for a perturbed model.
-    #[error("{0}")]
-    Formulation(String),
+    /// A run stopped (a ride's), or its initial state was not found.
+    #[error(transparent)]
+    Simulation(#[from] vehsim_driver::SimulationError),
+    /// The method cannot take the model.
+    #[error(transparent)]
+    Unsupported(#[from] vehsim_driver::Unsupported),
+    /// Several formulations' modes do not correspond one to one (their
+    /// numbers differ, or which are rigid).
+    #[error("the formulations' modes do not correspond: {0}")]
+    Correspondence(String),
     /// The static equilibrium was not found.
     #[error(transparent)]
     Equilibrium(#[from] vehsim_model::EquilibriumError),

@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use nalgebra::{Complex, DMatrix, DVector, Vector3};
+use vehsim_driver::Build;
 use vehsim_forces::{Interpolation, RoadProfile, RoadTable};
 use vehsim_model::{EquilibriumOptions, Formulation, Model, Space};
 
@@ -25,7 +26,7 @@ pub struct Response {
 /// The road input of one tire: `∂q̈/∂h` and `∂q̈/∂ḣ` of the road height
 /// under it, by central differences on the model with that tire on a road
 /// of its own (raised by `±δ`, or sloping by `±ε` at 1 m/s).
-fn road_input<F: Formulation, B: Fn(Arc<Model>) -> Result<F, String>>(
+fn road_input<B: Build>(
     model: &Model,
     build: &B,
     tire: usize,
@@ -40,8 +41,7 @@ fn road_input<F: Formulation, B: Fn(Arc<Model>) -> Result<F, String>>(
         )
     };
     let evaluate = |profile: RoadProfile| -> Result<Vec<f64>, AnalysisError> {
-        let mut f = build(Arc::new(model.with_tire_road(tire, profile)))
-            .map_err(AnalysisError::Formulation)?;
+        let mut f = build.build(Arc::new(model.with_tire_road(tire, profile)))?;
         let method = f.name();
         accelerations(&mut f, q, v).map_err(|source| AnalysisError::Dynamics { method, source })
     };
@@ -78,18 +78,14 @@ fn road_input<F: Formulation, B: Fn(Arc<Model>) -> Result<F, String>>(
 /// # Errors
 /// When the speed is not positive, the model has no tire, the equilibrium
 /// is not found or a formulation cannot be built or evaluated.
-pub fn frequency_response<F, B>(
+pub fn frequency_response<B: Build>(
     model: &Model,
-    build: B,
+    build: &B,
     damping: Damping,
     point: Vector3<f64>,
     speed: f64,
     frequency: &[f64],
-) -> Result<Response, AnalysisError>
-where
-    F: Formulation,
-    B: Fn(Arc<Model>) -> Result<F, String>,
-{
+) -> Result<Response, AnalysisError> {
     if !(speed > 0.0 && speed.is_finite()) {
         return Err(AnalysisError::Speed(speed));
     }
@@ -108,7 +104,7 @@ where
     if linear.space() == Space::Spatial {
         v[1] = heading.sin();
     }
-    let mut f = build(Arc::new(linear.clone())).map_err(AnalysisError::Formulation)?;
+    let mut f = build.build(Arc::new(linear.clone()))?;
     let a = linearize(&mut f, &eq.q, &v, crate::STEP)?.a;
 
     // Where each tire is along the road, and its inputs.
@@ -119,7 +115,7 @@ where
     for (k, tire) in linear.tires().iter().enumerate() {
         let centre = linear.tire_centre(tire, &state);
         let ([s, _], _) = linear.on_road(&centre, &Vector3::zeros());
-        let (raised, sloped) = road_input(&linear, &build, k, s, &eq.q, &v)?;
+        let (raised, sloped) = road_input(&linear, build, k, s, &eq.q, &v)?;
         inputs.push((tire.track, s, raised, sloped));
     }
 

@@ -9,9 +9,14 @@
 //! monomorphized for it, so nothing is dispatched dynamically per
 //! evaluation of the equations of motion.
 
+mod build;
 mod method;
 mod simulation;
 
+pub use build::{
+    Build, BuildCartesian, BuildJob, BuildRecursive, BuildSuperelement, BuildVelocityTransform,
+    Unsupported, with_builder,
+};
 pub use method::Method;
 pub use simulation::{
     FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,

@@ -3,17 +3,15 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use vehsim_cartesian::{Cartesian, CartesianOptions, KktSolver, Stabilization};
+use vehsim_cartesian::{CartesianOptions, KktSolver, Stabilization};
 use vehsim_integrate::{IntegratorKind, Rk4};
 use vehsim_model::{
     Coordinates, DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation,
     MAX_STEPS, Model, Space,
 };
-use vehsim_recursive::Recursive;
-use vehsim_superelement::Superelement;
-use vehsim_velocity_transform::{Solver as VtSolver, VelocityTransform};
+use vehsim_velocity_transform::Solver as VtSolver;
 
-use crate::Method;
+use crate::{Build, BuildJob, Method, Unsupported, with_builder};
 
 /// How a formulation solves its linear systems.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -362,21 +360,18 @@ pub fn with_method<J: Job>(
     options: &RunOptions,
     job: J,
 ) -> Result<J::Output, SimulationError> {
-    match method {
-        Method::Cartesian => {
-            let f = Cartesian::new(Arc::clone(model), options.cartesian())
-                .map_err(|e| unsupported(method, e))?;
-            job.run(f)
-        }
-        Method::VelocityTransform => job.run(VelocityTransform::with_solver(
-            Arc::clone(model),
-            options.velocity_transform_solver(),
-        )),
-        Method::Superelement => {
-            job.run(Superelement::new(Arc::clone(model)).map_err(|e| unsupported(method, e))?)
-        }
-        Method::Recursive => job.run(Recursive::new(Arc::clone(model))),
+    /// Builds the formulation of `model` and runs the job with it.
+    struct Built<'a, J> {
+        model: &'a Arc<Model>,
+        job: J,
     }
+    impl<J: Job> BuildJob for Built<'_, J> {
+        type Output = Result<J::Output, SimulationError>;
+        fn run<B: Build>(self, build: B) -> Self::Output {
+            self.job.run(build.build(Arc::clone(self.model))?)
+        }
+    }
+    with_builder(method, options, Built { model, job })
 }
 
 /// Simulates `model` with `method`: the model's run from its static
@@ -457,8 +452,10 @@ fn three_digits(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
-fn unsupported(method: Method, reason: impl ToString) -> SimulationError {
-    SimulationError::Unsupported { method: method.name(), reason: reason.to_string() }
+impl From<Unsupported> for SimulationError {
+    fn from(e: Unsupported) -> Self {
+        Self::Unsupported { method: e.method, reason: e.reason }
+    }
 }
 
 /// The initial generalized state of a model's run: the static equilibrium

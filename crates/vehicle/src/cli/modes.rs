@@ -10,8 +10,8 @@ use vehsim_analysis::Mode;
 
 use super::CliError;
 use super::options::{DampingArg, FormulationArgs, MethodArg};
-use crate::linear::{ModeDifference, mode_difference, modes};
-use crate::{Method, RunOptions, SimulationError, model_or_default};
+use crate::linear::{ModeDifference, ModeSets, modes_by_methods};
+use crate::{Method, RunOptions, model_or_default};
 
 /// `--method`: one formulation or all four.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -107,36 +107,8 @@ pub(super) fn run(args: ModesArgs, out: &mut dyn Write) -> Result<(), CliError> 
     options.formulation = args.formulation.options().map_err(CliError::Usage)?;
     let damping = args.damping.into();
     let requested = args.method.methods();
-    let mut sets: Vec<(Method, Vec<Mode>)> = Vec::new();
-    let mut skipped: Vec<(Method, String)> = Vec::new();
-    for method in &requested {
-        match modes(&model, *method, &options, damping) {
-            Ok(m) => sets.push((*method, m)),
-            // With all four, a model outside the superelement catalogue
-            // is compared by the other three.
-            Err(crate::Error::Simulation(SimulationError::Unsupported { reason, .. }))
-                if requested.len() > 1 =>
-            {
-                skipped.push((*method, reason));
-            }
-            Err(e) => return Err(e.into()),
-        }
-    }
-    // The recursive formula is the reference, as in `vehsim compare`.
-    let reference = sets.iter().position(|(m, _)| *m == Method::Recursive).unwrap_or(0);
-    let difference = if sets.len() > 1 {
-        let others: Vec<&[Mode]> = sets
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| *k != reference)
-            .map(|(_, (_, m))| m.as_slice())
-            .collect();
-        Some(mode_difference(&sets[reference].1, &others).map_err(|e| {
-            CliError::Failure(format!("the formulations' modes do not correspond: {e}"))
-        })?)
-    } else {
-        None
-    };
+    let ModeSets { sets, skipped, reference, difference } =
+        modes_by_methods(&model, &requested, &options, damping).map_err(crate::Error::from)?;
 
     if args.json {
         let report = JsonReport {

@@ -71,11 +71,13 @@ pub(super) fn run(args: ResponseArgs, out: &mut dyn Write) -> Result<(), CliErro
     options.formulation = args.formulation.options().map_err(CliError::Usage)?;
     let method = args.method.into();
     let damping = args.damping.into();
-    let table = response(&model, method, &options, damping, at, speed, &band(args.per_decade))?;
+    let table = response(&model, method, &options, damping, at, speed, &band(args.per_decade))
+        .map_err(crate::Error::from)?;
     #[cfg(feature = "plot")]
     let figures = match &args.plot {
         Some(dir) => {
-            let dense = response(&model, method, &options, damping, at, speed, &band(100))?;
+            let dense = response(&model, method, &options, damping, at, speed, &band(100))
+                .map_err(crate::Error::from)?;
             crate::plot::write_response_figures(dir, model.name(), speed, &dense)?
         }
         None => Vec::new(),

@@ -82,7 +82,7 @@ pub(super) fn run(
     let progress = |done: usize, _total: usize| bar.set_position(done as u64);
     let report = ride(&model, args.method.into(), &options, ride_options, &progress);
     bar.finish_and_clear();
-    let report = report?;
+    let report = report.map_err(crate::Error::from)?;
     #[cfg(feature = "plot")]
     let figures = match &args.plot {
         Some(dir) => crate::plot::write_ride_figures(dir, &report)?,
