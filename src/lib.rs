@@ -67,6 +67,47 @@ pub fn run_vehsim(args: &[&str], dir: &Path, stdin: &[u8]) -> Output {
     child.wait_with_output().expect("vehsim output")
 }
 
+/// Runs `vehsim ARGS` in `dir` on a pseudo-terminal (under `script(1)`),
+/// two minutes at most, and gives its exit status and everything it drew
+/// on the terminal; `None` where the machine has no `script`.
+///
+/// # Panics
+/// When the command does not finish in two minutes.
+pub fn run_vehsim_on_terminal(
+    args: &[&str],
+    dir: &Path,
+) -> Option<(std::process::ExitStatus, String)> {
+    let available = Command::new("script").arg("--version").output();
+    if !available.is_ok_and(|o| o.status.success()) {
+        return None;
+    }
+    let command = std::iter::once(vehsim_binary().display().to_string())
+        .chain(args.iter().map(|a| (*a).to_owned()))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let mut child = Command::new("script")
+        .args(["-qec", &command, "typescript"])
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start script");
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for script") {
+            break status;
+        }
+        if started.elapsed() > std::time::Duration::from_secs(120) {
+            child.kill().expect("kill script");
+            panic!("vehsim {command} on a terminal did not finish in two minutes");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let screen = std::fs::read(dir.join("typescript")).expect("script's typescript");
+    Some((status, String::from_utf8_lossy(&screen).into_owned()))
+}
+
 /// A fresh directory under the system's temporary folder, removed on drop.
 pub struct TempDir(PathBuf);
 

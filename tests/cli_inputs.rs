@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use vehsim_suite::{TempDir, run_vehsim, stderr, stdout, vehsim_binary};
+use vehsim_suite::{TempDir, run_vehsim, run_vehsim_on_terminal, stderr, stdout, vehsim_binary};
 
 const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
 
@@ -66,28 +66,18 @@ fn huge_range_counts_are_refused_before_anything_is_allocated() {
 /// (on a terminal, under `script(1)` where the machine has it).
 #[test]
 fn checking_many_cases_shows_progress_on_a_terminal() {
-    let Ok(status) = Command::new("script").arg("--version").output() else { return };
-    if !status.status.success() {
-        return;
-    }
     let dir = TempDir::new("inputs-checking");
     // 40 000 cases, the last one invalid: every case is checked first.
     dir.write(
         "many.toml",
         "[[parameter]]\npath = \"bodies.chassis.mass\"\nfrom = 1500.0\nto = -1.0\ncount = 40000\n",
     );
-    let command = format!("{} sweep many.toml --out out", vehsim_binary().display());
-    let status = Command::new("script")
-        .args(["-qec", &command, "typescript"])
-        .current_dir(dir.path())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap();
+    let Some((status, screen)) =
+        run_vehsim_on_terminal(&["sweep", "many.toml", "--out", "out"], dir.path())
+    else {
+        return;
+    };
     assert_eq!(status.code(), Some(1));
-    let screen = String::from_utf8_lossy(&std::fs::read(dir.path().join("typescript")).unwrap())
-        .into_owned();
     assert!(screen.contains("checking ["), "{screen}");
     assert!(screen.contains("/40000 cases"), "{screen}");
     assert!(screen.contains("mass must be a positive finite number, got -"), "{screen}");

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use vehsim_suite::{TempDir, run_vehsim, stderr, stdout, vehsim_binary};
+use vehsim_suite::{TempDir, run_vehsim, run_vehsim_on_terminal, stderr, stdout, vehsim_binary};
 
 /// A CSV as its header and its rows of fields.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -374,35 +374,14 @@ fn a_ride_sweep_of_a_spatial_car_has_the_ride_columns() {
 /// where the machine has it.
 #[test]
 fn a_sweep_on_a_terminal_draws_its_bar_and_finishes() {
-    let Ok(status) = Command::new("script").arg("--version").output() else { return };
-    if !status.status.success() {
-        return;
-    }
     let dir = TempDir::new("cli-sweep-tty");
     dir.write("tty.toml", &LONG.replace("count = 40", "count = 6"));
-    let command = format!("{} sweep tty.toml --out out", vehsim_binary().display());
-    let mut child = Command::new("script")
-        .args(["-qec", &command, "typescript"])
-        .current_dir(dir.path())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if started.elapsed() > Duration::from_secs(120) {
-            child.kill().unwrap();
-            panic!("the sweep on a terminal did not finish");
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    let Some((status, screen)) =
+        run_vehsim_on_terminal(&["sweep", "tty.toml", "--out", "out"], dir.path())
+    else {
+        return;
     };
     assert!(status.success());
-    let screen = String::from_utf8_lossy(&std::fs::read(dir.path().join("typescript")).unwrap())
-        .into_owned();
     assert!(screen.contains("/12 cases, "), "{screen}");
     assert!(screen.contains("wrote out/results.csv"), "{screen}");
 }
