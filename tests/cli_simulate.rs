@@ -156,3 +156,42 @@ fn cartesian_options_and_their_conflicts() {
         assert!(out.status.success(), "{method}: {}", stderr(&out));
     }
 }
+
+/// `--out` streams the rows into the file as the run makes them (memory
+/// independent of the run's length): the file holds the bytes standard
+/// output gets, in either format and for a method with diagnostic
+/// columns, and a run that stops leaves no file.
+#[test]
+fn a_streamed_file_is_what_standard_output_gets() {
+    let dir = TempDir::new("cli-simulate-stream");
+    for format in ["csv", "json"] {
+        for method in ["recursive", "cartesian"] {
+            let args = ["simulate", "--method", method, "--format", format, "--t-end", "0.5"];
+            let printed = run_vehsim(&args, dir.path(), b"");
+            assert!(printed.status.success(), "{}", stderr(&printed));
+            let file = format!("run.{format}");
+            let written = run_vehsim(&[&args[..], &["--out", &file]].concat(), dir.path(), b"");
+            assert!(written.status.success(), "{}", stderr(&written));
+            assert!(written.stdout.is_empty());
+            assert_eq!(std::fs::read(dir.path().join(&file)).unwrap(), printed.stdout);
+            // The same summary, but for the time and the destination.
+            let summary = |o: &std::process::Output| {
+                let s = stderr(o);
+                let (head, _) = s.split_once(" evaluations) in ").unwrap();
+                let tail = s.rsplit_once(" (").unwrap().1.to_owned();
+                (head.to_owned(), tail, s.contains(", max constraint_violation "))
+            };
+            assert_eq!(summary(&written), summary(&printed), "{format} {method}");
+        }
+    }
+    let stopped = run_vehsim(
+        &["simulate", "--dt", "0.05", "--force", "--out", "stopped.csv"],
+        dir.path(),
+        b"",
+    );
+    assert_eq!(stopped.status.code(), Some(1));
+    assert!(stderr(&stopped).contains("recursive diverged at t = "), "{}", stderr(&stopped));
+    let names: Vec<_> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(!names.iter().any(|n| n.to_string_lossy().contains("stopped")), "{names:?}");
+}
