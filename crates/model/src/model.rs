@@ -298,7 +298,8 @@ impl Model {
             .collect();
 
         // Generalized coordinate names.
-        let mut taken: Vec<String> =
+        // A set: a model of thousands of joints checks each name once.
+        let mut taken: std::collections::HashSet<String> =
             Coordinates::reserved(space).iter().map(|s| (*s).to_owned()).collect();
         let mut joint_names = Vec::with_capacity(n - 1);
         for i in 1..n {
@@ -311,7 +312,7 @@ impl Model {
                 }
             });
             check_coordinate(&name, &taken)?;
-            taken.push(name.clone());
+            taken.insert(name.clone());
             joint_names.push(name);
         }
         let names = Coordinates::new(space, &joint_names);
@@ -761,7 +762,10 @@ fn vector(
     Ok(out)
 }
 
-fn check_coordinate(name: &str, taken: &[String]) -> Result<(), ModelError> {
+fn check_coordinate(
+    name: &str,
+    taken: &std::collections::HashSet<String>,
+) -> Result<(), ModelError> {
     let problem = if name.is_empty() {
         Some("a coordinate name cannot be empty".to_owned())
     } else if !name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
@@ -773,7 +777,7 @@ fn check_coordinate(name: &str, taken: &[String]) -> Result<(), ModelError> {
         )
     } else if name == "t" {
         Some("'t' is the time column".into())
-    } else if taken.iter().any(|t| t == name) {
+    } else if taken.contains(name) {
         Some("two coordinates have this name".into())
     } else {
         None

@@ -263,10 +263,24 @@ impl TopologyBuilder {
         // Every body but the basebody now has at most one parent. Walk up from
         // each: either the basebody is reached, or a parentless body (not
         // connected), or the walk closes on itself (a loop off the basebody).
+        // A walk stops at a body an earlier walk found connected, so every
+        // body is walked once: O(n) for any tree (a chain of 20 000 took
+        // minutes when every walk went to the basebody).
+        #[derive(Clone, Copy, PartialEq)]
+        enum Walk {
+            Unknown,
+            OnPath,
+            Connected,
+        }
+        let mut walk = vec![Walk::Unknown; n];
+        walk[base] = Walk::Connected;
+        let mut path = Vec::new();
         for start in 0..n {
-            let mut seen = vec![start];
+            path.clear();
             let mut k = start;
-            while k != base {
+            while walk[k] != Walk::Connected {
+                walk[k] = Walk::OnPath;
+                path.push(k);
                 match parent[k] {
                     None => {
                         return Err(TopologyError::Disconnected {
@@ -274,17 +288,18 @@ impl TopologyBuilder {
                             basebody: self.bodies[base].0.clone(),
                         });
                     }
-                    Some((p, _)) => {
-                        if let Some(pos) = seen.iter().position(|&s| s == p) {
-                            let mut names: Vec<String> =
-                                seen[pos..].iter().map(|&s| self.bodies[s].0.clone()).collect();
-                            names.sort();
-                            return Err(TopologyError::Loop(names));
-                        }
-                        seen.push(p);
-                        k = p;
+                    Some((p, _)) if walk[p] == Walk::OnPath => {
+                        let pos = path.iter().position(|&s| s == p).expect("on the path");
+                        let mut names: Vec<String> =
+                            path[pos..].iter().map(|&s| self.bodies[s].0.clone()).collect();
+                        names.sort();
+                        return Err(TopologyError::Loop(names));
                     }
+                    Some((p, _)) => k = p,
                 }
+            }
+            for &b in &path {
+                walk[b] = Walk::Connected;
             }
         }
 
