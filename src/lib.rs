@@ -67,6 +67,35 @@ pub fn run_vehsim(args: &[&str], dir: &Path, stdin: &[u8]) -> Output {
     child.wait_with_output().expect("vehsim output")
 }
 
+/// Starts `vehsim ARGS` in `dir`, its output discarded (to be killed or
+/// waited for).
+pub fn spawn_vehsim(args: &[&str], dir: &Path) -> std::process::Child {
+    Command::new(vehsim_binary())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start vehsim")
+}
+
+/// Waits until `path` exists.
+///
+/// # Panics
+/// When it does not within two minutes.
+pub fn wait_for(path: &Path) {
+    let started = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(120),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 /// Runs `vehsim ARGS` in `dir` on a pseudo-terminal (under `script(1)`),
 /// two minutes at most, and gives its exit status and everything it drew
 /// on the terminal; `None` where the machine has no `script`.

@@ -4,10 +4,12 @@
 //! wrong. Each test failed before the change that made it pass.
 
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
-use vehsim_suite::{TempDir, run_vehsim, run_vehsim_on_terminal, stderr, stdout, vehsim_binary};
+use vehsim_suite::{
+    TempDir, run_vehsim, run_vehsim_on_terminal, spawn_vehsim, stderr, stdout, wait_for,
+};
 
 const PAPER: &str = vehsim::PAPER_VEHICLE_TOML;
 
@@ -122,26 +124,8 @@ count = 60
 
 /// Starts `vehsim sweep SPEC --out OUT --jobs 1` in `dir`.
 fn start_sweep(dir: &Path, spec: &str, out: &str, resume: bool) -> Child {
-    let mut args = vec!["sweep", spec, "--out", out, "--jobs", "1"];
-    if resume {
-        args.push("--resume");
-    }
-    Command::new(vehsim_binary())
-        .args(&args)
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
-}
-
-/// Waits until `path` exists (two minutes at most).
-fn wait_for(path: &Path) {
-    let started = Instant::now();
-    while !path.exists() {
-        assert!(started.elapsed() < Duration::from_secs(120), "{} never appeared", path.display());
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let resume: &[&str] = if resume { &["--resume"] } else { &[] };
+    spawn_vehsim(&[&["sweep", spec, "--out", out, "--jobs", "1"], resume].concat(), dir)
 }
 
 /// Runs the sweep in `spec` into `out` and kills it once its third chunk

@@ -3,10 +3,10 @@
 //! number of threads, bad sweep files refused before anything runs.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-use vehsim_suite::{TempDir, run_vehsim, run_vehsim_on_terminal, stderr, stdout, vehsim_binary};
+use vehsim_suite::{
+    TempDir, run_vehsim, run_vehsim_on_terminal, spawn_vehsim, stderr, stdout, wait_for,
+};
 
 /// A CSV as its header and its rows of fields.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -201,18 +201,9 @@ fn a_killed_sweep_resumed_gives_the_uninterrupted_table_whatever_the_threads() {
     assert_eq!(parquet("whole"), parquet("one"));
 
     // Kill a sweep once a few chunks are written.
-    let mut child = Command::new(vehsim_binary())
-        .args(["sweep", "long.toml", "--out", "killed", "--jobs", "1"])
-        .current_dir(dir.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let third = dir.path().join("killed/unfinished/chunk-000002.csv");
-    let started = Instant::now();
-    while !third.exists() && started.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let mut child =
+        spawn_vehsim(&["sweep", "long.toml", "--out", "killed", "--jobs", "1"], dir.path());
+    wait_for(&dir.path().join("killed/unfinished/chunk-000002.csv"));
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let unfinished = dir.path().join("killed/unfinished");
