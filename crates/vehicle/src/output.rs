@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::{Error, RowSink, SimulationError, Trajectory};
+use crate::{Error, Trajectory};
 
 /// The output formats of `vehsim simulate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -25,119 +25,18 @@ pub enum Format {
 /// When the writer fails.
 pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
     writeln!(w, "{}", trajectory.columns().join(","))?;
-    trajectory.rows().try_for_each(|row| write_csv_row(row, w))
-}
-
-/// One CSV row: the values, shortest round-trip, comma-separated.
-fn write_csv_row(row: &[f64], w: &mut dyn Write) -> std::io::Result<()> {
-    let mut first = true;
-    for value in row {
-        if !first {
-            w.write_all(b",")?;
-        }
-        first = false;
-        write!(w, "{value}")?;
-    }
-    w.write_all(b"\n")
-}
-
-/// A run's rows written as they come ([`RowSink`]): the bytes
-/// [`write_trajectory`] writes of the whole run, without the run held in
-/// memory (a file of any length costs the same memory). Keeps each
-/// column's largest magnitude for the run's summary.
-pub struct RowWriter<'a> {
-    format: Format,
-    model: &'a str,
-    method: &'a str,
-    out: &'a mut dyn Write,
-    rows: usize,
-    largest: Vec<f64>,
-    failed: Option<std::io::Error>,
-}
-
-impl<'a> RowWriter<'a> {
-    /// A writer of `method`'s run of the model called `model` into `out`.
-    pub fn new(format: Format, model: &'a str, method: &'a str, out: &'a mut dyn Write) -> Self {
-        Self { format, model, method, out, rows: 0, largest: Vec::new(), failed: None }
-    }
-
-    fn begin_rows(&mut self, columns: &[String]) -> std::io::Result<()> {
-        match self.format {
-            Format::Csv => writeln!(self.out, "{}", columns.join(",")),
-            Format::Json => {
-                // The header as `write_json` writes it: the same bytes.
-                let text = |e: serde_json::Error| std::io::Error::other(e);
-                write!(
-                    self.out,
-                    "{{\"model\":{},\"method\":{},\"columns\":{},\"rows\":[",
-                    serde_json::to_string(self.model).map_err(text)?,
-                    serde_json::to_string(self.method).map_err(text)?,
-                    serde_json::to_string(columns).map_err(text)?
-                )
+    for row in trajectory.rows() {
+        let mut first = true;
+        for value in row {
+            if !first {
+                w.write_all(b",")?;
             }
+            first = false;
+            write!(w, "{value}")?;
         }
+        w.write_all(b"\n")?;
     }
-
-    fn write_row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        match self.format {
-            Format::Csv => write_csv_row(row, self.out),
-            Format::Json => {
-                if self.rows > 0 {
-                    self.out.write_all(b",")?;
-                }
-                serde_json::to_writer(&mut *self.out, row).map_err(std::io::Error::other)
-            }
-        }
-    }
-
-    /// Ends the document once the run is done.
-    ///
-    /// # Errors
-    /// The writer's, and any a row met (the run stopped there).
-    pub fn finish(self) -> std::io::Result<()> {
-        if let Some(e) = self.failed {
-            return Err(e);
-        }
-        match self.format {
-            Format::Csv => Ok(()),
-            Format::Json => self.out.write_all(b"]}\n"),
-        }
-    }
-
-    /// The rows written.
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// The largest magnitude of each column over the rows written.
-    pub fn largest(&self) -> &[f64] {
-        &self.largest
-    }
-}
-
-impl RowSink for RowWriter<'_> {
-    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
-        self.largest = vec![0.0; columns.len()];
-        self.begin_rows(columns).map_err(|e| self.stop(e))
-    }
-
-    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
-        for (m, x) in self.largest.iter_mut().zip(row) {
-            *m = m.max(x.abs());
-        }
-        self.write_row(row).map_err(|e| self.stop(e))?;
-        self.rows += 1;
-        Ok(())
-    }
-}
-
-impl RowWriter<'_> {
-    /// Keeps a write failure for [`finish`](Self::finish) and stops the run.
-    fn stop(&mut self, e: std::io::Error) -> SimulationError {
-        let message = format!("the output could not be written: {e}");
-        self.failed = Some(e);
-        SimulationError::Settings(message)
-    }
+    Ok(())
 }
 
 #[derive(Serialize)]
