@@ -32,8 +32,6 @@ pub struct Unsupported {
 pub trait Build {
     /// The formulation it builds.
     type Formulation: Formulation;
-    /// The method it is.
-    fn method(&self) -> Method;
     /// `model`'s formulation.
     ///
     /// # Errors
@@ -67,9 +65,6 @@ pub struct BuildRecursive;
 
 impl Build for BuildCartesian {
     type Formulation = Cartesian;
-    fn method(&self) -> Method {
-        Method::Cartesian
-    }
     fn build(&self, model: Arc<Model>) -> Result<Cartesian, Unsupported> {
         Cartesian::new(model, self.0).map_err(|e| unsupported(Method::Cartesian, e))
     }
@@ -77,9 +72,6 @@ impl Build for BuildCartesian {
 
 impl Build for BuildVelocityTransform {
     type Formulation = VelocityTransform;
-    fn method(&self) -> Method {
-        Method::VelocityTransform
-    }
     fn build(&self, model: Arc<Model>) -> Result<VelocityTransform, Unsupported> {
         Ok(VelocityTransform::with_solver(model, self.0))
     }
@@ -87,9 +79,6 @@ impl Build for BuildVelocityTransform {
 
 impl Build for BuildSuperelement {
     type Formulation = Superelement;
-    fn method(&self) -> Method {
-        Method::Superelement
-    }
     fn build(&self, model: Arc<Model>) -> Result<Superelement, Unsupported> {
         Superelement::new(model).map_err(|e| unsupported(Method::Superelement, e))
     }
@@ -97,9 +86,6 @@ impl Build for BuildSuperelement {
 
 impl Build for BuildRecursive {
     type Formulation = Recursive;
-    fn method(&self) -> Method {
-        Method::Recursive
-    }
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
         Ok(Recursive::new(model))
     }

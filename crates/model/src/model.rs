@@ -659,10 +659,9 @@ fn unique_names<'a>(
     let mut seen = std::collections::HashSet::new();
     for (k, name) in names.enumerate() {
         let name = name.clone().unwrap_or_else(|| format!("{list}[{k}]"));
-        if seen.contains(&name) {
+        if !seen.insert(name.clone()) {
             return Err(ModelError::DuplicateElement { kind, name });
         }
-        seen.insert(name);
     }
     Ok(())
 }

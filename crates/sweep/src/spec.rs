@@ -851,8 +851,9 @@ fn parameter(p: &ParameterFile, root: &Value) -> Result<Parameter, String> {
             );
         }
     };
-    if let Some(n) = values.grid_len() {
-        // Every value of a whole-number field checked (no list is made).
+    if let (true, Some(n)) = (path.integer(), values.grid_len()) {
+        // Every value of a whole-number field checked (no list is made);
+        // any number fits the others.
         (0..n).try_for_each(|k| path.check(values.at(k)))?;
     }
     let name = p.name.clone().unwrap_or_else(|| p.path.clone());
