@@ -11,6 +11,8 @@ use nalgebra::{Matrix2x3, Vector2, Vector3};
 use vehsim_kinematics::JointKind;
 use vehsim_kinematics::planar::{cross, perp, rotate};
 
+use crate::algebra::{BodyPose, Joint};
+
 /// One body's absolute coordinates and their rates, with `cos θ`, `sin θ`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Planar {
@@ -22,8 +24,13 @@ pub(crate) struct Planar {
     pub(crate) omega: f64,
 }
 
-impl Planar {
-    pub(crate) fn at(q: &[f64], qd: &[f64], body: usize) -> Self {
+impl BodyPose for Planar {
+    fn rest() -> Self {
+        Self::default()
+    }
+
+    #[inline]
+    fn at(q: &[f64], qd: &[f64], body: usize) -> Self {
         let k = 3 * body;
         let (sin, cos) = vehsim_kinematics::angle::sin_cos(q[k + 2]);
         Self {
@@ -35,7 +42,9 @@ impl Planar {
             omega: qd[k + 2],
         }
     }
+}
 
+impl Planar {
     /// `A(θ) v`.
     #[inline]
     pub(crate) fn rotate(&self, v: &Vector2<f64>) -> Vector2<f64> {
@@ -43,12 +52,9 @@ impl Planar {
     }
 }
 
-/// A joint between a parent and a child body, in reference coordinates.
+/// A joint's geometry in its two bodies, reference coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct JointConstraint {
-    pub(crate) kind: JointKind,
-    pub(crate) parent: usize,
-    pub(crate) child: usize,
+pub(crate) struct Local {
     /// The joint point from the parent's mass centre.
     pub(crate) on_parent: Vector2<f64>,
     /// The child's joint origin from the child's mass centre.
@@ -56,6 +62,9 @@ pub(crate) struct JointConstraint {
     /// The translational axis in the parent's reference coordinates (unit).
     pub(crate) axis: Vector2<f64>,
 }
+
+/// A planar joint between a parent and a child body.
+pub(crate) type JointConstraint = Joint<Local>;
 
 /// `Φ`, `Φ_Q` (the two blocks), `Φ̇ = Φ_Q Q̇` and `γ` of one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,11 +102,11 @@ struct Geometry {
 
 impl JointConstraint {
     fn geometry(&self, p: &Planar, c: &Planar) -> Geometry {
-        let arm_p = p.rotate(&self.on_parent);
-        let arm_c = c.rotate(&self.on_child);
+        let arm_p = p.rotate(&self.local.on_parent);
+        let arm_c = c.rotate(&self.local.on_child);
         let w = c.r + arm_c - p.r - arm_p;
         let w_dot = c.v + perp(&arm_c) * c.omega - p.v - perp(&arm_p) * p.omega;
-        let u = p.rotate(&self.axis);
+        let u = p.rotate(&self.local.axis);
         Geometry { arm_p, arm_c, w, w_dot, u, u_dot: perp(&u) * p.omega }
     }
 
@@ -106,6 +115,7 @@ impl JointConstraint {
     /// Revolute: the joint points coincide, `Φ = P_p - P_c`. Translational:
     /// no relative rotation, `Φ₁ = θ_c - θ_p`, and no offset across the
     /// axis, `Φ₂ = n_p · (P_c - P_p)` with `n_p = e_z × u_p`.
+    #[inline]
     pub(crate) fn rows(&self, p: &Planar, c: &Planar) -> JointRows {
         let g = self.geometry(p, c);
         let (phi, phi_dot) = self.residual_of(&g, p, c);

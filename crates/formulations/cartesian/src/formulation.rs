@@ -7,9 +7,10 @@ use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::Basebody;
 use vehsim_model::{DynamicsError, Formulation, Model};
 
+use crate::engine;
 use crate::kkt::KktSolver;
-use crate::planar::Planar;
-use crate::spatial::Spatial;
+use crate::planar::PlanarAlgebra;
+use crate::spatial::SpatialAlgebra;
 
 /// How the constraint drift of the index-3 DAE is controlled.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,10 +108,11 @@ pub struct Cartesian {
     engine: Engine,
 }
 
+/// The one engine ([`engine::Engine`]), monomorphized for each algebra.
 #[derive(Debug, Clone)]
 enum Engine {
-    Planar(Box<Planar>),
-    Spatial(Box<Spatial>),
+    Planar(Box<engine::Engine<PlanarAlgebra, 3, 2>>),
+    Spatial(Box<engine::Engine<SpatialAlgebra, 6, 5>>),
 }
 
 impl Cartesian {
@@ -127,10 +129,10 @@ impl Cartesian {
         let tree = model.tree();
         let engine = match tree.basebody() {
             Basebody::Planar if tree.is_planar() => {
-                Engine::Planar(Box::new(Planar::new(model, options)))
+                Engine::Planar(Box::new(engine::Engine::new(model, options)))
             }
             Basebody::Planar => return Err(Unsupported),
-            Basebody::Spatial => Engine::Spatial(Box::new(Spatial::new(model, options))),
+            Basebody::Spatial => Engine::Spatial(Box::new(engine::Engine::new(model, options))),
         };
         Ok(Self { options, engine })
     }

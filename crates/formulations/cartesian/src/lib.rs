@@ -65,7 +65,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod algebra;
 mod constraints;
+mod engine;
 mod formulation;
 mod kkt;
 mod planar;
