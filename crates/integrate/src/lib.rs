@@ -59,6 +59,81 @@ pub trait OdeSystem {
     }
 }
 
+/// How the positions `q` of a [`SecondOrder`] system move with its
+/// velocities `v`: `q̇ = Q(q) v`. The positions may outnumber the
+/// velocities (a unit quaternion's four numbers for three angular
+/// velocities) and may carry a constraint of their own that a step ends by
+/// restoring (the quaternion's norm).
+pub trait Configuration {
+    /// The number of positions.
+    fn positions(&self) -> usize;
+
+    /// The number of velocities.
+    fn velocities(&self) -> usize;
+
+    /// Writes `q̇ = Q(q) v` into `dq`.
+    fn position_rate(&self, q: &[f64], v: &[f64], dq: &mut [f64]);
+
+    /// Restores the positions' own constraints after a step; nothing by
+    /// default.
+    fn normalize(&self, _q: &mut [f64]) {}
+}
+
+/// A second-order system `q̇ = Q(q) v`, `v̇ = a(t, q, v)`: an [`OdeSystem`]
+/// on the state `x = [q, v]` (a blanket implementation writes the wiring
+/// once). What the system implements is the acceleration; its
+/// [`Configuration`] says how the positions move.
+pub trait SecondOrder {
+    /// Why an acceleration cannot be evaluated.
+    type Error;
+
+    /// The positions and their rates.
+    type Configuration: Configuration + ?Sized;
+
+    /// The system's configuration.
+    fn configuration(&self) -> &Self::Configuration;
+
+    /// Writes `a(t, q, v)` into `a` (of length
+    /// [`Configuration::velocities`]).
+    ///
+    /// # Errors
+    /// When the acceleration cannot be evaluated at `(t, q, v)`.
+    fn acceleration(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), Self::Error>;
+}
+
+impl<S: SecondOrder> OdeSystem for S {
+    type Error = S::Error;
+
+    fn dimension(&self) -> usize {
+        let c = self.configuration();
+        c.positions() + c.velocities()
+    }
+
+    /// `[q̇, v̇] = [Q(q) v, a(t, q, v)]`.
+    #[inline]
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), S::Error> {
+        let nq = self.configuration().positions();
+        let (q, v) = x.split_at(nq);
+        let (dq, dv) = dx.split_at_mut(nq);
+        self.acceleration(t, q, v, dv)?;
+        self.configuration().position_rate(q, v, dq);
+        Ok(())
+    }
+
+    /// The positions' own constraints restored.
+    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), S::Error> {
+        let c = self.configuration();
+        c.normalize(&mut x[..c.positions()]);
+        Ok(())
+    }
+}
+
 /// Which time integrator a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -311,6 +386,90 @@ mod tests {
             assert!((14.0..18.5).contains(&ratio), "error ratio {ratio} (errors {errors:?})");
         }
         assert!(errors[3] < 1e-8);
+    }
+
+    /// A point turning on the unit circle at rate `v`: the position is the
+    /// two numbers `(cos θ, sin θ)` (more positions than velocities), its
+    /// rate `(-sin θ, cos θ) v`, its own constraint the unit norm.
+    struct Circle;
+    struct CircleConfiguration;
+    impl Configuration for CircleConfiguration {
+        fn positions(&self) -> usize {
+            2
+        }
+        fn velocities(&self) -> usize {
+            1
+        }
+        fn position_rate(&self, q: &[f64], v: &[f64], dq: &mut [f64]) {
+            dq[0] = -q[1] * v[0];
+            dq[1] = q[0] * v[0];
+        }
+        fn normalize(&self, q: &mut [f64]) {
+            let norm = q[0].hypot(q[1]);
+            q.iter_mut().for_each(|x| *x /= norm);
+        }
+    }
+    impl SecondOrder for Circle {
+        type Error = std::convert::Infallible;
+        type Configuration = CircleConfiguration;
+        fn configuration(&self) -> &CircleConfiguration {
+            &CircleConfiguration
+        }
+        /// `v̇ = -sin θ`: a pendulum.
+        fn acceleration(
+            &mut self,
+            _t: f64,
+            q: &[f64],
+            _v: &[f64],
+            a: &mut [f64],
+        ) -> Result<(), Self::Error> {
+            a[0] = -q[1];
+            Ok(())
+        }
+    }
+
+    /// The blanket `OdeSystem` of a `SecondOrder` system: the state
+    /// `[q, v]`, `[Q(q) v, a]` as its derivative, the norm restored by
+    /// `project`; integrated, it follows the pendulum's angle form.
+    #[test]
+    fn a_second_order_system_is_an_ode_system_on_positions_then_velocities() {
+        assert_eq!(Circle.dimension(), 3);
+        let mut dx = [0.0; 3];
+        let theta = 0.3f64;
+        Circle.derivative(0.0, &[theta.cos(), theta.sin(), 2.0], &mut dx).unwrap();
+        assert_eq!(dx, [-theta.sin() * 2.0, theta.cos() * 2.0, -theta.sin()]);
+        let mut x = [3.0, 4.0, 1.0];
+        Circle.project(0.0, &mut x).unwrap();
+        assert_eq!(x, [0.6, 0.8, 1.0]);
+
+        /// The same pendulum in `(θ, θ̇)`.
+        struct Angle;
+        impl OdeSystem for Angle {
+            type Error = std::convert::Infallible;
+            fn dimension(&self) -> usize {
+                2
+            }
+            fn derivative(
+                &mut self,
+                _t: f64,
+                x: &[f64],
+                dx: &mut [f64],
+            ) -> Result<(), Self::Error> {
+                dx[0] = x[1];
+                dx[1] = -x[0].sin();
+                Ok(())
+            }
+        }
+        let h = 0.01;
+        let (mut circle, mut angle) = ([1.0, 0.0, 1.0], [0.0, 1.0]);
+        let (mut rk_circle, mut rk_angle) = (Rk4::new(3), Rk4::new(2));
+        for n in 0..300 {
+            rk_circle.step(&mut Circle, n as f64 * h, &mut circle, h).unwrap();
+            rk_angle.step(&mut Angle, n as f64 * h, &mut angle, h).unwrap();
+        }
+        assert!((circle[0] - angle[0].cos()).abs() < 1e-8, "{circle:?} {angle:?}");
+        assert!((circle[1] - angle[0].sin()).abs() < 1e-8, "{circle:?} {angle:?}");
+        assert!((circle[2] - angle[1]).abs() < 1e-8, "{circle:?} {angle:?}");
     }
 
     /// `start_derivative` is `f` at the step's starting state.

@@ -1,61 +1,53 @@
 //! The state `[q, q̇]` shared by the relative-coordinate formulations
 //! (velocity transformation, recursive formula, superelement): the default
-//! state methods of [`Formulation`], and the pieces of
-//! their `OdeSystem` implementations that are the same for all of them.
+//! state methods of [`Formulation`](crate::Formulation), and the model as
+//! the configuration of their [`SecondOrder`](vehsim_integrate::SecondOrder)
+//! systems, so that their `OdeSystem` wiring is written once.
 
-use crate::{DynamicsError, Formulation, Model};
+use vehsim_integrate::Configuration;
 
-/// The state length: positions then velocities (`nq + nv`).
-pub fn dimension(model: &Model) -> usize {
-    model.nq() + model.dof()
+use crate::{DynamicsError, Model};
+
+/// The relative coordinates as a second-order system's configuration:
+/// `nq` positions and `nv` velocities, `q̇` by
+/// [`KinematicTree::configuration_rate`](vehsim_kinematics::KinematicTree::configuration_rate)
+/// (the one place that knows a spatial basebody's Euler-parameter rate),
+/// and each step ending with those Euler parameters divided by their norm
+/// (`shared/spec/full-vehicle.md`: after each full step, not at the
+/// stages; nothing for a planar basebody). A relative-coordinate
+/// formulation implements [`SecondOrder`](vehsim_integrate::SecondOrder)
+/// with the model as its configuration, and is an `OdeSystem` on
+/// `[q, q̇]` by that trait's blanket implementation.
+impl Configuration for Model {
+    #[inline]
+    fn positions(&self) -> usize {
+        self.nq()
+    }
+
+    #[inline]
+    fn velocities(&self) -> usize {
+        self.dof()
+    }
+
+    #[inline]
+    fn position_rate(&self, q: &[f64], v: &[f64], dq: &mut [f64]) {
+        self.tree().configuration_rate(q, v, dq);
+    }
+
+    #[inline]
+    fn normalize(&self, q: &mut [f64]) {
+        self.tree().basebody().normalize(q);
+    }
 }
 
-/// `(q, q̇)` of a state.
-pub fn split<'a>(model: &Model, state: &'a [f64]) -> (&'a [f64], &'a [f64]) {
-    state.split_at(model.nq())
-}
-
-/// The state derivative `[q̇, q̈]` of a relative-coordinate formulation:
-/// `forward_dynamics(formulation, q, q̇, q̈)` writes the accelerations, then
-/// [`complete_derivative`] checks them and writes `q̇` in front. The
-/// `OdeSystem::derivative` of the velocity transformation and the
-/// superelement (the recursive formula checks its accelerations in its
-/// outward pass, through [`finite`], and writes `q̇` itself).
+/// Checks generalized accelerations: every one finite.
 ///
 /// # Errors
-/// Those of `forward_dynamics`, and [`DynamicsError::NonFinite`] as
-/// [`complete_derivative`].
+/// [`DynamicsError::NonFinite`] when one is NaN or infinite.
 #[inline]
-pub fn derivative<F: Formulation>(
-    formulation: &mut F,
-    state: &[f64],
-    rate: &mut [f64],
-    forward_dynamics: impl FnOnce(&mut F, &[f64], &[f64], &mut [f64]) -> Result<(), DynamicsError>,
-) -> Result<(), DynamicsError> {
-    let nq = formulation.model().nq();
-    let (q, v) = state.split_at(nq);
-    forward_dynamics(formulation, q, v, &mut rate[nq..])?;
-    complete_derivative(formulation.model(), state, rate)
-}
-
-/// Completes a state derivative whose accelerations (`rate[nq..]`) the
-/// formulation has written: checks them and writes `q̇(q, v)` in front.
-///
-/// # Errors
-/// [`DynamicsError::NonFinite`] when an acceleration is NaN or infinite.
-#[inline]
-pub fn complete_derivative(
-    model: &Model,
-    state: &[f64],
-    rate: &mut [f64],
-) -> Result<(), DynamicsError> {
-    let nq = model.nq();
-    let (q, v) = state.split_at(nq);
-    let (dq, dv) = rate.split_at_mut(nq);
+pub fn finite_accelerations(a: &[f64]) -> Result<(), DynamicsError> {
     // `a * 0` is 0 for a finite `a` and NaN otherwise: one branch for all.
-    finite(dv.iter().fold(0.0, |probe, a| probe + a * 0.0))?;
-    model.tree().configuration_rate(q, v, dq);
-    Ok(())
+    finite(a.iter().fold(0.0, |probe, a| probe + a * 0.0))
 }
 
 /// The finiteness check of generalized accelerations from `probe`, the sum
@@ -73,14 +65,6 @@ pub fn finite(probe: f64) -> Result<(), DynamicsError> {
     Ok(())
 }
 
-/// The end-of-step projection of the state `[q, q̇]`: a spatial basebody's
-/// Euler parameters divided by their norm (`shared/spec/full-vehicle.md`:
-/// after each full step, not at the stages); nothing for a planar one.
-#[inline]
-pub fn normalize(model: &Model, state: &mut [f64]) {
-    model.tree().basebody().normalize(&mut state[..model.nq()]);
-}
-
 /// The state of positions `q` and velocities `v`.
 pub fn initial_state(model: &Model, q: &[f64], v: &[f64], state: &mut [f64]) {
     let (sq, sv) = state.split_at_mut(model.nq());
@@ -90,7 +74,7 @@ pub fn initial_state(model: &Model, q: &[f64], v: &[f64], state: &mut [f64]) {
 
 /// Positions and velocities out of a state.
 pub fn generalized(model: &Model, state: &[f64], q: &mut [f64], v: &mut [f64]) {
-    let (sq, sv) = split(model, state);
+    let (sq, sv) = state.split_at(model.nq());
     q.copy_from_slice(sq);
     v.copy_from_slice(sv);
 }

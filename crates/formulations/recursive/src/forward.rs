@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector2, Vector3};
-use vehsim_integrate::OdeSystem;
+use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{BodyAcceleration, BodyKinematics, JointKind, KinematicState};
 use vehsim_model::{
@@ -281,27 +281,24 @@ fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
     ))
 }
 
-impl OdeSystem for Recursive {
+/// `forward_dynamics` checks the accelerations itself, in its outward pass.
+impl SecondOrder for Recursive {
     type Error = DynamicsError;
+    type Configuration = Model;
 
-    fn dimension(&self) -> usize {
-        relative::dimension(&self.model)
+    fn configuration(&self) -> &Model {
+        &self.model
     }
 
-    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        // `forward_dynamics` checks the accelerations itself, in its
-        // outward pass: what is left of `relative::derivative` is `q̇`.
-        let nq = self.model.nq();
-        let (q, v) = x.split_at(nq);
-        let (dq, qdd) = dx.split_at_mut(nq);
-        self.forward_dynamics(q, v, qdd)?;
-        self.model.tree().configuration_rate(q, v, dq);
-        Ok(())
-    }
-
-    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::normalize(&self.model, x);
-        Ok(())
+    #[inline]
+    fn acceleration(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.forward_dynamics(q, v, a)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use vehsim_integrate::OdeSystem;
+use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::{Basebody, JointKind};
 use vehsim_model::{DynamicsError, Formulation, Model, relative};
 use vehsim_topology::escape;
@@ -141,20 +141,24 @@ fn catalogue(model: &Model) -> Result<Vec<SuperelementKind>, SuperelementError> 
     Ok(kinds)
 }
 
-impl OdeSystem for Superelement {
+impl SecondOrder for Superelement {
     type Error = DynamicsError;
+    type Configuration = Model;
 
-    fn dimension(&self) -> usize {
-        relative::dimension(&self.model)
+    fn configuration(&self) -> &Model {
+        &self.model
     }
 
-    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::derivative(self, x, dx, Self::forward_dynamics)
-    }
-
-    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::normalize(&self.model, x);
-        Ok(())
+    #[inline]
+    fn acceleration(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.forward_dynamics(q, v, a)?;
+        relative::finite_accelerations(a)
     }
 }
 

@@ -62,7 +62,7 @@ mod spatial;
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
-use vehsim_integrate::OdeSystem;
+use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::PlanarTree;
 use vehsim_model::{DynamicsError, Formulation, Model, relative};
 
@@ -160,20 +160,24 @@ impl VelocityTransform {
     }
 }
 
-impl OdeSystem for VelocityTransform {
+impl SecondOrder for VelocityTransform {
     type Error = DynamicsError;
+    type Configuration = Model;
 
-    fn dimension(&self) -> usize {
-        relative::dimension(&self.model)
+    fn configuration(&self) -> &Model {
+        &self.model
     }
 
-    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::derivative(self, x, dx, Self::forward_dynamics)
-    }
-
-    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::normalize(&self.model, x);
-        Ok(())
+    #[inline]
+    fn acceleration(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.forward_dynamics(q, v, a)?;
+        relative::finite_accelerations(a)
     }
 }
 
