@@ -10,8 +10,9 @@ use vehsim_model::{DynamicsError, Formulation, Model, relative};
 use vehsim_topology::escape;
 
 use crate::catalogue::SuperelementKind;
-use crate::planar::Planar;
-use crate::spatial::Spatial;
+use crate::engine;
+use crate::planar::PlanarAlgebra;
+use crate::spatial::SpatialAlgebra;
 
 /// Why a model is not a chassis carrying superelements of the catalogue.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -49,10 +50,11 @@ pub struct Superelement {
     engine: Engine,
 }
 
+/// The one engine ([`engine::Engine`]), monomorphized for each algebra.
 #[derive(Debug, Clone)]
 enum Engine {
-    Planar(Box<Planar>),
-    Spatial(Box<Spatial>),
+    Planar(Box<engine::Engine<PlanarAlgebra, 3>>),
+    Spatial(Box<engine::Engine<SpatialAlgebra, 6>>),
 }
 
 impl Superelement {
@@ -67,11 +69,11 @@ impl Superelement {
         let tree = model.tree();
         let engine = match tree.basebody() {
             Basebody::Planar if tree.is_planar() => {
-                Engine::Planar(Box::new(Planar::new(Arc::clone(&model), &kinds)))
+                Engine::Planar(Box::new(engine::Engine::new(Arc::clone(&model), &kinds)))
             }
             Basebody::Planar => return Err(SuperelementError::NotPlanar),
             Basebody::Spatial => {
-                Engine::Spatial(Box::new(Spatial::new(Arc::clone(&model), &kinds)))
+                Engine::Spatial(Box::new(engine::Engine::new(Arc::clone(&model), &kinds)))
             }
         };
         Ok(Self { model, kinds, engine })

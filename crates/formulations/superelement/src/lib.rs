@@ -50,6 +50,7 @@
 //! ```
 
 mod catalogue;
+mod engine;
 mod formulation;
 mod planar;
 mod spatial;
