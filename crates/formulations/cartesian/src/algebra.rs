@@ -14,7 +14,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use vehsim_kinematics::{JointKind, KinematicState};
-use vehsim_model::{AppliedForces, Model, Wrench};
+use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::formulation::JointReaction;
 
@@ -131,15 +131,8 @@ pub(crate) trait Algebra<const B: usize, const J: usize>: Sized {
         tau: f64,
     ) -> [SVector<f64, B>; 2];
 
-    /// The model's applied forces at the bodies' poses.
-    fn applied_forces(
-        &self,
-        model: &Model,
-        poses: &[Self::Pose],
-        joint_q: &[f64],
-        joint_qd: &[f64],
-        applied: &mut AppliedForces,
-    );
+    /// The bodies at `poses` as the force elements see them.
+    fn motions<'a>(&'a self, poses: &'a [Self::Pose]) -> impl BodyMotions + 'a;
 
     /// Body `i`'s right-hand side of the Newton-Euler equations under
     /// `wrench` (global components, about its mass centre).

@@ -136,13 +136,8 @@ where
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         self.violation = self.constraints(q, qd);
-        self.algebra.applied_forces(
-            &self.model,
-            &self.poses,
-            &self.joint_q,
-            &self.joint_qd,
-            &mut self.applied,
-        );
+        let motions = self.algebra.motions(&self.poses);
+        self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
         for (i, w) in self.applied.bodies.iter().enumerate() {
             self.body_rhs[i] = self.algebra.body_force(i, &self.poses[i], w);
         }

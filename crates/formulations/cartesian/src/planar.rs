@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix2x3, Matrix3, SVector, Vector2, Vector3};
 use vehsim_kinematics::{JointKind, KinematicState, planar};
-use vehsim_model::{AppliedForces, BodyMotions, Model, Wrench};
+use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::algebra::{Algebra, Constants, Joint, Rows};
 use crate::constraints::{JointConstraint, Local, Planar as Pose};
@@ -137,16 +137,8 @@ impl Algebra<3, 2> for PlanarAlgebra {
     }
 
     #[inline]
-    fn applied_forces(
-        &self,
-        model: &Model,
-        poses: &[Pose],
-        joint_q: &[f64],
-        joint_qd: &[f64],
-        applied: &mut AppliedForces,
-    ) {
-        let motions = Motions { bodies: poses, reference: &self.reference, heights: &self.heights };
-        model.applied_forces(&motions, joint_q, joint_qd, applied);
+    fn motions<'a>(&'a self, poses: &'a [Pose]) -> impl BodyMotions + 'a {
+        Motions { bodies: poses, reference: &self.reference, heights: &self.heights }
     }
 
     #[inline]

@@ -18,7 +18,7 @@
 
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion, Vector3};
 use vehsim_kinematics::{JointKind, KinematicState, euler};
-use vehsim_model::{AppliedForces, BodyMotions, Model, Wrench};
+use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::algebra::{Algebra, BodyPose, Constants, Joint, Rows};
 use crate::formulation::JointReaction;
@@ -456,16 +456,8 @@ impl Algebra<6, 5> for SpatialAlgebra {
     }
 
     #[inline]
-    fn applied_forces(
-        &self,
-        model: &Model,
-        poses: &[Pose],
-        joint_q: &[f64],
-        joint_qd: &[f64],
-        applied: &mut AppliedForces,
-    ) {
-        let motions = Motions { poses, frames: &self.frames };
-        model.applied_forces(&motions, joint_q, joint_qd, applied);
+    fn motions<'a>(&'a self, poses: &'a [Pose]) -> impl BodyMotions + 'a {
+        Motions { poses, frames: &self.frames }
     }
 
     /// `(f_i, n'_i - ω'_i × J'_i ω'_i)`.

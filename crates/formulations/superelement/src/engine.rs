@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use nalgebra::{SMatrix, SVector};
-use vehsim_model::{AppliedForces, DynamicsError, Model, Wrench};
+use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench};
 
 use crate::SuperelementKind;
 
@@ -53,14 +53,8 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// body's motion written for the force elements.
     fn place(&mut self, chassis: &Self::Chassis, e: usize, s: f64, sd: f64) -> Self::Path;
 
-    /// The model's applied forces at the motions written.
-    fn applied_forces(
-        &self,
-        model: &Model,
-        joint_q: &[f64],
-        joint_v: &[f64],
-        applied: &mut AppliedForces,
-    );
+    /// The bodies' motions last written, as the force elements see them.
+    fn motions(&self) -> impl BodyMotions + '_;
 
     /// The chassis' own mass matrix and right-hand side under `wrench`.
     fn chassis_sums(&self, model: &Model, chassis: &Self::Chassis, wrench: &Wrench) -> Self::Sums;
@@ -127,7 +121,7 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         for (e, path) in self.paths.iter_mut().enumerate() {
             *path = self.algebra.place(&chassis, e, joint_q[e], joint_v[e]);
         }
-        self.algebra.applied_forces(&self.model, joint_q, joint_v, &mut self.applied);
+        self.model.applied_forces(&self.algebra.motions(), joint_q, joint_v, &mut self.applied);
 
         // The chassis' own terms, then each superelement's closed-form
         // terms (Lagrange's equations of a body on the path p(s), Eq. 7).

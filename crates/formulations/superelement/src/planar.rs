@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_kinematics::angle::sin_cos;
 use vehsim_kinematics::planar::{self, perp, rotate};
-use vehsim_model::{AppliedForces, BodyMotions, Model, Wrench};
+use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::SuperelementKind;
 use crate::engine::{Algebra, Terms};
@@ -239,21 +239,14 @@ impl Algebra<3> for PlanarAlgebra {
     }
 
     #[inline]
-    fn applied_forces(
-        &self,
-        model: &Model,
-        joint_q: &[f64],
-        joint_v: &[f64],
-        applied: &mut AppliedForces,
-    ) {
-        let motions = Motions {
+    fn motions(&self) -> impl BodyMotions + '_ {
+        Motions {
             orientation: &self.orientation,
             reference: &self.reference,
             centre: &self.centre,
             velocity: &self.velocity,
             omega: &self.omega,
-        };
-        model.applied_forces(&motions, joint_q, joint_v, applied);
+        }
     }
 
     /// `M_BB = diag(m, m, J)`, `Q_B` the chassis' applied wrench.

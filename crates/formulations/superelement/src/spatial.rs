@@ -32,7 +32,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use vehsim_kinematics::euler;
-use vehsim_model::{AppliedForces, BodyMotions, Model, Wrench};
+use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::catalogue::{PathPoint, SuperelementKind};
 use crate::engine::{Algebra, Terms};
@@ -175,20 +175,13 @@ impl Algebra<6> for SpatialAlgebra {
     }
 
     #[inline]
-    fn applied_forces(
-        &self,
-        model: &Model,
-        joint_q: &[f64],
-        joint_v: &[f64],
-        applied: &mut AppliedForces,
-    ) {
-        let motions = Motions {
+    fn motions(&self) -> impl BodyMotions + '_ {
+        Motions {
             frames: &self.frames,
             centre: &self.centre,
             velocity: &self.velocity,
             omega: &self.omega,
-        };
-        model.applied_forces(&motions, joint_q, joint_v, applied);
+        }
     }
 
     /// `M_BB = diag(m 1, J)`, the chassis' wrench and gyroscopic moment.
