@@ -5,10 +5,27 @@
 
 use std::sync::Arc;
 
-use nalgebra::{SMatrix, SVector};
-use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench};
+use nalgebra::{SMatrix, SVector, Vector3};
+use vehsim_kinematics::Placement;
+use vehsim_model::{AppliedForces, Body, BodyMotions, DynamicsError, Model, Wrench};
 
 use crate::SuperelementKind;
+
+/// Each superelement's type with its body (body `e + 1` for `kinds[e]`):
+/// the body's reference frame (`frames`, the tree's), its mass centre from
+/// the joint origin in chassis axes at `s = 0`, and the body itself.
+pub(crate) fn element_bodies<'a>(
+    model: &'a Model,
+    kinds: &'a [SuperelementKind],
+    frames: &'a [Placement],
+) -> impl Iterator<Item = (&'a SuperelementKind, &'a Placement, Vector3<f64>, &'a Body)> + 'a {
+    let tree = model.tree();
+    kinds.iter().enumerate().map(move |(e, kind)| {
+        let (i, frame) = (e + 1, &frames[e + 1]);
+        let centre = frame.transform_point(tree.mass_centre(i)) - frame.origin;
+        (kind, frame, centre, &model.bodies()[i])
+    })
+}
 
 /// One element's terms of the equations of motion at one state.
 #[derive(Debug, Clone, Copy)]

@@ -8,7 +8,7 @@ use vehsim_kinematics::planar::{self, perp, rotate};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::SuperelementKind;
-use crate::engine::{Algebra, Terms};
+use crate::engine::{Algebra, Terms, element_bodies};
 
 /// A point of a planar superelement's body on its path, in chassis coordinates:
 /// where it is, how it moves with `s`, and the body's angle.
@@ -175,18 +175,12 @@ impl Algebra<3> for PlanarAlgebra {
         let tree = model.tree();
         let frames = tree.reference_frames();
         let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
-        let elements = kinds
-            .iter()
-            .enumerate()
-            .map(|(e, kind)| {
-                let (i, frame) = (e + 1, &frames[e + 1]);
-                let b = &model.bodies()[i];
-                Element {
-                    kind: PlanarKind::of(kind),
-                    centre: planar(frame.transform_point(tree.mass_centre(i)) - frame.origin),
-                    mass: b.mass,
-                    inertia: b.moment_about_z(&frame.rotation),
-                }
+        let elements = element_bodies(model, kinds, &frames)
+            .map(|(kind, frame, centre, b)| Element {
+                kind: PlanarKind::of(kind),
+                centre: planar(centre),
+                mass: b.mass,
+                inertia: b.moment_about_z(&frame.rotation),
             })
             .collect();
         let n = tree.len();

@@ -35,7 +35,7 @@ use vehsim_kinematics::euler;
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::catalogue::{PathPoint, SuperelementKind};
-use crate::engine::{Algebra, Terms};
+use crate::engine::{Algebra, Terms, element_bodies};
 
 /// One superelement: its type, mass centre, mass and inertia.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,16 +117,12 @@ impl Algebra<6> for SpatialAlgebra {
     fn new(model: &Model, kinds: &[SuperelementKind]) -> Self {
         let tree = model.tree();
         let frames = tree.reference_frames();
-        let elements = kinds
-            .iter()
-            .enumerate()
-            .map(|(e, kind)| {
-                let (i, frame) = (e + 1, &frames[e + 1]);
-                let b = &model.bodies()[i];
+        let elements = element_bodies(model, kinds, &frames)
+            .map(|(kind, frame, centre, b)| {
                 let w = frame.rotation;
                 Element {
                     kind: *kind,
-                    centre: frame.transform_point(tree.mass_centre(i)) - frame.origin,
+                    centre,
                     mass: b.mass,
                     inertia: w * b.inertia * w.transpose(),
                 }
