@@ -105,3 +105,114 @@ fn four_methods_agree_on_a_four_axle_vehicle() {
     d.run.end_time = 1.5;
     check_model(Model::new(d, std::path::Path::new(".")).unwrap());
 }
+
+/// The forces an evaluation computed, read from the formulation after
+/// `derivative` at a state (`Formulation::forces`).
+fn forces_at<F: vehsim::model::Formulation>(
+    mut f: F,
+    q: &[f64],
+    v: &[f64],
+) -> vehsim::model::AppliedForces {
+    let mut x = vec![0.0; f.dimension()];
+    f.initial_state(q, v, &mut x).unwrap();
+    let mut dx = vec![0.0; f.dimension()];
+    f.derivative(0.0, &x, &mut dx).unwrap();
+    f.forces().clone()
+}
+
+/// Every method exposes the same forces after an evaluation (tire loads,
+/// joint forces, body wrenches), and they are those of the state it was
+/// given, not of an earlier one: at two states of the paper vehicle and of
+/// the full car, against the recursive formula's and against
+/// `Model::applied_forces` evaluated on the state's own kinematics.
+#[test]
+fn every_method_exposes_the_forces_of_its_last_evaluation() {
+    let full_car =
+        Model::from_toml(vehsim::models::FULL_CAR_TOML, std::path::Path::new("models")).unwrap();
+    for model in [vehsim::paper_vehicle(), full_car] {
+        let model = Arc::new(model);
+        let (eq, v0) = vehsim::initial_state(&model).unwrap();
+        let height = match model.space() {
+            vehsim::model::Space::Planar => 1,
+            vehsim::model::Space::Spatial => 2,
+        };
+        let mut previous: Option<Vec<f64>> = None;
+        for raised in [0.0, 0.02] {
+            let mut q = eq.q.clone();
+            q[height] += raised;
+            let mut v = v0.clone();
+            v[height] = 0.3;
+            let reference = forces_at(vehsim::recursive::Recursive::new(model.clone()), &q, &v);
+            // The state's own forces: the generalized-force evaluation the
+            // equilibrium uses, on the tree's kinematics.
+            let mut generalized = vehsim::model::GeneralizedForces::new(&model);
+            let mut out = vec![0.0; model.dof()];
+            generalized.evaluate(&model, &q, &v, &mut out);
+            let tires = reference.tires.clone();
+            assert!(tires.iter().any(|&t| t > 100.0), "{}: tires {tires:?}", model.name());
+            assert_eq!(generalized.applied().tires.len(), tires.len());
+            for (a, b) in generalized.applied().tires.iter().zip(&tires) {
+                assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{}: {a} vs {b}", model.name());
+            }
+            if let Some(p) = &previous {
+                assert_ne!(p, &tires, "{}: forces of an earlier state", model.name());
+            }
+            previous = Some(tires.clone());
+            let others = [
+                (
+                    "superelement",
+                    forces_at(
+                        vehsim::superelement::Superelement::new(model.clone()).unwrap(),
+                        &q,
+                        &v,
+                    ),
+                ),
+                (
+                    "velocity-transform",
+                    forces_at(
+                        vehsim::velocity_transform::VelocityTransform::new(model.clone()),
+                        &q,
+                        &v,
+                    ),
+                ),
+                (
+                    "cartesian",
+                    forces_at(
+                        vehsim::cartesian::Cartesian::new(model.clone(), Default::default())
+                            .unwrap(),
+                        &q,
+                        &v,
+                    ),
+                ),
+            ];
+            for (name, f) in others {
+                let close = |a: &[f64], b: &[f64]| {
+                    a.len() == b.len()
+                        && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-8 * y.abs().max(1.0))
+                };
+                assert!(
+                    close(&f.tires, &reference.tires),
+                    "{name}: tires {:?} vs {:?}",
+                    f.tires,
+                    reference.tires
+                );
+                assert!(
+                    close(&f.joints, &reference.joints),
+                    "{name}: joints {:?} vs {:?}",
+                    f.joints,
+                    reference.joints
+                );
+                for (a, b) in f.bodies.iter().zip(&reference.bodies) {
+                    assert!(
+                        (a.force - b.force).norm() <= 1e-8 * b.force.norm().max(1.0),
+                        "{name}: {a:?} vs {b:?}"
+                    );
+                    assert!(
+                        (a.moment - b.moment).norm() <= 1e-8 * b.moment.norm().max(1.0),
+                        "{name}: {a:?} vs {b:?}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -2,7 +2,7 @@
 
 use vehsim_integrate::OdeSystem;
 
-use crate::Model;
+use crate::{AppliedForces, Model};
 
 /// Why an evaluation of the equations of motion, or a step, failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,6 +53,14 @@ pub trait Formulation: OdeSystem<Error = DynamicsError> {
 
     /// The model the formulation was built from.
     fn model(&self) -> &Model;
+
+    /// What the last evaluation of the equations of motion computed of the
+    /// applied forces (every body's external wrench at its mass centre,
+    /// the springs' and dampers' force on every joint variable, every
+    /// tire's vertical load), as Pinocchio's `Data` or MuJoCo's `mjData`
+    /// keep theirs: valid after [`OdeSystem::derivative`], at the state it
+    /// was given (zero before the first).
+    fn forces(&self) -> &AppliedForces;
 
     /// Writes the state for generalized positions `q` and velocities `v`
     /// (consistent with the constraints, for the Cartesian method).

@@ -78,6 +78,11 @@ where
         &self.model
     }
 
+    /// The applied forces of the last evaluation.
+    pub(crate) fn forces(&self) -> &AppliedForces {
+        &self.applied
+    }
+
     fn bodies(&self) -> usize {
         self.blocks.mass.len()
     }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::Basebody;
-use vehsim_model::{DynamicsError, Formulation, Model};
+use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model};
 
 use crate::engine;
 use crate::kkt::KktSolver;
@@ -238,6 +238,13 @@ impl Formulation for Cartesian {
         match &self.engine {
             Engine::Planar(e) => e.model(),
             Engine::Spatial(e) => e.model(),
+        }
+    }
+
+    fn forces(&self) -> &AppliedForces {
+        match &self.engine {
+            Engine::Planar(e) => e.forces(),
+            Engine::Spatial(e) => e.forces(),
         }
     }
 

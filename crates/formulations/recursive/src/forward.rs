@@ -310,6 +310,10 @@ impl Formulation for Recursive {
     fn model(&self) -> &Model {
         &self.model
     }
+
+    fn forces(&self) -> &AppliedForces {
+        &self.applied
+    }
 }
 
 #[cfg(test)]

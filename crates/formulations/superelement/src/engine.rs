@@ -121,6 +121,11 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         }
     }
 
+    /// The applied forces of the last evaluation.
+    pub(crate) fn forces(&self) -> &AppliedForces {
+        &self.applied
+    }
+
     /// Forward dynamics: `q̈` at `(q, q̇)` from the closed-form equations.
     ///
     /// # Errors

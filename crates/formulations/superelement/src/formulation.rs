@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::{Basebody, JointKind};
-use vehsim_model::{DynamicsError, Formulation, Model, relative};
+use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
 use vehsim_topology::escape;
 
 use crate::catalogue::SuperelementKind;
@@ -171,5 +171,12 @@ impl Formulation for Superelement {
 
     fn model(&self) -> &Model {
         &self.model
+    }
+
+    fn forces(&self) -> &AppliedForces {
+        match &self.engine {
+            Engine::Planar(e) => e.forces(),
+            Engine::Spatial(e) => e.forces(),
+        }
     }
 }

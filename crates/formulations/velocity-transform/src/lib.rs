@@ -64,7 +64,7 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::PlanarTree;
-use vehsim_model::{DynamicsError, Formulation, Model, relative};
+use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
 
 use crate::planar::PlanarVt;
 use crate::spatial::SpatialVt;
@@ -188,5 +188,12 @@ impl Formulation for VelocityTransform {
 
     fn model(&self) -> &Model {
         &self.model
+    }
+
+    fn forces(&self) -> &AppliedForces {
+        match &self.engine {
+            Engine::Planar(p) => &p.applied,
+            Engine::Spatial(s) => &s.applied,
+        }
     }
 }

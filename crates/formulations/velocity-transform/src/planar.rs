@@ -18,7 +18,7 @@ pub(crate) struct PlanarVt {
     inertia_z: Vec<f64>,
     /// `Ṫ q̇` per body, then `g_i = f_i − M_i (Ṫ q̇)_i`.
     cartesian: Vec<Vector3<f64>>,
-    applied: AppliedForces,
+    pub(crate) applied: AppliedForces,
     solve: PlanarSolve,
     /// `Tᵀ M T` (column-major), factored in place.
     pub(crate) mass_matrix: DMatrix<f64>,

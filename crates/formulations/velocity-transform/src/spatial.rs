@@ -30,7 +30,7 @@ pub(crate) struct SpatialVt {
     scratch: Vec<f64>,
     kinematics: KinematicState,
     accelerations: Vec<BodyAcceleration>,
-    applied: AppliedForces,
+    pub(crate) applied: AppliedForces,
     /// `Ṫ q̇`, six rows per body.
     velocity_product: Vec<f64>,
     /// Each body's inertia tensor about its mass centre in the basebody's
