@@ -55,6 +55,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod engine;
 mod planar;
 mod root_block;
 mod spatial;
@@ -66,16 +67,18 @@ use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::PlanarTree;
 use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
 
-use crate::planar::PlanarVt;
-use crate::spatial::SpatialVt;
+use crate::planar::PlanarAlgebra;
+use crate::spatial::SpatialAlgebra;
 
 /// How Eq. (14) is assembled and solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Solver {
     /// Exploit the structure: only the non-zero blocks of `T` (the path
     /// matrix π's pattern, Eq. 8) are formed, `Tᵀ M T` is accumulated body
-    /// by body with `M` diagonal, and the tree-sparse result is factored by
-    /// `Lᵀ D L` without fill (Featherstone 2005).
+    /// by body (each body's rigid inertia about the basebody's origin into
+    /// the basebody's dense block), and the tree-sparse result is factored
+    /// by `Lᵀ D L` without fill (Featherstone 2005) down to the basebody's
+    /// block, then one Cholesky of it.
     #[default]
     Structured,
     /// The paper's way: the dense `T`, the products `Tᵀ M T` and
@@ -95,10 +98,11 @@ pub struct VelocityTransform {
     engine: Engine,
 }
 
+/// The one engine ([`engine::Engine`]), monomorphized for each algebra.
 #[derive(Debug, Clone)]
 enum Engine {
-    Planar(Box<PlanarVt>),
-    Spatial(Box<SpatialVt>),
+    Planar(Box<engine::Engine<PlanarAlgebra, 3, 3>>),
+    Spatial(Box<engine::Engine<SpatialAlgebra, 6, 6>>),
 }
 
 impl VelocityTransform {
@@ -111,8 +115,14 @@ impl VelocityTransform {
     pub fn with_solver(model: impl Into<Arc<Model>>, solver: Solver) -> Self {
         let model = model.into();
         let engine = match PlanarTree::new(model.tree()) {
-            Some(tree) => Engine::Planar(Box::new(PlanarVt::new(&model, tree, solver))),
-            None => Engine::Spatial(Box::new(SpatialVt::new(&model, solver))),
+            Some(tree) => {
+                let algebra = PlanarAlgebra::new(&model, tree);
+                Engine::Planar(Box::new(engine::Engine::new(&model, algebra, solver)))
+            }
+            None => {
+                let algebra = SpatialAlgebra::new(&model);
+                Engine::Spatial(Box::new(engine::Engine::new(&model, algebra, solver)))
+            }
         };
         Self { model, engine }
     }
@@ -120,16 +130,9 @@ impl VelocityTransform {
     /// The generalized mass matrix `Tᵀ M T` at positions `q` (for tests and
     /// for comparison with the other formulations).
     pub fn mass_matrix(&mut self, q: &[f64]) -> DMatrix<f64> {
-        let zero = vec![0.0; self.model.dof()];
         match &mut self.engine {
-            Engine::Planar(p) => {
-                p.assemble(&self.model, q, &zero);
-                p.symmetric_mass_matrix()
-            }
-            Engine::Spatial(s) => {
-                s.assemble(&self.model, q, &zero);
-                s.model_mass_matrix(self.model.tree().basebody())
-            }
+            Engine::Planar(e) => e.mass_matrix(&self.model, q),
+            Engine::Spatial(e) => e.mass_matrix(&self.model, q),
         }
     }
 
@@ -145,18 +148,9 @@ impl VelocityTransform {
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         match &mut self.engine {
-            Engine::Planar(p) => {
-                p.assemble(&self.model, q, v);
-                p.solve()?;
-                qdd.copy_from_slice(p.rhs.as_slice());
-            }
-            Engine::Spatial(s) => {
-                s.assemble(&self.model, q, v);
-                s.solve(self.model.tree().basebody())?;
-                qdd.copy_from_slice(s.rhs.as_slice());
-            }
+            Engine::Planar(e) => e.forward_dynamics(&self.model, q, v, qdd),
+            Engine::Spatial(e) => e.forward_dynamics(&self.model, q, v, qdd),
         }
-        Ok(())
     }
 }
 
@@ -192,8 +186,8 @@ impl Formulation for VelocityTransform {
 
     fn forces(&self) -> &AppliedForces {
         match &self.engine {
-            Engine::Planar(p) => &p.applied,
-            Engine::Spatial(s) => &s.applied,
+            Engine::Planar(e) => &e.applied,
+            Engine::Spatial(e) => &e.applied,
         }
     }
 }

@@ -1,7 +1,8 @@
 //! The `Lᵀ D L` of a joint-space mass matrix whose basebody block is
-//! dense: `TᵀMT` of a tree in 3-D.
+//! dense: `TᵀMT` of a tree on a moving basebody.
 //!
-//! The unknowns are the basebody's six velocities and the joints'. The
+//! The unknowns are the basebody's `N` velocities (3 in the plane, 6 in
+//! 3-D) and the joints'. The
 //! joints' coordinates form the tree of the bodies, so the joint-joint
 //! block has branch-induced sparsity (an entry `(i, k)` is zero unless one
 //! joint is an ancestor of the other, Featherstone 2005), while every joint
@@ -13,26 +14,26 @@
 //! H_ij -= H_ik H_jk / d_k,   c_i -= H_ik c_k / d_k,   A -= c_k c_kᵀ / d_k,
 //! ```
 //!
-//! and what is left of `A` is factored by one 6 × 6 Cholesky.
+//! and what is left of `A` is factored by one `N × N` Cholesky.
 
-use nalgebra::{Cholesky, Matrix6, Vector6};
+use nalgebra::{Cholesky, Const, DMatrix, SMatrix, SVector};
 
 /// The matrix and its factors, in place.
 #[derive(Debug, Clone)]
-pub(crate) struct RootBlock {
-    /// `A`: the basebody block (the basebody's six velocities).
-    pub(crate) root: Matrix6<f64>,
+pub(crate) struct RootBlock<const N: usize> {
+    /// `A`: the basebody block (the basebody's `N` velocities).
+    pub(crate) root: SMatrix<f64, N, N>,
     /// `c_k`: joint `k`'s coupling to the basebody.
-    pub(crate) coupling: Vec<Vector6<f64>>,
+    pub(crate) coupling: Vec<SVector<f64, N>>,
     /// Joint `k`'s entries with itself and its ancestors, `H_kk` first:
     /// `entries[k][a]` is with `ancestors[k][a - 1]`.
     pub(crate) entries: Vec<Vec<f64>>,
     /// Each joint's ancestor joints, nearest first.
     ancestors: Vec<Vec<usize>>,
-    factor: Option<Cholesky<f64, nalgebra::Const<6>>>,
+    factor: Option<Cholesky<f64, Const<N>>>,
 }
 
-impl RootBlock {
+impl<const N: usize> RootBlock<N> {
     /// The system of joints whose parents are `parent` (`None`: on the
     /// basebody; every parent before its child).
     pub(crate) fn new(parent: &[Option<usize>]) -> Self {
@@ -46,8 +47,8 @@ impl RootBlock {
             ancestors.push(chain);
         }
         Self {
-            root: Matrix6::zeros(),
-            coupling: vec![Vector6::zeros(); parent.len()],
+            root: SMatrix::zeros(),
+            coupling: vec![SVector::zeros(); parent.len()],
             entries: ancestors.iter().map(|a| vec![0.0; a.len() + 1]).collect(),
             ancestors,
             factor: None,
@@ -58,6 +59,24 @@ impl RootBlock {
     #[cfg(test)]
     fn ancestors(&self, k: usize) -> &[usize] {
         &self.ancestors[k]
+    }
+
+    /// The whole symmetric matrix (before [`factor`](Self::factor)), the
+    /// basebody's `N` rows and columns first.
+    pub(crate) fn to_dense(&self) -> DMatrix<f64> {
+        let n = N + self.entries.len();
+        let mut m = DMatrix::zeros(n, n);
+        m.view_mut((0, 0), (N, N)).copy_from(&self.root);
+        for (k, (c, e)) in self.coupling.iter().zip(&self.entries).enumerate() {
+            for r in 0..N {
+                (m[(N + k, r)], m[(r, N + k)]) = (c[r], c[r]);
+            }
+            m[(N + k, N + k)] = e[0];
+            for (a, &i) in self.ancestors[k].iter().enumerate() {
+                (m[(N + k, N + i)], m[(N + i, N + k)]) = (e[a + 1], e[a + 1]);
+            }
+        }
+        m
     }
 
     /// Sets every entry to zero.
@@ -100,7 +119,7 @@ impl RootBlock {
 
     /// Solves in place after [`factor`](Self::factor): `root` holds the
     /// basebody's right-hand side, `joints` the joints'.
-    pub(crate) fn solve(&self, root: &mut Vector6<f64>, joints: &mut [f64]) {
+    pub(crate) fn solve(&self, root: &mut SVector<f64, N>, joints: &mut [f64]) {
         // Lᵀ y = b, leaves first.
         for k in (0..joints.len()).rev() {
             let bk = joints[k];
@@ -128,7 +147,7 @@ impl RootBlock {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{DMatrix, DVector};
+    use nalgebra::{DVector, Vector6};
 
     use super::*;
 
@@ -161,7 +180,7 @@ mod tests {
         let h = t.transpose() * &t + DMatrix::identity(n, n);
         let b = DVector::from_fn(n, |i, _| (i as f64).sin());
         let expected = h.clone().cholesky().unwrap().solve(&b);
-        let mut f = RootBlock::new(&parent);
+        let mut f = RootBlock::<6>::new(&parent);
         f.root.copy_from(&h.view((0, 0), (6, 6)));
         for k in 0..nj {
             f.coupling[k] = Vector6::from_fn(|r, _| h[(6 + k, r)]);
@@ -176,6 +195,7 @@ mod tests {
                 }
             }
         }
+        assert_eq!(f.to_dense(), h);
         assert!(f.factor());
         let mut root = Vector6::from_fn(|r, _| b[r]);
         let mut joints: Vec<f64> = (0..nj).map(|k| b[6 + k]).collect();

@@ -11,26 +11,23 @@
 
 use std::ops::{AddAssign, SubAssign};
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 use vehsim_kinematics::{
     Basebody, BasebodyFrame, BodyAcceleration, CartesianLayout, JointKind, KinematicState,
 };
-use vehsim_linalg::SpdSolver;
-use vehsim_model::{AppliedForces, BasebodyAxes, DynamicsError, Model};
+use vehsim_model::{AppliedForces, BasebodyAxes, Model};
 
-use crate::Solver;
-use crate::root_block::RootBlock;
+use crate::engine::Algebra;
 
 const LAYOUT: CartesianLayout = CartesianLayout::Spatial;
 
-/// The 3-D workspace: every buffer of Eq. (14) allocated once.
+/// The 3-D kinematics in the basebody's axes and the bodies' constants.
 #[derive(Debug, Clone)]
-pub(crate) struct SpatialVt {
+pub(crate) struct SpatialAlgebra {
     /// Positions and velocities relative to the basebody.
     scratch: Vec<f64>,
     kinematics: KinematicState,
     accelerations: Vec<BodyAcceleration>,
-    pub(crate) applied: AppliedForces,
     /// `Ṫ q̇`, six rows per body.
     velocity_product: Vec<f64>,
     /// Each body's inertia tensor about its mass centre in the basebody's
@@ -38,45 +35,13 @@ pub(crate) struct SpatialVt {
     /// last evaluation.
     fixed: Vec<Option<Matrix3<f64>>>,
     inertia: Vec<Matrix3<f64>>,
-    /// `g_i = f_i − M_i (Ṫ q̇)_i` (the gyroscopic moment in `f_i`): linear,
-    /// angular per body.
-    g: Vec<(Vector3<f64>, Vector3<f64>)>,
-    solve: SpatialSolve,
-    /// `Tᵀ M T` (column-major), factored in place.
-    pub(crate) mass_matrix: DMatrix<f64>,
-    /// The right-hand side, then `q̈` (the basebody's in its axes until
-    /// [`solve`](Self::solve) turns it).
-    pub(crate) rhs: DVector<f64>,
     frame: BasebodyFrame,
 }
 
-#[derive(Debug, Clone)]
-enum SpatialSolve {
-    /// The paper's: dense `T`, `M T`, `Tᵀ (M T)`, one dense Cholesky.
-    Dense {
-        transform: DMatrix<f64>,
-        mass_transform: DMatrix<f64>,
-        g: DVector<f64>,
-        solver: SpdSolver,
-    },
-    /// Only the non-zero blocks of `T` (the path matrix's pattern),
-    /// accumulated body by body into the tree-sparse `Tᵀ M T` with the
-    /// basebody's block dense ([`RootBlock`]), factored without fill.
-    Structured {
-        matrix: Box<RootBlock>,
-        /// Each body's joints on its path to the basebody (joint indices,
-        /// body `j` for joint `j - 1`).
-        path: Vec<Vec<usize>>,
-        columns: Vec<(Vector3<f64>, Vector3<f64>)>,
-        root_rhs: Vector6<f64>,
-    },
-}
-
-impl SpatialVt {
-    pub(crate) fn new(model: &Model, solver: Solver) -> Self {
+impl SpatialAlgebra {
+    pub(crate) fn new(model: &Model) -> Self {
         let tree = model.tree();
-        let (n, nv) = (tree.len(), tree.nv());
-        let rows = tree.cartesian_len(LAYOUT);
+        let n = tree.len();
         let frames = tree.reference_frames();
         let parent = |i: usize| tree.topology().parent(i).unwrap_or(0);
         let mut turns_with_basebody = vec![true; n];
@@ -90,51 +55,13 @@ impl SpatialVt {
                 turns_with_basebody[i].then(|| w * model.bodies()[i].inertia * w.transpose())
             })
             .collect();
-        // A planar basebody carrying 3-D joints (built in Rust only) is
-        // solved densely: the structured form's root block is the spatial
-        // basebody's six velocities.
-        let solver = if tree.basebody() == Basebody::Planar { Solver::Dense } else { solver };
-        let solve = match solver {
-            Solver::Dense => SpatialSolve::Dense {
-                transform: DMatrix::zeros(rows, nv),
-                mass_transform: DMatrix::zeros(rows, nv),
-                g: DVector::zeros(rows),
-                solver: SpdSolver::new(nv),
-            },
-            Solver::Structured => {
-                // The joints' tree: joint k - 1 of body k under its parent
-                // body's joint.
-                let joint_parent: Vec<Option<usize>> = (1..n)
-                    .map(|i| match parent(i) {
-                        0 => None,
-                        p => Some(p - 1),
-                    })
-                    .collect();
-                let topology = tree.topology();
-                let path: Vec<Vec<usize>> = (0..n)
-                    .map(|i| topology.path_to_basebody(i).filter(|&j| j != 0).collect())
-                    .collect();
-                let longest = path.iter().map(Vec::len).max().unwrap_or(0);
-                SpatialSolve::Structured {
-                    matrix: Box::new(RootBlock::new(&joint_parent)),
-                    path,
-                    columns: vec![(Vector3::zeros(), Vector3::zeros()); longest],
-                    root_rhs: Vector6::zeros(),
-                }
-            }
-        };
         Self {
-            scratch: vec![0.0; tree.nq() + nv],
+            scratch: vec![0.0; tree.nq() + tree.nv()],
             kinematics: tree.new_state(),
             accelerations: vec![BodyAcceleration::zero(); n],
-            applied: model.new_applied_forces(),
-            velocity_product: vec![0.0; rows],
+            velocity_product: vec![0.0; tree.cartesian_len(LAYOUT)],
             fixed,
             inertia: vec![Matrix3::zeros(); n],
-            g: vec![(Vector3::zeros(), Vector3::zeros()); n],
-            solve,
-            mass_matrix: DMatrix::zeros(nv, nv),
-            rhs: DVector::zeros(nv),
             frame: BasebodyFrame {
                 rotation: Matrix3::identity(),
                 origin: Vector3::zeros(),
@@ -143,16 +70,27 @@ impl SpatialVt {
             },
         }
     }
+}
 
-    /// Evaluates the kinematics, forces and both sides of Eq. (14) (the
-    /// matrix's lower triangle, at least, for the structured solve).
-    pub(crate) fn assemble(&mut self, model: &Model, q: &[f64], v: &[f64]) {
+impl Algebra<6, 6> for SpatialAlgebra {
+    /// The body's mass centre from the basebody's origin, basebody axes.
+    type Base = Vector3<f64>;
+
+    #[inline]
+    fn prepare(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        v: &[f64],
+        applied: &mut AppliedForces,
+        g: &mut [Vector6<f64>],
+    ) {
         let tree = model.tree();
         let base = tree.basebody();
         let (nqb, nvb) = (base.nq(), base.nv());
         self.frame = tree.update_in_basebody_axes(&mut self.kinematics, q, v, &mut self.scratch);
         let motions = BasebodyAxes { state: &self.kinematics, frame: &self.frame };
-        model.applied_forces(&motions, &q[nqb..], &v[nvb..], &mut self.applied);
+        model.applied_forces(&motions, &q[nqb..], &v[nvb..], applied);
         tree.velocity_product_acceleration(
             &self.kinematics,
             LAYOUT,
@@ -166,143 +104,86 @@ impl SpatialVt {
                 Some(j) => *j,
                 None => k.rotation * body.inertia * k.rotation.transpose(),
             };
-            let f = self.applied.bodies[i].in_axes(&w);
+            let f = applied.bodies[i].in_axes(&w);
             let b = &self.velocity_product[6 * i..6 * i + 6];
             let omega = k.angular_velocity;
             // f − M Ṫ q̇, with the gyroscopic moment −ω × Iω in f.
-            self.g[i] = (
-                f.force - Vector3::new(b[0], b[1], b[2]) * body.mass,
-                f.moment
-                    - omega.cross(&(inertia * omega))
-                    - inertia * Vector3::new(b[3], b[4], b[5]),
-            );
+            let linear = f.force - Vector3::new(b[0], b[1], b[2]) * body.mass;
+            let angular = f.moment
+                - omega.cross(&(inertia * omega))
+                - inertia * Vector3::new(b[3], b[4], b[5]);
+            g[i] = Vector6::new(linear.x, linear.y, linear.z, angular.x, angular.y, angular.z);
             self.inertia[i] = inertia;
-        }
-        let nv = self.rhs.len();
-        match &mut self.solve {
-            SpatialSolve::Dense { transform, mass_transform, g, .. } => {
-                tree.velocity_transform(&self.kinematics, LAYOUT, transform);
-                for (i, body) in model.bodies().iter().enumerate() {
-                    let r0 = 6 * i;
-                    for r in 0..3 {
-                        for c in 0..nv {
-                            mass_transform[(r0 + r, c)] = body.mass * transform[(r0 + r, c)];
-                        }
-                    }
-                    let t_rot = transform.fixed_rows::<3>(r0 + 3).into_owned();
-                    mass_transform
-                        .fixed_rows_mut::<3>(r0 + 3)
-                        .copy_from(&(self.inertia[i] * t_rot));
-                    let (gl, ga) = self.g[i];
-                    g.fixed_rows_mut::<3>(r0).copy_from(&gl);
-                    g.fixed_rows_mut::<3>(r0 + 3).copy_from(&ga);
-                }
-                transform.tr_mul_to(mass_transform, &mut self.mass_matrix);
-                self.rhs.gemv_tr(1.0, transform, g, 0.0);
-            }
-            SpatialSolve::Structured { matrix, path, columns, root_rhs } => {
-                // Body by body (the composite form of Tᵀ M T): its rigid
-                // inertia about the basebody's origin into the root block,
-                // `M` times each of its joint columns into that joint's
-                // coupling, and the joint columns' products into the joint
-                // block; `Tᵀ g` likewise.
-                matrix.clear();
-                root_rhs.fill(0.0);
-                self.rhs.fill(0.0);
-                for (i, body) in model.bodies().iter().enumerate() {
-                    let (m, inertia) = (body.mass, &self.inertia[i]);
-                    let c = self.kinematics.body(i).mass_centre();
-                    let cx = c.cross_matrix();
-                    let mcx = cx * m;
-                    let root = &mut matrix.root;
-                    for k in 0..3 {
-                        root[(k, k)] += m;
-                    }
-                    root.fixed_view_mut::<3, 3>(0, 3).sub_assign(&mcx);
-                    root.fixed_view_mut::<3, 3>(3, 0).add_assign(&mcx);
-                    root.fixed_view_mut::<3, 3>(3, 3).add_assign(&(inertia - mcx * cx));
-                    let (gl, ga) = self.g[i];
-                    let moment = ga + c.cross(&gl);
-                    *root_rhs += Vector6::new(gl.x, gl.y, gl.z, moment.x, moment.y, moment.z);
-                    let joints = &path[i];
-                    for (col, &j) in columns.iter_mut().zip(joints) {
-                        *col = tree.joint_column(&self.kinematics, i, j);
-                    }
-                    for (a, &ja) in joints.iter().enumerate() {
-                        let (lin, ang) = columns[a];
-                        let (ml, ia) = (lin * m, inertia * ang);
-                        let moment = c.cross(&ml) + ia;
-                        matrix.coupling[ja - 1] +=
-                            Vector6::new(ml.x, ml.y, ml.z, moment.x, moment.y, moment.z);
-                        self.rhs[nvb + ja - 1] += lin.dot(&gl) + ang.dot(&ga);
-                        // With itself and the joints nearer the basebody
-                        // (its ancestors, in the order `RootBlock` keeps).
-                        let entries = &mut matrix.entries[ja - 1];
-                        for (b, &(cl, ca)) in columns[a..joints.len()].iter().enumerate() {
-                            entries[b] += ml.dot(&cl) + ia.dot(&ca);
-                        }
-                    }
-                }
-            }
-        }
-        for (k, tau) in self.applied.joints.iter().enumerate() {
-            self.rhs[nvb + k] += tau;
         }
     }
 
-    /// Solves `(Tᵀ M T) q̈ = rhs` in place and turns the basebody's
-    /// acceleration into the model's coordinates.
-    pub(crate) fn solve(&mut self, base: Basebody) -> Result<(), DynamicsError> {
-        let singular = DynamicsError::Singular { matrix: "generalized mass matrix TᵀMT" };
-        match &mut self.solve {
-            SpatialSolve::Dense { solver, .. } => solver
-                .solve_in_place(self.mass_matrix.as_mut_slice(), self.rhs.as_mut_slice())
-                .map_err(|_| singular)?,
-            SpatialSolve::Structured { matrix, root_rhs, .. } => {
-                if !matrix.factor() {
-                    return Err(singular);
-                }
-                let (_, joints) = self.rhs.as_mut_slice().split_at_mut(6);
-                matrix.solve(root_rhs, joints);
-                self.rhs.as_mut_slice()[..6].copy_from_slice(root_rhs.as_slice());
-            }
+    /// `(m_i x_r, I_i x_ω)`.
+    #[inline]
+    fn mass(&self, model: &Model, i: usize, x: &Vector6<f64>) -> Vector6<f64> {
+        let m = model.bodies()[i].mass;
+        let a = self.inertia[i] * Vector3::new(x[3], x[4], x[5]);
+        Vector6::new(x[0] * m, x[1] * m, x[2] * m, a.x, a.y, a.z)
+    }
+
+    fn transform(&self, model: &Model, t: &mut DMatrix<f64>) {
+        model.tree().velocity_transform(&self.kinematics, LAYOUT, t);
+    }
+
+    #[inline]
+    fn base(&self, i: usize) -> Vector3<f64> {
+        self.kinematics.body(i).mass_centre()
+    }
+
+    /// `(y_r, c × y_r + y_ω)`.
+    #[inline]
+    fn base_product(c: &Vector3<f64>, y: &Vector6<f64>) -> Vector6<f64> {
+        let linear = Vector3::new(y[0], y[1], y[2]);
+        let moment = c.cross(&linear) + Vector3::new(y[3], y[4], y[5]);
+        Vector6::new(y[0], y[1], y[2], moment.x, moment.y, moment.z)
+    }
+
+    /// `[m 1, -m c̃; m c̃, I - m c̃ c̃]`.
+    #[inline]
+    fn add_base_inertia(&self, model: &Model, i: usize, c: &Vector3<f64>, root: &mut Matrix6<f64>) {
+        let m = model.bodies()[i].mass;
+        let cx = c.cross_matrix();
+        let mcx = cx * m;
+        for k in 0..3 {
+            root[(k, k)] += m;
         }
-        let w = self.frame.rotation;
-        let x = &mut self.rhs;
+        root.fixed_view_mut::<3, 3>(0, 3).sub_assign(&mcx);
+        root.fixed_view_mut::<3, 3>(3, 0).add_assign(&mcx);
+        root.fixed_view_mut::<3, 3>(3, 3).add_assign(&(self.inertia[i] - mcx * cx));
+    }
+
+    #[inline]
+    fn joint_column(&self, model: &Model, i: usize, j: usize) -> Vector6<f64> {
+        let (l, a) = model.tree().joint_column(&self.kinematics, i, j);
+        Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z)
+    }
+
+    /// The basebody's acceleration in its axes (`a'_B`, or a planar
+    /// basebody's `ẍ, ÿ` turned) to global: `r̈_B = W_B a'_B`.
+    #[inline]
+    fn finish(&self, model: &Model, x: &mut [f64]) {
+        let base = model.tree().basebody();
         let linear = match base {
             Basebody::Spatial => Vector3::new(x[0], x[1], x[2]),
             Basebody::Planar => Vector3::new(x[0], x[1], 0.0),
         };
-        let global = w * linear;
+        let global = self.frame.rotation * linear;
         x[0] = global.x;
         x[1] = global.y;
         if base == Basebody::Spatial {
             x[2] = global.z;
         }
-        Ok(())
     }
 
-    /// The full symmetric `Tᵀ M T` in the model's coordinates after
-    /// [`assemble`](Self::assemble) (before the solve): the basebody's
-    /// linear rows and columns turned from its axes to global ones.
-    pub(crate) fn model_mass_matrix(&self, base: Basebody) -> DMatrix<f64> {
-        let mut m = self.mass_matrix.clone();
-        if let SpatialSolve::Structured { matrix, path, .. } = &self.solve {
-            m.fill(0.0);
-            m.view_mut((0, 0), (6, 6)).copy_from(&matrix.root);
-            for (k, (c, e)) in matrix.coupling.iter().zip(&matrix.entries).enumerate() {
-                for r in 0..6 {
-                    (m[(6 + k, r)], m[(r, 6 + k)]) = (c[r], c[r]);
-                }
-                let body = k + 1;
-                for (b, &j) in path[body].iter().enumerate() {
-                    (m[(6 + k, 5 + j)], m[(5 + j, 6 + k)]) = (e[b], e[b]);
-                }
-            }
-        }
-        // Model velocities to the basebody's axes: P = diag(Wᵀ, 1).
+    /// The basebody's linear rows and columns turned from its axes to
+    /// global ones: `Pᵀ M P`, `P = diag(Wᵀ, 1)`.
+    fn model_mass_matrix(&self, model: &Model, m: DMatrix<f64>) -> DMatrix<f64> {
         let n = m.ncols();
-        let lin = match base {
+        let lin = match model.tree().basebody() {
             Basebody::Spatial => 3,
             Basebody::Planar => 2,
         };
