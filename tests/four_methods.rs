@@ -216,3 +216,72 @@ fn every_method_exposes_the_forces_of_its_last_evaluation() {
         }
     }
 }
+
+/// A sink that checks each row's forces, handed over by the driver from
+/// the formulation's evaluation at the row's state, against the forces
+/// recomputed from the row (`RowForces`).
+struct CheckForces<'a> {
+    own: vehsim::analysis::RowForces<'a>,
+    rows: usize,
+    worst: f64,
+}
+
+impl vehsim::driver::RowSink for CheckForces<'_> {
+    fn row(&mut self, _row: &[f64]) -> Result<(), vehsim::driver::SimulationError> {
+        panic!("the driver gave a row without its forces to a sink that wants them");
+    }
+
+    fn wants_forces(&self) -> bool {
+        true
+    }
+
+    fn row_with_forces(
+        &mut self,
+        row: &[f64],
+        forces: &vehsim::model::AppliedForces,
+    ) -> Result<(), vehsim::driver::SimulationError> {
+        let own = self.own.at(row);
+        for (a, b) in
+            forces.tires.iter().chain(&forces.joints).zip(own.tires.iter().chain(&own.joints))
+        {
+            // Relative to a kilonewton at least: a tire near lift-off
+            // carries next to nothing.
+            self.worst = self.worst.max((a - b).abs() / b.abs().max(1e3));
+        }
+        self.rows += 1;
+        Ok(())
+    }
+}
+
+/// Every row a sink that wants forces gets comes with the forces of its
+/// own state (not of the step's last stage): against the forces
+/// recomputed from the row, every method, the paper vehicle and the full
+/// car, relative to the force or a kilonewton: 1e-12 for the
+/// relative-coordinate methods, 1e-8 for the Cartesian one (its state,
+/// and so its wheel centres, is consistent with the row's coordinates to
+/// its constraint tolerance: on the bump its tire loads differ from the
+/// recomputed ones by about 2e-6 N).
+#[test]
+fn each_row_comes_with_the_forces_of_its_state() {
+    let full_car =
+        Model::from_toml(vehsim::models::FULL_CAR_TOML, std::path::Path::new("models")).unwrap();
+    for model in [vehsim::paper_vehicle(), full_car] {
+        let model = Arc::new(model);
+        let mut options = RunOptions::from_model(&model);
+        options.end_time = options.end_time.min(1.5);
+        for method in Method::ALL {
+            let mut sink =
+                CheckForces { own: vehsim::analysis::RowForces::new(&model), rows: 0, worst: 0.0 };
+            vehsim::driver::simulate_streaming(&model, method, &options, &mut sink).unwrap();
+            assert_eq!(sink.rows, options.steps() + 1, "{method}");
+            // The Cartesian method to its agreement tolerance in this file.
+            let tolerance = if method == Method::Cartesian { 1e-8 } else { 1e-12 };
+            assert!(
+                sink.worst <= tolerance,
+                "{} {method}: forces off by {:e}",
+                model.name(),
+                sink.worst
+            );
+        }
+    }
+}

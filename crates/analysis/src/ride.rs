@@ -280,6 +280,8 @@ pub struct Ride<'a> {
     spectra: Vec<(StreamingWelch, StreamingWelch)>,
     blocks: (usize, usize),
     forces: RowForces<'a>,
+    /// The generalized positions of the last row in the window.
+    q: Vec<f64>,
     tires: Vec<Moments>,
     joints: Vec<Moments>,
     statics: Vec<f64>,
@@ -369,6 +371,7 @@ impl<'a> Ride<'a> {
             spectra,
             blocks: (model.names().position_columns().len(), model.dof()),
             forces: RowForces::new(model),
+            q: vec![0.0; model.nq()],
             tires: vec![Moments::default(); model.tires().len()],
             joints: vec![Moments::default(); joints],
             statics: flat.q[nqb..].to_vec(),
@@ -435,11 +438,28 @@ impl<'a> Ride<'a> {
         })
     }
 
-    /// Takes one row (see [`Ride`]).
+    /// Takes one row (see [`Ride`]), its tire loads computed from the
+    /// row's state ([`RowForces`]).
     ///
     /// # Panics
     /// If the row is shorter than the model's columns.
     pub fn push(&mut self, row: &[f64]) {
+        self.take(row, None);
+    }
+
+    /// Takes one row with the applied forces at its state, as the
+    /// formulation that made the row computed them
+    /// (`Formulation::forces`, handed over by the driver's
+    /// `RowSink::row_with_forces`): nothing recomputed.
+    ///
+    /// # Panics
+    /// If the row is shorter than the model's columns, or the forces are
+    /// not the model's.
+    pub fn push_with_forces(&mut self, row: &[f64], forces: &AppliedForces) {
+        self.take(row, Some(forces));
+    }
+
+    fn take(&mut self, row: &[f64], forces: Option<&AppliedForces>) {
         let t = row[0];
         let mut acc = [0.0; 6];
         self.accelerations(row, &mut acc);
@@ -470,14 +490,19 @@ impl<'a> Ride<'a> {
         }
         // Tire loads and joint travel at the row's state.
         if in_window {
-            let applied = self.forces.at(row);
+            let applied = match forces {
+                Some(forces) => forces,
+                None => self.forces.at(row),
+            };
             for (m, f) in self.tires.iter_mut().zip(&applied.tires) {
                 m.push(*f, *f <= 0.0);
             }
             let springs = self.model.springs();
+            let np = self.blocks.0;
+            self.model.names().read_positions(&row[1..1 + np], &mut self.q);
             let nqb = self.model.tree().basebody().nq();
             for (k, m) in self.joints.iter_mut().enumerate() {
-                let d = self.forces.q()[nqb + k];
+                let d = self.q[nqb + k];
                 let body = k + 1;
                 let past = springs
                     .iter()

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use vehsim_driver::{Method, RowSink, RunInfo, RunOptions, SimulationError};
-use vehsim_model::Model;
+use vehsim_model::{AppliedForces, Model};
 
 use crate::ride::{RideMetrics, RideOptions};
 use crate::{AnalysisError, Ride, check_road};
@@ -26,13 +26,35 @@ struct Sink<'a> {
     progress: &'a dyn Fn(usize, usize),
 }
 
-impl RowSink for Sink<'_> {
-    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
-        self.ride.push(row);
+impl Sink<'_> {
+    fn progress(&self) {
         let done = self.ride.rows();
         if done.is_multiple_of(1000) {
             (self.progress)(done, self.rows);
         }
+    }
+}
+
+/// The rows with the forces their formulation computed (the tire loads
+/// not recomputed), or without when a driver gives none.
+impl RowSink for Sink<'_> {
+    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
+        self.ride.push(row);
+        self.progress();
+        Ok(())
+    }
+
+    fn wants_forces(&self) -> bool {
+        true
+    }
+
+    fn row_with_forces(
+        &mut self,
+        row: &[f64],
+        forces: &AppliedForces,
+    ) -> Result<(), SimulationError> {
+        self.ride.push_with_forces(row, forces);
+        self.progress();
         Ok(())
     }
 }

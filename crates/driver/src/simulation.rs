@@ -4,10 +4,10 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use vehsim_cartesian::{CartesianOptions, KktSolver, Stabilization};
-use vehsim_integrate::{IntegratorKind, Rk4};
+use vehsim_integrate::{IntegratorKind, OdeSystem, Rk4};
 use vehsim_model::{
-    Coordinates, DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions, Formulation,
-    MAX_STEPS, Model, Space,
+    AppliedForces, Coordinates, DynamicsError, Equilibrium, EquilibriumError, EquilibriumOptions,
+    Formulation, MAX_STEPS, Model, Space,
 };
 use vehsim_velocity_transform::Solver as VtSolver;
 
@@ -497,6 +497,63 @@ pub trait RowSink {
     /// # Errors
     /// When the sink fails (stops the run).
     fn row(&mut self, row: &[f64]) -> Result<(), SimulationError>;
+
+    /// Whether the sink reads the forces of each row's state
+    /// ([`row_with_forces`](Self::row_with_forces)); the driver then keeps
+    /// a copy of what the formulation computed at each step's start. No
+    /// by default.
+    fn wants_forces(&self) -> bool {
+        false
+    }
+
+    /// Takes one row with the applied forces the formulation computed at
+    /// its state (`Formulation::forces` of the evaluation whose
+    /// accelerations the row holds), when [`wants_forces`](Self::wants_forces)
+    /// says so. By default the row alone, to [`row`](Self::row).
+    ///
+    /// # Errors
+    /// When the sink fails (stops the run).
+    fn row_with_forces(
+        &mut self,
+        row: &[f64],
+        forces: &AppliedForces,
+    ) -> Result<(), SimulationError> {
+        let _ = forces;
+        self.row(row)
+    }
+}
+
+/// A formulation as the integrator sees it, keeping a copy of the forces
+/// of a step's first evaluation when armed: for RK4 (and any explicit
+/// Runge-Kutta method) that is the step's starting state, the row's,
+/// while the formulation's own [`forces`](Formulation::forces) are the
+/// last stage's by the time the step ends.
+struct StartForces<'a, F> {
+    formulation: &'a mut F,
+    forces: AppliedForces,
+    armed: bool,
+}
+
+impl<F: Formulation> OdeSystem for StartForces<'_, F> {
+    type Error = DynamicsError;
+
+    fn dimension(&self) -> usize {
+        self.formulation.dimension()
+    }
+
+    #[inline]
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+        self.formulation.derivative(t, x, dx)?;
+        if self.armed {
+            self.armed = false;
+            self.forces.copy_from(self.formulation.forces());
+        }
+        Ok(())
+    }
+
+    fn project(&mut self, t: f64, x: &mut [f64]) -> Result<(), DynamicsError> {
+        self.formulation.project(t, x)
+    }
 }
 
 /// A run's description without its rows: what [`run_streaming`] returns.
@@ -605,22 +662,30 @@ pub fn run_streaming<F: Formulation, S: RowSink + ?Sized>(
     let bounds = RowBounds::new(&options.range, blocks);
     let mut q = vec![0.0; nq];
     let mut row = vec![0.0; columns.len()];
-    let mut record = |f: &mut F, t: f64, x: &[f64], dx: &[f64], sink: &mut S| {
-        write_row(f, &names, t, x, dx, &mut q, &mut row);
-        bounds.check(&row).map_err(|e| e.diverged(method, &columns))?;
-        sink.row(&row)
-    };
+    let wants_forces = sink.wants_forces();
+    let mut record =
+        |f: &mut F, t: f64, x: &[f64], dx: &[f64], forces: &AppliedForces, sink: &mut S| {
+            write_row(f, &names, t, x, dx, &mut q, &mut row);
+            bounds.check(&row).map_err(|e| e.diverged(method, &columns))?;
+            if wants_forces { sink.row_with_forces(&row, forces) } else { sink.row(&row) }
+        };
+    let forces = formulation.model().new_applied_forces();
+    let mut system = StartForces { formulation, forces, armed: false };
     for k in 0..steps {
         let t = k as f64 * h;
-        rk4.step_to(formulation, t, &x, &mut next, h).map_err(fail(t))?;
-        // k1 of the step is the derivative at the row's state.
-        record(formulation, t, &x, rk4.start_derivative(), sink)?;
+        system.armed = wants_forces;
+        rk4.step_to(&mut system, t, &x, &mut next, h).map_err(fail(t))?;
+        // k1 of the step is the derivative at the row's state, and its
+        // forces those the system kept.
+        record(system.formulation, t, &x, rk4.start_derivative(), &system.forces, sink)?;
         std::mem::swap(&mut x, &mut next);
     }
     // The last row's accelerations need one more evaluation.
     let t_end = steps as f64 * h;
+    let formulation = system.formulation;
     formulation.derivative(t_end, &x, &mut next).map_err(fail(t_end))?;
-    record(formulation, t_end, &x, &next, sink)?;
+    system.forces.copy_from(formulation.forces());
+    record(formulation, t_end, &x, &next, &system.forces, sink)?;
     let wall_time = started.elapsed();
 
     Ok(RunInfo {

@@ -158,6 +158,19 @@ pub struct AppliedForces {
     pub tires: Vec<f64>,
 }
 
+impl AppliedForces {
+    /// Copies `other` (of the same model) into these buffers, allocating
+    /// nothing (`clone_from` would allocate anew).
+    ///
+    /// # Panics
+    /// If the two are not of the same model's sizes.
+    pub fn copy_from(&mut self, other: &Self) {
+        self.bodies.copy_from_slice(&other.bodies);
+        self.joints.copy_from_slice(&other.joints);
+        self.tires.copy_from_slice(&other.tires);
+    }
+}
+
 impl Model {
     /// Buffers for [`applied_forces`](Self::applied_forces).
     pub fn new_applied_forces(&self) -> AppliedForces {

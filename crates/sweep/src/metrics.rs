@@ -5,7 +5,7 @@
 use vehsim_analysis::ride::{Axis, RideOptions};
 use vehsim_analysis::{Ride, RowForces};
 use vehsim_driver::{RowSink, SimulationError};
-use vehsim_model::{Model, Space};
+use vehsim_model::{AppliedForces, Model, Space};
 
 use crate::spec::{Metric, Stat};
 
@@ -182,6 +182,36 @@ impl<'a> CaseSink<'a> {
         assert_eq!(values.len(), self.layout.names.len(), "a value per metric column");
         Ok(values)
     }
+
+    /// One row, with the forces at its state when the driver gives them
+    /// (else the tire loads are computed from the row).
+    fn take(&mut self, row: &[f64], forces: Option<&AppliedForces>) {
+        let t = row[0];
+        for r in &mut self.running {
+            r.push(t, row[r.column]);
+        }
+        self.rows += 1;
+        if let Some((c, v)) = &mut self.violation {
+            *v = v.max(row[*c].abs());
+        }
+        if self.lift_off.is_nan()
+            && let Some(own) = &mut self.forces
+        {
+            let tires = match forces {
+                Some(f) => &f.tires,
+                None => &own.at(row).tires,
+            };
+            if tires.iter().any(|f| *f <= 0.0) {
+                self.lift_off = t;
+            }
+        }
+        if let Some(ride) = &mut self.ride {
+            match forces {
+                Some(f) => ride.push_with_forces(row, f),
+                None => ride.push(row),
+            }
+        }
+    }
 }
 
 impl RowSink for CaseSink<'_> {
@@ -203,23 +233,22 @@ impl RowSink for CaseSink<'_> {
     }
 
     fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
-        let t = row[0];
-        for r in &mut self.running {
-            r.push(t, row[r.column]);
-        }
-        self.rows += 1;
-        if let Some((c, v)) = &mut self.violation {
-            *v = v.max(row[*c].abs());
-        }
-        if self.lift_off.is_nan()
-            && let Some(forces) = &mut self.forces
-            && forces.at(row).tires.iter().any(|f| *f <= 0.0)
-        {
-            self.lift_off = t;
-        }
-        if let Some(ride) = &mut self.ride {
-            ride.push(row);
-        }
+        self.take(row, None);
+        Ok(())
+    }
+
+    /// Lift-off and the ride read the forces the formulation computed at
+    /// the row's state.
+    fn wants_forces(&self) -> bool {
+        self.forces.is_some() || self.ride.is_some()
+    }
+
+    fn row_with_forces(
+        &mut self,
+        row: &[f64],
+        forces: &AppliedForces,
+    ) -> Result<(), SimulationError> {
+        self.take(row, Some(forces));
         Ok(())
     }
 }
