@@ -5,6 +5,7 @@
 use std::sync::Arc;
 
 use nalgebra::{SMatrix, SVector};
+use vehsim_kinematics::JointKind;
 use vehsim_model::{AppliedForces, DynamicsError, Model};
 
 use crate::algebra::{Algebra, BodyPose, Constants, Joint};
@@ -295,7 +296,7 @@ where
         for (joint, angle) in self.joints.iter().zip(&mut self.angles) {
             let (p, c) = (&self.poses[joint.parent], &self.poses[joint.child]);
             let (mut value, rate) = A::value(joint, p, c);
-            if A::UNWRAPS && joint.kind == vehsim_kinematics::JointKind::Revolute {
+            if A::UNWRAPS && joint.kind == JointKind::Revolute {
                 let turns = ((*angle - value) / std::f64::consts::TAU).round();
                 value += turns * std::f64::consts::TAU;
                 *angle = value;

@@ -203,7 +203,7 @@ impl<A: Algebra<B, N>, const B: usize, const N: usize> Engine<A, B, N> {
                 }
             }
         }
-        let nvb = nv - self.applied.joints.len();
+        let nvb = model.tree().basebody().nv();
         for (k, tau) in self.applied.joints.iter().enumerate() {
             self.rhs[nvb + k] += tau;
         }
