@@ -2,8 +2,8 @@
 //! simulate` writes it, pinned by values recorded before the redesigns of
 //! the engines (`tests/golden/MODEL/METHOD.csv`, made by this test with
 //! `VEHSIM_GOLDEN=write`). A change that alters any column of any run by
-//! more than 1e-12 relative fails here, naming the model, method, column
-//! and time.
+//! more than 1e-12 relative (see [`TOLERANCE`] for values near zero) fails
+//! here, naming the model, method, column and time.
 //!
 //! Each file holds 21 rows spread over the run (the first, the last, and
 //! evenly between) at full precision: every row depends on all the steps
@@ -19,9 +19,38 @@ use vehsim::{Method, RunOptions, SimulationError, load_model, simulate};
 /// Rows kept per run.
 const ROWS: usize = 21;
 
-/// The largest relative difference allowed (of the larger value, or of
-/// the column's largest magnitude for values near zero).
+/// The largest relative difference allowed: of the larger value, or for
+/// values near zero of the run's scale for that derivative order (the
+/// largest magnitude among the run's positions, rates or accelerations).
+///
+/// The floor is the run's scale, not the column's own: a column that is
+/// zero in exact arithmetic (the symmetric car's lateral motion, about
+/// 1e-17 m; a constraint violation the projection holds at round-off) has
+/// no relative accuracy to pin, and its round-off changes by O(1) of
+/// itself whenever any sum upstream is taken in another order. Against the
+/// run's scale it must still stay within 1e-12 of it.
 const TOLERANCE: f64 = 1e-12;
+
+/// Which derivative a column holds, by its name's suffix (`_dot`,
+/// `_ddot`); the constraint diagnostics count with what they measure.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Order {
+    Position,
+    Rate,
+    Acceleration,
+}
+
+impl Order {
+    fn of(name: &str) -> Order {
+        if name.ends_with("_ddot") {
+            Order::Acceleration
+        } else if name.ends_with("_dot") || name == "constraint_velocity_violation" {
+            Order::Rate
+        } else {
+            Order::Position
+        }
+    }
+}
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -92,8 +121,15 @@ fn every_method_on_every_shipped_model_gives_its_golden_output() {
             let (header, expected) = parse(&before);
             let (header_now, got) = parse(&now);
             assert_eq!(header_now, header, "{stem} {}: the columns", method.name());
+            let order_scale = |order: Order| {
+                let columns = header.iter().enumerate().filter(|(_, n)| Order::of(n) == order);
+                columns
+                    .flat_map(|(c, _)| expected.iter().map(move |r| r[c].abs()))
+                    .fold(0.0, f64::max)
+            };
             for (c, name) in header.iter().enumerate() {
-                let scale = expected.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+                let own = expected.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+                let scale = own.max(order_scale(Order::of(name)));
                 for (e, g) in expected.iter().zip(&got) {
                     let allowed = TOLERANCE * e[c].abs().max(g[c].abs()).max(scale).max(1e-300);
                     assert!(

@@ -196,8 +196,14 @@ impl Model {
         let (mut plus, mut minus, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
         // Forces of about the total weight are summed in each residual, so
         // rounding alone leaves about ε times that: a heavy model cannot
-        // reach an absolute 1e-10 N.
-        let floor = 16.0 * f64::EPSILON * self.total_mass() * self.gravity().acceleration;
+        // reach an absolute 1e-10 N. A basebody's residual sums the
+        // wrenches of all n bodies, whose rounding errors add as √n: the
+        // floor grows with the model (with `Tᵀf` summed by one inward sweep,
+        // a 200-wheel comb's residual rests at 21 ε W and a 1000-wheel
+        // one's at 29 ε W, where 16 ε W stopped both).
+        let bodies = self.bodies().len() as f64;
+        let weight = self.total_mass() * self.gravity().acceleration;
+        let floor = 16.0 * f64::EPSILON * weight * bodies.sqrt();
         let tolerance = options.tolerance.max(floor);
         // Once converged, a few more Newton steps polish the residual down to
         // the rounding floor; stop as soon as one does not improve it.

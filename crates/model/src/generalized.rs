@@ -1,8 +1,8 @@
 //! Generalized applied forces `Q = Tᵀ f + τ` and mechanical energy.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::Vector3;
 
-use vehsim_kinematics::{CartesianLayout, KinematicState};
+use vehsim_kinematics::{JointKind, KinematicState};
 
 use crate::{AppliedForces, BodyMotions, Model};
 
@@ -12,12 +12,22 @@ use crate::{AppliedForces, BodyMotions, Model};
 /// and tires, at the mass centres) and `τ` the spring and damper forces on
 /// the joint variables. No inertia terms: at rest, `Q = 0` is static
 /// equilibrium.
+///
+/// `Tᵀ f` is never formed as a product: a joint's column of `T` in body
+/// `i`'s rows is `(U_j × (c_i − r_j), U_j)` (revolute) or `(U_j, 0)`
+/// (translational), so its entry of `Tᵀ f` is `U_j` dotted with the moment
+/// about `r_j` (or the resultant) of the wrenches on the bodies it
+/// carries. One inward sweep sums them, each subtree's total shifted to
+/// its parent's joint origin, and the basebody's entries follow from the
+/// whole tree's total about its origin: O(n) for any tree, where the dense
+/// `T` costs O(n²) to fill and multiply (a 1000-wheel comb's equilibrium
+/// evaluates it thousands of times).
 #[derive(Debug, Clone)]
 pub struct GeneralizedForces {
     state: KinematicState,
-    layout: CartesianLayout,
-    transform: DMatrix<f64>,
-    cartesian: DVector<f64>,
+    /// Each body's subtree's resultant and moment about its joint origin
+    /// (the basebody's: about its origin).
+    subtree: Vec<(Vector3<f64>, Vector3<f64>)>,
     applied: AppliedForces,
 }
 
@@ -25,12 +35,9 @@ impl GeneralizedForces {
     /// Buffers sized for `model`.
     pub fn new(model: &Model) -> Self {
         let tree = model.tree();
-        let layout = tree.cartesian_layout();
         Self {
             state: tree.new_state(),
-            layout,
-            transform: DMatrix::zeros(tree.cartesian_len(layout), tree.nv()),
-            cartesian: DVector::zeros(tree.cartesian_len(layout)),
+            subtree: vec![(Vector3::zeros(), Vector3::zeros()); tree.len()],
             applied: model.new_applied_forces(),
         }
     }
@@ -39,18 +46,34 @@ impl GeneralizedForces {
     pub fn evaluate(&mut self, model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) {
         let tree = model.tree();
         tree.update(&mut self.state, q, v);
-        tree.velocity_transform(&self.state, self.layout, &mut self.transform);
-        let nq0 = tree.basebody().nq();
-        let nv0 = tree.basebody().nv();
+        let base = tree.basebody();
+        let (nq0, nv0) = (base.nq(), base.nv());
         model.applied_forces(&self.state, &q[nq0..], &v[nv0..], &mut self.applied);
-        let rows = self.layout.rows_per_body();
-        for (w, chunk) in
-            self.applied.bodies.iter().zip(self.cartesian.as_mut_slice().chunks_exact_mut(rows))
-        {
-            self.layout.write(&w.force, &w.moment, chunk);
+        for (i, (w, total)) in self.applied.bodies.iter().zip(&mut self.subtree).enumerate() {
+            let b = self.state.body(i);
+            *total = (w.force, w.moment + (b.mass_centre() - b.origin).cross(&w.force));
         }
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self.transform.column(k).dot(&self.cartesian);
+        // Children before parents: each joint's entry, then its subtree's
+        // total onto its parent's joint origin.
+        let topology = tree.topology();
+        for i in (1..tree.len()).rev() {
+            let b = self.state.body(i);
+            let (force, moment) = self.subtree[i];
+            out[tree.v_index(i)] = match tree.joint(i).kind {
+                JointKind::Revolute => b.axis.dot(&moment),
+                JointKind::Translational => b.axis.dot(&force),
+            };
+            let p = topology.parent(i).expect("non-basebody body");
+            let arm = b.origin - self.state.body(p).origin;
+            let parent = &mut self.subtree[p];
+            parent.0 += force;
+            parent.1 += moment + arm.cross(&force);
+        }
+        let (force, moment) = self.subtree[0];
+        let rotation = self.state.body(0).rotation;
+        for (k, o) in out[..nv0].iter_mut().enumerate() {
+            let (linear, angular) = base.motion_column(&rotation, k);
+            *o = linear.dot(&force) + angular.dot(&moment);
         }
         for (o, tau) in out[nv0..].iter_mut().zip(&self.applied.joints) {
             *o += tau;
@@ -109,5 +132,67 @@ impl Model {
             potential += tire.law.potential_energy(pen);
         }
         Energy { kinetic, potential }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, DVector};
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::strategies::{planar_model, spatial_model, spatial_vehicle, with_state};
+
+    /// `Tᵀ f + τ` by the dense `T` of the kinematics layer (Eq. 10).
+    fn dense(model: &Model, q: &[f64], v: &[f64]) -> Vec<f64> {
+        let tree = model.tree();
+        let layout = tree.cartesian_layout();
+        let mut state = tree.new_state();
+        tree.update(&mut state, q, v);
+        let mut t = DMatrix::zeros(tree.cartesian_len(layout), tree.nv());
+        tree.velocity_transform(&state, layout, &mut t);
+        let (nq0, nv0) = (tree.basebody().nq(), tree.basebody().nv());
+        let mut applied = model.new_applied_forces();
+        model.applied_forces(&state, &q[nq0..], &v[nv0..], &mut applied);
+        let rows = layout.rows_per_body();
+        let mut f = DVector::zeros(tree.cartesian_len(layout));
+        for (w, chunk) in applied.bodies.iter().zip(f.as_mut_slice().chunks_exact_mut(rows)) {
+            layout.write(&w.force, &w.moment, chunk);
+        }
+        let mut out: Vec<f64> = (0..tree.nv()).map(|k| t.column(k).dot(&f)).collect();
+        for (o, tau) in out[nv0..].iter_mut().zip(&applied.joints) {
+            *o += tau;
+        }
+        out
+    }
+
+    fn check(model: &Model, q: &[f64], v: &[f64]) -> Result<(), TestCaseError> {
+        let expected = dense(model, q, v);
+        let mut forces = GeneralizedForces::new(model);
+        let mut got = vec![0.0; model.dof()];
+        forces.evaluate(model, q, v, &mut got);
+        let scale = expected.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        for (k, (a, b)) in got.iter().zip(&expected).enumerate() {
+            prop_assert!((a - b).abs() <= 1e-10 * scale, "Q[{}]: {} against {} (Tᵀf)", k, a, b);
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The inward sweep gives `Tᵀ f + τ` on planar trees, spatial
+        /// trees (planar or spatial basebody) and spatial vehicles on
+        /// their tires, at any state.
+        #[test]
+        fn the_inward_sweep_is_the_transposed_velocity_transformation(
+            (model, q, v) in prop_oneof![
+                with_state(planar_model(8)),
+                with_state(spatial_model(8)),
+                with_state(spatial_vehicle(8, true)),
+            ]
+        ) {
+            check(&model, &q, &v)?;
+        }
     }
 }
