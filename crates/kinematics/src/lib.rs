@@ -66,6 +66,7 @@
 
 pub mod angle;
 mod basebody;
+pub mod closure;
 mod error;
 pub mod euler;
 mod frame;
@@ -78,6 +79,7 @@ mod transform;
 mod tree;
 
 pub use basebody::Basebody;
+pub use closure::{Attachment, Closure, CutConstraint, CutKind};
 pub use error::KinematicsError;
 pub use frame::BasebodyFrame;
 pub use joint::{Joint, JointKind, Placement, rot_x, rot_z};

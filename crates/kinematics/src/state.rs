@@ -85,9 +85,15 @@ impl BodyAcceleration {
     /// The acceleration of the body's mass centre (Eq. 31):
     /// `V̇_i + ω̇_i × W_i ρ_i + ω_i × (ω_i × W_i ρ_i)`.
     pub fn of_mass_centre(&self, body: &BodyKinematics) -> Vector3<f64> {
-        let rho = &body.mass_centre_offset;
+        self.of_point(body, &body.mass_centre_offset)
+    }
+
+    /// The acceleration of the point of the body at `arm` from its origin
+    /// (global components): `V̇_i + ω̇_i × a + ω_i × (ω_i × a)`.
+    #[inline]
+    pub fn of_point(&self, body: &BodyKinematics, arm: &Vector3<f64>) -> Vector3<f64> {
         let w = &body.angular_velocity;
-        self.linear + self.angular.cross(rho) + w.cross(&w.cross(rho))
+        self.linear + self.angular.cross(arm) + w.cross(&w.cross(arm))
     }
 }
 

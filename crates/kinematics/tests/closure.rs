@@ -1,0 +1,92 @@
+//! The loop closures' derivatives on random trees with random cuts
+//! (coincident points and distances between random bodies or the ground,
+//! planar and spatial): `G v` is the rate of `Φ(q(t))` and `b` the rate of
+//! `G(q(t)) v` along the motion with constant `v`, by central differences.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use proptest::prelude::*;
+use vehsim_kinematics::strategies::{close, tree_and_state};
+use vehsim_kinematics::{
+    Attachment, BodyAcceleration, Closure, CutConstraint, CutKind, KinematicTree,
+};
+
+fn attachment(tree: &KinematicTree, pick: usize, point: [f64; 3]) -> Attachment {
+    // One pick in (bodies + 1) is the ground.
+    let body = (pick % (tree.len() + 1)).checked_sub(1);
+    Attachment { body, point: Vector3::from(point) }
+}
+
+fn closure(tree: &KinematicTree, picks: &[(usize, usize, [f64; 3], [f64; 3], f64)]) -> Closure {
+    let cuts = picks
+        .iter()
+        .map(|&(a, b, pa, pb, length)| CutConstraint {
+            kind: if length > 0.0 { CutKind::Distance { length } } else { CutKind::Coincident },
+            a: attachment(tree, a, pa),
+            b: attachment(tree, b, pb),
+        })
+        .collect();
+    Closure::new(tree, cuts, picks.len() % 2 == 0, tree.is_planar())
+}
+
+fn residual(tree: &KinematicTree, closure: &Closure, q: &[f64]) -> DVector<f64> {
+    let mut s = tree.new_state();
+    tree.update_positions(&mut s, q);
+    let mut out = DVector::zeros(closure.rows());
+    closure.residual(tree, &s, out.as_mut_slice());
+    out
+}
+
+fn jacobian(tree: &KinematicTree, closure: &Closure, q: &[f64]) -> DMatrix<f64> {
+    let mut s = tree.new_state();
+    tree.update_positions(&mut s, q);
+    let mut g = DMatrix::zeros(closure.rows(), tree.nv());
+    closure.jacobian(tree, &s, &mut g);
+    g
+}
+
+/// `q` moved for `t` with the velocities `v` held.
+fn moved(tree: &KinematicTree, q: &[f64], v: &[f64], t: f64) -> Vec<f64> {
+    let mut out = vec![0.0; q.len()];
+    tree.integrate_configuration(q, v, t, &mut out);
+    out
+}
+
+fn cut() -> impl Strategy<Value = (usize, usize, [f64; 3], [f64; 3], f64)> {
+    let point = || prop::array::uniform3(-1.0..1.0f64);
+    let length = prop_oneof![Just(0.0), 0.5..2.0f64];
+    (0..64usize, 0..64usize, point(), point(), length)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn the_jacobian_and_velocity_product_are_the_rates_of_the_residual(
+        (tree, q, v) in tree_and_state(10),
+        picks in prop::collection::vec(cut(), 1..4),
+    ) {
+        let closure = closure(&tree, &picks);
+        let h = 1e-6;
+        let g = jacobian(&tree, &closure, &q);
+        let rate = (residual(&tree, &closure, &moved(&tree, &q, &v, h))
+            - residual(&tree, &closure, &moved(&tree, &q, &v, -h)))
+            / (2.0 * h);
+        let gv = &g * DVector::from_column_slice(&v);
+        // The held basebody's rows are first-order in its rotation: exact
+        // only where it is held (at rest at the origin); the cuts' rows
+        // are exact everywhere.
+        let held = closure.held_rows();
+        close(&gv.as_slice()[held..], &rate.as_slice()[held..], 1e-6)?;
+
+        let vv = DVector::from_column_slice(&v);
+        let g_rate = (jacobian(&tree, &closure, &moved(&tree, &q, &v, h)) * &vv
+            - jacobian(&tree, &closure, &moved(&tree, &q, &v, -h)) * &vv)
+            / (2.0 * h);
+        let mut s = tree.new_state();
+        tree.update(&mut s, &q, &v);
+        let mut scratch = vec![BodyAcceleration::zero(); tree.len()];
+        let mut b = vec![0.0; closure.rows()];
+        closure.velocity_product(&tree, &s, &mut scratch, &mut b);
+        close(&b[held..], &g_rate.as_slice()[held..], 1e-6)?;
+    }
+}
