@@ -221,6 +221,7 @@ pub mod scaling {
             bodies: vec![BodyDescription {
                 name: body(0),
                 basebody: true,
+                fixed: false,
                 mass: 500.0,
                 inertia: 400.0.into(),
                 mass_centre: None,
@@ -229,6 +230,10 @@ pub mod scaling {
             springs: Vec::new(),
             dampers: Vec::new(),
             tires: Vec::new(),
+            constraints: Vec::new(),
+            point_springs: Vec::new(),
+            actuators: Vec::new(),
+            initial: None,
             road: RoadDescription::Flat {},
             run: RunDescription {
                 speed: 0.0,
@@ -237,6 +242,8 @@ pub mod scaling {
                 step: 1e-3,
                 end_time: 1.0,
                 integrator: Default::default(),
+                max_rate: None,
+                max_acceleration: None,
             },
         };
         let mut points = vec![[0.0f64, 0.0f64]];
@@ -252,6 +259,7 @@ pub mod scaling {
             d.bodies.push(BodyDescription {
                 name: body(k),
                 basebody: false,
+                fixed: false,
                 mass: 10.0 + k as f64 % 7.0,
                 inertia: 0.5.into(),
                 mass_centre: Some(vec![point[0] + 0.1, point[1] - 0.05]),

@@ -66,6 +66,7 @@ pub struct BuildRecursive;
 impl Build for BuildCartesian {
     type Formulation = Cartesian;
     fn build(&self, model: Arc<Model>) -> Result<Cartesian, Unsupported> {
+        tree_only(Method::Cartesian, &model)?;
         Cartesian::new(model, self.0).map_err(|e| unsupported(Method::Cartesian, e))
     }
 }
@@ -80,6 +81,7 @@ impl Build for BuildVelocityTransform {
 impl Build for BuildSuperelement {
     type Formulation = Superelement;
     fn build(&self, model: Arc<Model>) -> Result<Superelement, Unsupported> {
+        tree_only(Method::Superelement, &model)?;
         Superelement::new(model).map_err(|e| unsupported(Method::Superelement, e))
     }
 }
@@ -87,7 +89,21 @@ impl Build for BuildSuperelement {
 impl Build for BuildRecursive {
     type Formulation = Recursive;
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
+        tree_only(Method::Recursive, &model)?;
         Ok(Recursive::new(model))
+    }
+}
+
+/// Refuses a model with closed loops or a fixed basebody for a method that
+/// does not take them yet (the velocity transformation does).
+fn tree_only(method: Method, model: &Model) -> Result<(), Unsupported> {
+    if model.loops().is_empty() {
+        Ok(())
+    } else {
+        Err(unsupported(
+            method,
+            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation runs them)",
+        ))
     }
 }
 

@@ -78,6 +78,20 @@ impl Default for PhysicalRange {
     }
 }
 
+impl PhysicalRange {
+    /// The default range with the model's own bounds on rates and
+    /// accelerations where its file sets them.
+    pub fn of(model: &Model) -> Self {
+        let d = Self::default();
+        let r = model.run();
+        Self {
+            velocity: r.max_rate.unwrap_or(d.velocity),
+            acceleration: r.max_acceleration.unwrap_or(d.acceleration),
+            ..d
+        }
+    }
+}
+
 /// How to run: the step, the duration and the integrator (by default the
 /// model's run settings), and the formulation's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,7 +122,7 @@ impl RunOptions {
             integrator: r.integrator,
             formulation: FormulationOptions::default(),
             force: false,
-            range: PhysicalRange::default(),
+            range: PhysicalRange::of(model),
         }
     }
 
@@ -458,13 +472,26 @@ impl From<Unsupported> for SimulationError {
     }
 }
 
-/// The initial generalized state of a model's run: the static equilibrium
-/// at `start_x`, then every body moving forward at `speed` (`ẋ_B = speed`;
-/// along the heading in a spatial model) and every other rate zero.
+/// The initial generalized state of a model's run: the model file's
+/// `[initial]` state when it gives one (assembled on its loops), else the
+/// static equilibrium at `start_x`, then every body moving forward at
+/// `speed` (`ẋ_B = speed`; along the heading in a spatial model) and every
+/// other rate zero.
 ///
 /// # Errors
 /// When the equilibrium is not found.
 pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), EquilibriumError> {
+    if let Some(initial) = model.loops().initial() {
+        // The model file's own initial state, assembled on its loops.
+        let start = Equilibrium {
+            q: initial.q.clone(),
+            forces: Vec::new(),
+            residual: initial.residual,
+            iterations: initial.iterations,
+            tire_forces: Vec::new(),
+        };
+        return Ok((start, initial.v.clone()));
+    }
     let run = model.run();
     let eq = model.static_equilibrium(run.start_x, &EquilibriumOptions::default())?;
     let mut v = vec![0.0; model.dof()];

@@ -105,6 +105,17 @@ pub trait SecondOrder {
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), Self::Error>;
+
+    /// Ends a step at `(q, v)`: by default the positions' own constraints
+    /// restored ([`Configuration::normalize`]); a system with constraints
+    /// of its own (closed loops) projects the state onto them here.
+    ///
+    /// # Errors
+    /// When the state cannot be brought back onto the constraints.
+    fn end_step(&mut self, q: &mut [f64], _v: &mut [f64]) -> Result<(), Self::Error> {
+        self.configuration().normalize(q);
+        Ok(())
+    }
 }
 
 impl<S: SecondOrder> OdeSystem for S {
@@ -126,11 +137,10 @@ impl<S: SecondOrder> OdeSystem for S {
         Ok(())
     }
 
-    /// The positions' own constraints restored.
+    /// [`SecondOrder::end_step`] on the state's positions and velocities.
     fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<(), S::Error> {
-        let c = self.configuration();
-        c.normalize(&mut x[..c.positions()]);
-        Ok(())
+        let (q, v) = x.split_at_mut(self.configuration().positions());
+        self.end_step(q, v)
     }
 }
 

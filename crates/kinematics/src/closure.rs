@@ -131,8 +131,9 @@ impl Closure {
             let b = state.body(0);
             let w = &b.rotation;
             // The rotation vector's first-order form, exact at zero.
-            let turn = Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)])
-                * 0.5;
+            let turn =
+                Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)])
+                    * 0.5;
             let base = tree.basebody();
             for (k, r) in held.iter_mut().enumerate() {
                 let (linear, angular) = base.motion_column(w, k);
@@ -216,7 +217,9 @@ impl Closure {
         let mut row = self.held;
         for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
             let acceleration = |a: &Attachment| match a.body {
-                Some(i) => scratch[i].of_point(state.body(i), &(point(state, a) - state.body(i).origin)),
+                Some(i) => {
+                    scratch[i].of_point(state.body(i), &(point(state, a) - state.body(i).origin))
+                }
                 None => Vector3::zeros(),
             };
             let relative = acceleration(&cut.b) - acceleration(&cut.a);

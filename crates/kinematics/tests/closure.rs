@@ -16,7 +16,11 @@ fn attachment(tree: &KinematicTree, pick: usize, point: [f64; 3]) -> Attachment 
     Attachment { body, point: Vector3::from(point) }
 }
 
-fn closure(tree: &KinematicTree, picks: &[(usize, usize, [f64; 3], [f64; 3], f64)]) -> Closure {
+/// A random cut: two picks of body (or ground), two points, and a length
+/// (zero for a coincidence).
+type Pick = (usize, usize, [f64; 3], [f64; 3], f64);
+
+fn closure(tree: &KinematicTree, picks: &[Pick]) -> Closure {
     let cuts = picks
         .iter()
         .map(|&(a, b, pa, pb, length)| CutConstraint {
@@ -25,7 +29,7 @@ fn closure(tree: &KinematicTree, picks: &[(usize, usize, [f64; 3], [f64; 3], f64
             b: attachment(tree, b, pb),
         })
         .collect();
-    Closure::new(tree, cuts, picks.len() % 2 == 0, tree.is_planar())
+    Closure::new(tree, cuts, picks.len().is_multiple_of(2), tree.is_planar())
 }
 
 fn residual(tree: &KinematicTree, closure: &Closure, q: &[f64]) -> DVector<f64> {
@@ -51,7 +55,7 @@ fn moved(tree: &KinematicTree, q: &[f64], v: &[f64], t: f64) -> Vec<f64> {
     out
 }
 
-fn cut() -> impl Strategy<Value = (usize, usize, [f64; 3], [f64; 3], f64)> {
+fn cut() -> impl Strategy<Value = Pick> {
     let point = || prop::array::uniform3(-1.0..1.0f64);
     let length = prop_oneof![Just(0.0), 0.5..2.0f64];
     (0..64usize, 0..64usize, point(), point(), length)

@@ -23,6 +23,9 @@
 //! # Ok::<(), vehsim_linalg::SingularMatrix>(())
 //! ```
 
+mod semidefinite;
+pub use semidefinite::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::linalg::lu::partial_pivoting as plu;
@@ -200,29 +203,54 @@ impl SpdSolver {
     /// # Errors
     /// When `a` is not positive definite.
     pub fn solve_in_place(&mut self, a: &mut [f64], b: &mut [f64]) -> Result<(), SingularMatrix> {
+        self.factor_in_place(a)?;
+        self.solve_factored(a, b)
+    }
+
+    /// Factors the column-major `a` in place (`L Lᵀ`), for
+    /// [`solve_factored`](Self::solve_factored) with as many right-hand
+    /// sides as needed.
+    ///
+    /// # Errors
+    /// When `a` is not positive definite.
+    pub fn factor_in_place(&mut self, a: &mut [f64]) -> Result<(), SingularMatrix> {
         let n = self.n;
         match &mut self.faer {
-            None => {
-                cholesky_in_place(a, n)?;
-                cholesky_solve(a, n, b);
-            }
+            None => cholesky_in_place(a, n),
             Some(buffer) => {
                 let stack = MemStack::new(buffer);
-                let mut m = MatMut::from_column_major_slice_mut(a, n, n);
+                let m = MatMut::from_column_major_slice_mut(a, n, n);
                 llt::factor::cholesky_in_place(
-                    m.as_mut(),
+                    m,
                     Default::default(),
                     Par::Seq,
                     stack,
                     Default::default(),
                 )
+                .map(|_| ())
                 .map_err(|e| match e {
                     llt::factor::LltError::NonPositivePivot { index } => {
                         SingularMatrix { pivot: index }
                     }
-                })?;
+                })
+            }
+        }
+    }
+
+    /// Overwrites `b` with the solution of `a x = b`, `a` factored by
+    /// [`factor_in_place`](Self::factor_in_place).
+    ///
+    /// # Errors
+    /// When the solution is not finite.
+    pub fn solve_factored(&mut self, l: &[f64], b: &mut [f64]) -> Result<(), SingularMatrix> {
+        let n = self.n;
+        match &mut self.faer {
+            None => cholesky_solve(l, n, b),
+            Some(buffer) => {
+                let stack = MemStack::new(buffer);
+                let m = faer::MatRef::from_column_major_slice(l, n, n);
                 let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
-                llt::solve::solve_in_place(m.as_ref(), rhs, Par::Seq, stack);
+                llt::solve::solve_in_place(m, rhs, Par::Seq, stack);
             }
         }
         if b.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(SingularMatrix { pivot: n }) }

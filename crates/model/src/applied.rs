@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use vehsim_kinematics::planar::{self, PlanarBody};
 use vehsim_kinematics::{BasebodyFrame, KinematicState};
 
-use crate::{Model, Space, Tire};
+use crate::{BodyPoint, Model, Space, Tire};
 
 /// The motion of every body, as a formulation knows it: the seam between a
 /// formulation's own coordinates and the force elements.
@@ -234,6 +234,26 @@ impl Model {
         for d in self.dampers() {
             out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
         }
+        for a in self.actuators() {
+            out.joints[a.body - 1] += a.force;
+        }
+        for s in self.point_springs() {
+            let (pa, va) = point_motion(motions, &s.a);
+            let (pb, vb) = point_motion(motions, &s.b);
+            let e = pb - pa;
+            let l = e.norm();
+            let along = e / l;
+            // Pushing the points apart: on b along `e`, on a against it.
+            let push = -s.law.force_at(l) - s.damping * along.dot(&(vb - va));
+            for (point, sign, p) in [(&s.b, 1.0, pb), (&s.a, -1.0, pa)] {
+                if let Some(i) = point.body {
+                    let f = along * (push * sign);
+                    let w = &mut out.bodies[i];
+                    w.force += f;
+                    w.moment += (p - motions.mass_centre(i)).cross(&f);
+                }
+            }
+        }
     }
 
     /// A point and its velocity as a road sees them: `[distance along the
@@ -256,5 +276,23 @@ impl Model {
     /// The wheel centre of `tire` at a state (global).
     pub fn tire_centre<M: BodyMotions + ?Sized>(&self, tire: &Tire, motions: &M) -> Vector3<f64> {
         motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset)
+    }
+}
+
+/// The global position and velocity of a force element's point.
+#[inline]
+fn point_motion<M: BodyMotions + ?Sized>(
+    motions: &M,
+    point: &BodyPoint,
+) -> (Vector3<f64>, Vector3<f64>) {
+    match point.body {
+        Some(i) => {
+            let arm = motions.to_global(i, &point.offset);
+            (
+                motions.mass_centre(i) + arm,
+                motions.mass_centre_velocity(i) + motions.angular_velocity(i).cross(&arm),
+            )
+        }
+        None => (point.offset, Vector3::zeros()),
     }
 }

@@ -49,6 +49,18 @@ pub struct ModelDescription {
     /// Tires on bodies.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tires: Vec<TireDescription>,
+    /// Cut constraints closing the tree's loops.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<ConstraintDescription>,
+    /// Springs (and dampers) between two body points.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point_springs: Vec<PointSpringDescription>,
+    /// Constant generalized forces on joints.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub actuators: Vec<ActuatorDescription>,
+    /// The initial state, instead of the static equilibrium.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<InitialDescription>,
     /// The road under the tires.
     #[serde(default)]
     pub road: RoadDescription,
@@ -124,6 +136,10 @@ pub struct BodyDescription {
     /// the body's joint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_centre: Option<Vec<f64>>,
+    /// True for a basebody held to the ground at the origin (a mechanism,
+    /// a test rig): its coordinates become constraint rows.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub fixed: bool,
 }
 
 fn is_false(b: &bool) -> bool {
@@ -458,6 +474,14 @@ pub struct RunDescription {
     /// The integrator.
     #[serde(default)]
     pub integrator: IntegratorKind,
+    /// The largest joint or basebody rate, m/s or rad/s, beyond which the
+    /// run stops as diverged (default 1e3: far beyond any road vehicle; a
+    /// fast mechanism raises it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_rate: Option<f64>,
+    /// The largest acceleration, m/s² or rad/s², likewise (default 1e6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_acceleration: Option<f64>,
 }
 
 /// A whole number, the field named when the value is another kind of
@@ -490,4 +514,116 @@ fn seed<'de, D: serde::Deserializer<'de>>(d: D) -> Result<i64, D::Error> {
 
 fn harmonics<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<i64>, D::Error> {
     whole(d, "harmonics").map(Some)
+}
+
+/// What a cut constraint holds (`shared/spec/closed-loops.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConstraintKind {
+    /// The two points coincide (3 rows; 2 in a planar model).
+    Spherical,
+    /// A revolute joint: in a planar model the two points coincide (2
+    /// rows); in a spatial one the axes stay aligned too (5 rows).
+    Revolute,
+    /// The two points stay a fixed distance apart (1 row).
+    Distance,
+}
+
+/// A cut constraint between points of two bodies (`"ground"` for the
+/// world), each given at the reference configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintDescription {
+    /// A name for messages and for `model check`.
+    pub name: String,
+    /// What it holds.
+    pub kind: ConstraintKind,
+    /// The first body, or `"ground"`.
+    pub body_a: String,
+    /// The first body's point at the reference configuration.
+    pub point_a: Vec<f64>,
+    /// The second body, or `"ground"`.
+    pub body_b: String,
+    /// The second body's point at the reference configuration (default:
+    /// `point_a`, for a joint that is closed there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_b: Option<Vec<f64>>,
+    /// A distance constraint's length, m (default: the points' distance at
+    /// the reference configuration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+}
+
+/// A spring, with an optional linear damper beside it, along the line
+/// between points of two bodies (`"ground"` for the world), pushing them
+/// apart when compressed below its free length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpringDescription {
+    /// A name for messages.
+    pub name: String,
+    /// The first body, or `"ground"`.
+    pub body_a: String,
+    /// The first point at the reference configuration.
+    pub point_a: Vec<f64>,
+    /// The second body, or `"ground"`.
+    pub body_b: String,
+    /// The second point at the reference configuration.
+    pub point_b: Vec<f64>,
+    /// Stiffness within the knee, N/m.
+    pub stiffness: f64,
+    /// The length at which the spring is relaxed, m.
+    pub free_length: f64,
+    /// The deformation beyond which the stiffness changes (none: linear).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knee: Option<f64>,
+    /// Stiffness beyond the knee over stiffness within it (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_ratio: Option<f64>,
+    /// A linear damper along the same line, N·s/m (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+}
+
+impl PointSpringDescription {
+    /// The spring's law along the points' distance.
+    pub fn law(&self) -> BilinearSpring {
+        BilinearSpring {
+            stiffness: self.stiffness,
+            free_length: self.free_length,
+            knee: self.knee,
+            stiffness_ratio: self.stiffness_ratio.unwrap_or(1.0),
+        }
+    }
+}
+
+/// A constant generalized force on a joint: a torque on a revolute joint, a
+/// force on a translational one, on the child body and reacting on its
+/// parent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorDescription {
+    /// A name for messages (default: `actuators[K]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The joint it drives.
+    pub joint: String,
+    /// The force, N (N·m on a revolute joint), along the joint's variable.
+    pub force: f64,
+}
+
+/// The initial state of a run that does not start from the static
+/// equilibrium: joint positions and rates by coordinate name (the
+/// basebody's too). Positions not given start at zero and, with loops, are
+/// found by Newton's method on the constraints with the given ones kept;
+/// rates not given start at zero.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialDescription {
+    /// Positions by coordinate name, m or rad.
+    #[serde(default)]
+    pub positions: std::collections::BTreeMap<String, f64>,
+    /// Rates by coordinate name, m/s or rad/s.
+    #[serde(default)]
+    pub rates: std::collections::BTreeMap<String, f64>,
 }

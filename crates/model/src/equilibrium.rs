@@ -56,6 +56,12 @@ pub enum EquilibriumError {
         /// The tolerance asked for.
         tolerance: f64,
     },
+    /// The model has closed loops or a basebody fixed to the ground, for
+    /// which no static equilibrium is solved yet.
+    #[error(
+        "static equilibrium of a model with closed loops or a fixed basebody is not solved yet: give the initial state in the model file's [initial] table"
+    )]
+    Loops,
     /// The stiffness matrix is singular: some coordinate has no restoring
     /// force (e.g. a body with no spring and no tire under it).
     #[error(
@@ -175,6 +181,9 @@ impl Model {
         x_b: f64,
         options: &EquilibriumOptions,
     ) -> Result<Equilibrium, EquilibriumError> {
+        if !self.loops().is_empty() {
+            return Err(EquilibriumError::Loops);
+        }
         let n = self.dof();
         let held = Held::new(self, x_b);
         let mut forces = GeneralizedForces::new(self);

@@ -60,6 +60,14 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// A cut constraint, the initial state or the loops' assembly is wrong.
+    #[error("{element}: {problem}")]
+    Loop {
+        /// What is wrong (`constraint 'E23'`, `initial`, ...).
+        element: String,
+        /// Why.
+        problem: String,
+    },
     /// A generalized coordinate name that cannot be used.
     #[error("coordinate '{}': {problem}", escape(.name))]
     Coordinate {

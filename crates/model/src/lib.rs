@@ -59,12 +59,14 @@
 //! ```
 
 mod applied;
+mod constrained;
 mod coordinates;
 mod description;
 mod equilibrium;
 mod error;
 mod formulation;
 mod generalized;
+mod loops;
 mod model;
 pub mod relative;
 mod space;
@@ -73,6 +75,7 @@ mod stiffness;
 pub mod strategies;
 
 pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench};
+pub use constrained::LoopDynamics;
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{
     BodyDescription, DamperDescription, InertiaDescription, InertiaTensor, JointDescription,
@@ -83,9 +86,10 @@ pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
 pub use error::ModelError;
 pub use formulation::{DynamicsError, Formulation};
 pub use generalized::{Energy, GeneralizedForces};
+pub use loops::{InitialState, Loops, Mobility};
 pub use model::{
-    Body, BodyLoads, JointDamper, JointSpring, MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH, MAX_MASS,
-    MAX_STEPS, Model, RunSettings, Tire,
+    Actuator, Body, BodyLoads, BodyPoint, JointDamper, JointSpring, MAX_GRAVITY, MAX_INERTIA,
+    MAX_LENGTH, MAX_MASS, MAX_STEPS, Model, PointSpring, RunSettings, Tire,
 };
 pub use space::Space;
 pub use stiffness::{JointMode, StepLimit};

@@ -13,6 +13,7 @@ use vehsim_topology::{BodyIndex, Topology, escape};
 
 use crate::description::{InertiaDescription, ModelDescription, RoadDescription};
 use crate::error::ModelError;
+use crate::loops::Loops;
 use crate::{Coordinates, Space};
 
 /// The inertia of a body.
@@ -74,6 +75,42 @@ pub struct Tire {
     pub law: PointFollowerTire,
 }
 
+/// A point fixed on a body, or on the ground, as a force element holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyPoint {
+    /// The body, `None` for the ground.
+    pub body: Option<BodyIndex>,
+    /// From the body's mass centre, in its frame (the global point for the
+    /// ground).
+    pub offset: Vector3<f64>,
+}
+
+/// A spring and a linear damper along the line between two points
+/// (`shared/spec/closed-loops.md`, point-to-point elements): the force
+/// pushing the points apart is `-F_s(l) - c l̇`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointSpring {
+    /// Its name.
+    pub name: String,
+    /// The first point.
+    pub a: BodyPoint,
+    /// The second point.
+    pub b: BodyPoint,
+    /// The spring's law over the length `l`.
+    pub law: BilinearSpring,
+    /// The damping coefficient, N·s/m.
+    pub damping: f64,
+}
+
+/// A constant generalized force on the joint of body `body`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// The body whose joint it drives.
+    pub body: BodyIndex,
+    /// The force (torque), N (N·m).
+    pub force: f64,
+}
+
 /// The force elements acting on one body, grouped once when the model is
 /// built so that an evaluation visits each body's loads directly.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -126,6 +163,11 @@ pub struct RunSettings {
     pub end_time: f64,
     /// The integrator.
     pub integrator: IntegratorKind,
+    /// The largest rate before the run stops as diverged, if the model
+    /// sets one.
+    pub max_rate: Option<f64>,
+    /// The largest acceleration likewise.
+    pub max_acceleration: Option<f64>,
 }
 
 impl RunSettings {
@@ -161,6 +203,9 @@ pub struct Model {
     gravity: Gravity,
     names: Coordinates,
     run: RunSettings,
+    point_springs: Vec<PointSpring>,
+    actuators: Vec<Actuator>,
+    loops: Loops,
 }
 
 /// Models with more steps than this are refused (their output alone would
@@ -370,8 +415,59 @@ impl Model {
             tires.push(Tire { name, body, offset, at_mass_centre, track, law });
         }
 
+        // Point-to-point springs, actuators, the loops and the initial state.
+        let body_point = |element: &str, body: &str, field: &str, p: &[f64]| {
+            let point = vector(space, element, field, p)?;
+            match topology.body_index(body) {
+                Some(i) => Ok(BodyPoint {
+                    body: Some(i),
+                    offset: frames[i].inverse().transform_point(&point) - tree.mass_centre(i),
+                }),
+                None if body == "ground" => Ok(BodyPoint { body: None, offset: point }),
+                None => Err(ModelError::UnknownBody {
+                    element: element.to_owned(),
+                    body: body.to_owned(),
+                }),
+            }
+        };
+        unique_names(
+            "point spring",
+            "point_springs",
+            d.point_springs.iter().map(|s| Some(s.name.clone())).collect::<Vec<_>>().iter(),
+        )?;
+        let mut point_springs = Vec::with_capacity(d.point_springs.len());
+        for s in &d.point_springs {
+            let element = format!("point spring '{}'", escape(&s.name));
+            let law = s.law();
+            law.validate()
+                .map_err(|e| ModelError::field(&element, e.field, e.expected, e.value))?;
+            let damping = s.damping.unwrap_or(0.0);
+            finite_at_least(&element, "damping", damping, 0.0)?;
+            point_springs.push(PointSpring {
+                name: s.name.clone(),
+                a: body_point(&element, &s.body_a, "point_a", &s.point_a)?,
+                b: body_point(&element, &s.body_b, "point_b", &s.point_b)?,
+                law,
+                damping,
+            });
+        }
+        unique_names("actuator", "actuators", d.actuators.iter().map(|a| &a.name))?;
+        let mut actuators = Vec::with_capacity(d.actuators.len());
+        for (k, a) in d.actuators.iter().enumerate() {
+            let element = element_name("actuator", "actuators", k, &a.name);
+            let body = joint_body(element.clone(), &a.joint)?;
+            if !a.force.is_finite() {
+                return Err(ModelError::field(&element, "force", "a finite number", a.force));
+            }
+            actuators.push(Actuator { body, force: a.force });
+        }
+        let loops = Loops::new(d, space, &tree, &frames, &names)?;
+
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
+            point_springs,
+            actuators,
+            loops,
             name: description.name.clone(),
             nq: tree.nq(),
             nv: tree.nv(),
@@ -459,6 +555,9 @@ impl Model {
             nq: tree.nq(),
             nv: tree.nv(),
             loads: group_loads(&bodies, &[], &springs, &dampers, gravity),
+            point_springs: Vec::new(),
+            actuators: Vec::new(),
+            loops: Loops::tree(&tree),
             tree,
             bodies,
             springs,
@@ -475,6 +574,8 @@ impl Model {
                 step: 1e-3,
                 end_time: 1.0,
                 integrator: IntegratorKind::Rk4,
+                max_rate: None,
+                max_acceleration: None,
             },
         })
     }
@@ -570,6 +671,22 @@ impl Model {
     /// The springs.
     pub fn springs(&self) -> &[JointSpring] {
         &self.springs
+    }
+
+    /// The springs and dampers between body points.
+    pub fn point_springs(&self) -> &[PointSpring] {
+        &self.point_springs
+    }
+
+    /// The constant joint forces.
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.actuators
+    }
+
+    /// The model's loops: cut constraints, a held basebody, the file's
+    /// initial state.
+    pub fn loops(&self) -> &Loops {
+        &self.loops
     }
 
     /// The dampers.
@@ -716,7 +833,7 @@ fn format_vector(v: &[f64]) -> String {
 
 /// A vector of two (z = 0) or three finite numbers in a planar model, of
 /// three in a spatial one.
-fn vector(
+pub(crate) fn vector(
     space: Space,
     location: &str,
     field: &str,
@@ -977,7 +1094,14 @@ fn run_settings(d: &ModelDescription) -> Result<RunSettings, ModelError> {
         step: r.step,
         end_time: r.end_time,
         integrator: r.integrator,
+        max_rate: r.max_rate,
+        max_acceleration: r.max_acceleration,
     };
+    for (field, value) in [("max_rate", r.max_rate), ("max_acceleration", r.max_acceleration)] {
+        if let Some(v) = value {
+            positive("run", field, v)?;
+        }
+    }
     if run.steps() > MAX_STEPS {
         return Err(ModelError::field(
             "run",

@@ -6,7 +6,7 @@
 
 use vehsim_integrate::Configuration;
 
-use crate::{DynamicsError, Model};
+use crate::{DynamicsError, LoopDynamics, Model};
 
 /// The relative coordinates as a second-order system's configuration:
 /// `nq` positions and `nv` velocities, `q̇` by
@@ -82,4 +82,46 @@ pub fn generalized(model: &Model, state: &[f64], q: &mut [f64], v: &mut [f64]) {
 /// Accelerations out of a state derivative.
 pub fn generalized_acceleration(model: &Model, rate: &[f64], a: &mut [f64]) {
     a.copy_from_slice(&rate[model.nq()..]);
+}
+
+/// The end of a relative-coordinate method's step: the Euler parameters
+/// normalized, and with loops the state projected onto `Φ = 0`,
+/// `Φ_q q̇ = 0` ([`LoopDynamics::project`]).
+///
+/// # Errors
+/// When the projection does not converge.
+#[inline]
+pub fn end_step(
+    model: &Model,
+    loops: Option<&mut LoopDynamics>,
+    q: &mut [f64],
+    v: &mut [f64],
+) -> Result<(), DynamicsError> {
+    model.tree().basebody().normalize(q);
+    match loops {
+        Some(loops) => loops.project(model, q, v),
+        None => Ok(()),
+    }
+}
+
+/// The constraint diagnostics' names of a relative-coordinate method: the
+/// position and velocity violations with loops, none without.
+pub fn loop_diagnostic_names(loops: Option<&LoopDynamics>) -> &'static [&'static str] {
+    match loops {
+        Some(_) => &["constraint_violation", "constraint_velocity_violation"],
+        None => &[],
+    }
+}
+
+/// The constraint diagnostics of a state `[q, q̇]`: `max |Φ|`, `max |Φ_q q̇|`.
+pub fn loop_diagnostics(
+    model: &Model,
+    loops: Option<&mut LoopDynamics>,
+    state: &[f64],
+    out: &mut [f64],
+) {
+    if let Some(loops) = loops {
+        let (q, v) = state.split_at(model.nq());
+        out.copy_from_slice(&loops.violation(model, q, v));
+    }
 }

@@ -107,6 +107,8 @@ fn test_run() -> RunDescription {
         step: 1e-3,
         end_time: 1.0,
         integrator: IntegratorKind::Rk4,
+        max_rate: None,
+        max_acceleration: None,
     }
 }
 
@@ -161,6 +163,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         bodies: vec![BodyDescription {
             name: name(0),
             basebody: true,
+            fixed: false,
             mass: base.0,
             inertia: base.1.into(),
             mass_centre: None,
@@ -169,6 +172,10 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         springs: Vec::new(),
         dampers: Vec::new(),
         tires: Vec::new(),
+        constraints: Vec::new(),
+        point_springs: Vec::new(),
+        actuators: Vec::new(),
+        initial: None,
         road: if bump {
             RoadDescription::Bump { height: 0.1, length: 1.2, start: 0.5 }
         } else {
@@ -185,6 +192,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         d.bodies.push(BodyDescription {
             name: name(child),
             basebody: false,
+            fixed: false,
             mass: b.mass,
             inertia: b.inertia.into(),
             mass_centre: Some(vec![point[0] + b.centre_offset[0], point[1] + b.centre_offset[1]]),
@@ -437,6 +445,7 @@ fn spatial_model_from(
         bodies: vec![BodyDescription {
             name: name(0),
             basebody: true,
+            fixed: false,
             mass,
             inertia: tensor_description(&tensor(mass, widths, turn)),
             mass_centre: None,
@@ -445,6 +454,10 @@ fn spatial_model_from(
         springs: Vec::new(),
         dampers: Vec::new(),
         tires: Vec::new(),
+        constraints: Vec::new(),
+        point_springs: Vec::new(),
+        actuators: Vec::new(),
+        initial: None,
         road: RoadDescription::Tracks {
             left: Box::new(bump_road()),
             right: Box::new(if bump { bump_road() } else { RoadDescription::Flat {} }),
@@ -460,6 +473,7 @@ fn spatial_model_from(
         d.bodies.push(BodyDescription {
             name: name(child),
             basebody: false,
+            fixed: false,
             mass: b.mass,
             inertia: tensor_description(&tensor(b.mass, b.widths, b.turn)),
             mass_centre: Some((0..3).map(|c| point[c] + b.centre_offset[c]).collect()),

@@ -45,8 +45,13 @@ pub const FULL_CAR_CLASS_C_TOML: &str = include_str!("../models/full-car-class-c
 /// `models/three-axle-truck.toml`.
 pub const THREE_AXLE_TRUCK_TOML: &str = include_str!("../models/three-axle-truck.toml");
 
+/// Andrews' squeezing mechanism (`shared/spec/closed-loops.md`, benchmark
+/// 1): seven bodies, three cut revolutes, a fixed ground, no gravity.
+pub const ANDREWS_TOML: &str = include_str!("../models/andrews.toml");
+
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 7] = [
+pub const SHIPPED: [(&str, &str); 8] = [
+    ("andrews", ANDREWS_TOML),
     ("full-car", FULL_CAR_TOML),
     ("full-car-class-c", FULL_CAR_CLASS_C_TOML),
     ("full-car-symmetric", FULL_CAR_SYMMETRIC_TOML),

@@ -62,6 +62,10 @@ pub(crate) trait Algebra<const B: usize, const N: usize>: Sized {
     /// turned into the model's.
     fn finish(&self, model: &Model, qdd: &mut [f64]);
 
+    /// A generalized force in the model's coordinates turned into the
+    /// algebra's: the transpose of [`finish`](Self::finish)'s map.
+    fn start(&self, model: &Model, f: &mut [f64]);
+
     /// The mass matrix in the model's coordinates from the one in the
     /// algebra's.
     fn model_mass_matrix(&self, model: &Model, m: DMatrix<f64>) -> DMatrix<f64>;
@@ -238,6 +242,35 @@ impl<A: Algebra<B, N>, const B: usize, const N: usize> Engine<A, B, N> {
         }
         qdd.copy_from_slice(self.rhs.as_slice());
         self.algebra.finish(model, qdd);
+        Ok(())
+    }
+
+    /// `x ← M⁻¹ x` in the model's coordinates with the `Tᵀ M T` that the
+    /// last [`forward_dynamics`](Self::forward_dynamics) factored (the loop
+    /// closures' extra solves).
+    ///
+    /// # Errors
+    /// When the solution is not finite.
+    pub(crate) fn solve_factored(
+        &mut self,
+        model: &Model,
+        x: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.algebra.start(model, x);
+        match &mut self.solve {
+            Solve::Dense { solver, .. } => {
+                solver.solve_factored(self.mass_matrix.as_slice(), x).map_err(|_| {
+                    DynamicsError::Singular { matrix: "generalized mass matrix TᵀMT" }
+                })?
+            }
+            Solve::Structured { matrix, .. } => {
+                let (root, joints) = x.split_at_mut(N);
+                let mut base = SVector::<f64, N>::from_column_slice(root);
+                matrix.solve(&mut base, joints);
+                root.copy_from_slice(base.as_slice());
+            }
+        }
+        self.algebra.finish(model, x);
         Ok(())
     }
 

@@ -65,7 +65,7 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::PlanarTree;
-use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model, relative};
+use vehsim_model::{AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, relative};
 
 use crate::planar::PlanarAlgebra;
 use crate::spatial::SpatialAlgebra;
@@ -96,6 +96,9 @@ pub enum Solver {
 pub struct VelocityTransform {
     model: Arc<Model>,
     engine: Engine,
+    /// The cut constraints' multipliers and projection, for a model with
+    /// loops.
+    loops: Option<Box<LoopDynamics>>,
 }
 
 /// The one engine ([`engine::Engine`]), monomorphized for each algebra.
@@ -124,7 +127,8 @@ impl VelocityTransform {
                 Engine::Spatial(Box::new(engine::Engine::new(&model, algebra, solver)))
             }
         };
-        Self { model, engine }
+        let loops = (!model.loops().is_empty()).then(|| Box::new(LoopDynamics::new(&model)));
+        Self { model, engine, loops }
     }
 
     /// The generalized mass matrix `Tᵀ M T` at positions `q` (for tests and
@@ -137,7 +141,10 @@ impl VelocityTransform {
     }
 
     /// Forward dynamics: the generalized accelerations at `(q, q̇)` under the
-    /// model's applied forces, by Eq. (14), written into `qdd`.
+    /// model's applied forces, by Eq. (14), written into `qdd`. With loops,
+    /// Eq. (14) with the cut constraints' multipliers: `Tᵀ M T q̈ + Φ_qᵀ λ =
+    /// Tᵀ (f − M Ṫ q̇) + τ` and `Φ_q q̈ = −Φ̇_q q̇`, by the Schur complement
+    /// over the one factored `Tᵀ M T` ([`LoopDynamics`]).
     ///
     /// # Errors
     /// When `Tᵀ M T` is singular.
@@ -147,10 +154,22 @@ impl VelocityTransform {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        let model = &self.model;
         match &mut self.engine {
-            Engine::Planar(e) => e.forward_dynamics(&self.model, q, v, qdd),
-            Engine::Spatial(e) => e.forward_dynamics(&self.model, q, v, qdd),
+            Engine::Planar(e) => e.forward_dynamics(model, q, v, qdd)?,
+            Engine::Spatial(e) => e.forward_dynamics(model, q, v, qdd)?,
         }
+        if let Some(loops) = &mut self.loops {
+            match &mut self.engine {
+                Engine::Planar(e) => {
+                    loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x))?
+                }
+                Engine::Spatial(e) => {
+                    loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x))?
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -173,6 +192,12 @@ impl SecondOrder for VelocityTransform {
         self.forward_dynamics(q, v, a)?;
         relative::finite_accelerations(a)
     }
+
+    /// The Euler parameters normalized and, with loops, the state projected
+    /// onto `Φ = 0`, `Φ_q q̇ = 0`.
+    fn end_step(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
+        relative::end_step(&self.model, self.loops.as_deref_mut(), q, v)
+    }
 }
 
 impl Formulation for VelocityTransform {
@@ -189,5 +214,13 @@ impl Formulation for VelocityTransform {
             Engine::Planar(e) => &e.applied,
             Engine::Spatial(e) => &e.applied,
         }
+    }
+
+    fn diagnostic_names(&self) -> &[&'static str] {
+        relative::loop_diagnostic_names(self.loops.as_deref())
+    }
+
+    fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
+        relative::loop_diagnostics(&self.model, self.loops.as_deref_mut(), state, out);
     }
 }

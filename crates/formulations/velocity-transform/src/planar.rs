@@ -113,6 +113,8 @@ impl Algebra<3, 3> for PlanarAlgebra {
     #[inline]
     fn finish(&self, _model: &Model, _qdd: &mut [f64]) {}
 
+    fn start(&self, _model: &Model, _f: &mut [f64]) {}
+
     fn model_mass_matrix(&self, _model: &Model, m: DMatrix<f64>) -> DMatrix<f64> {
         m
     }

@@ -39,6 +39,27 @@ pub(crate) struct SpatialAlgebra {
 }
 
 impl SpatialAlgebra {
+    /// The basebody's linear entries of `x` turned by `W_B` (global from
+    /// its axes), or by `W_Bᵀ` when `inverse`.
+    #[inline]
+    fn turn_basebody(&self, model: &Model, x: &mut [f64], inverse: bool) {
+        let base = model.tree().basebody();
+        let linear = match base {
+            Basebody::Spatial => Vector3::new(x[0], x[1], x[2]),
+            Basebody::Planar => Vector3::new(x[0], x[1], 0.0),
+        };
+        let turned = if inverse {
+            self.frame.rotation.tr_mul(&linear)
+        } else {
+            self.frame.rotation * linear
+        };
+        x[0] = turned.x;
+        x[1] = turned.y;
+        if base == Basebody::Spatial {
+            x[2] = turned.z;
+        }
+    }
+
     pub(crate) fn new(model: &Model) -> Self {
         let tree = model.tree();
         let n = tree.len();
@@ -166,17 +187,13 @@ impl Algebra<6, 6> for SpatialAlgebra {
     /// basebody's `ẍ, ÿ` turned) to global: `r̈_B = W_B a'_B`.
     #[inline]
     fn finish(&self, model: &Model, x: &mut [f64]) {
-        let base = model.tree().basebody();
-        let linear = match base {
-            Basebody::Spatial => Vector3::new(x[0], x[1], x[2]),
-            Basebody::Planar => Vector3::new(x[0], x[1], 0.0),
-        };
-        let global = self.frame.rotation * linear;
-        x[0] = global.x;
-        x[1] = global.y;
-        if base == Basebody::Spatial {
-            x[2] = global.z;
-        }
+        self.turn_basebody(model, x, false);
+    }
+
+    /// A global force on the basebody's origin in its axes: `W_Bᵀ f`.
+    #[inline]
+    fn start(&self, model: &Model, x: &mut [f64]) {
+        self.turn_basebody(model, x, true);
     }
 
     /// The basebody's linear rows and columns turned from its axes to

@@ -1,0 +1,219 @@
+//! The loop closures in the relative-coordinate formulations: the tree's
+//! accelerations corrected by the cut constraints' multipliers, and the
+//! projection of a step's end onto `Φ = 0`, `Φ_q v = 0`.
+//!
+//! A tree's forward dynamics gives `a_f = M⁻¹ (Q − C)`; with the cuts,
+//!
+//! ```text
+//! M v̇ + Gᵀ λ = Q − C,    G v̇ + b = 0       (G = Φ_q, b = Ġ v)
+//! ```
+//!
+//! whose solution through the Schur complement is
+//!
+//! ```text
+//! Y = M⁻¹ Gᵀ,   (G Y) λ = G a_f + b,   v̇ = a_f − Y λ.
+//! ```
+//!
+//! `M⁻¹` is whatever the formulation applies: the velocity
+//! transformation's factored `Tᵀ M T`, the recursive formula's passes
+//! (Featherstone, *Rigid Body Dynamics Algorithms*, ch. 8). One extra solve
+//! per constraint row, and an `m × m` system, solved by Cholesky with
+//! diagonal pivoting so that redundant rows (a singular `G Y`) are found
+//! and carry no multiplier instead of making NaNs.
+
+use nalgebra::{DMatrix, DVector};
+use vehsim_kinematics::{BodyAcceleration, KinematicState};
+use vehsim_linalg::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
+
+use crate::{DynamicsError, Model};
+
+/// The relative tolerance of the pivoted Cholesky: a pivot below this
+/// fraction of the largest diagonal entry marks a dependent row.
+const RANK_TOLERANCE: f64 = 1e-10;
+
+/// Newton iterations of a projection onto `Φ = 0`.
+const PROJECTION_ITERATIONS: usize = 20;
+
+/// The buffers of the loop closures of one model, sized once.
+#[derive(Debug, Clone)]
+pub struct LoopDynamics {
+    state: KinematicState,
+    scratch: Vec<BodyAcceleration>,
+    /// `G = Φ_q`, `m × n_v`.
+    g: DMatrix<f64>,
+    /// `Gᵀ`, then `Y = M⁻¹ Gᵀ`.
+    y: DMatrix<f64>,
+    /// `G Y` (or `G Gᵀ`), factored in place.
+    schur: DMatrix<f64>,
+    /// `b`, then the multipliers.
+    rows: DVector<f64>,
+    /// `Φ` or `G v` of a projection, then `(G Gᵀ)⁻¹` of it.
+    phi: DVector<f64>,
+    perm: Vec<usize>,
+    work: Vec<f64>,
+    column: Vec<f64>,
+    positions: Vec<f64>,
+    /// The rank of the last factored Schur complement.
+    rank: usize,
+}
+
+impl LoopDynamics {
+    /// Buffers for `model`'s loops.
+    pub fn new(model: &Model) -> Self {
+        let tree = model.tree();
+        let m = model.loops().closure().rows();
+        let nv = tree.nv();
+        Self {
+            state: tree.new_state(),
+            scratch: vec![BodyAcceleration::zero(); tree.len()],
+            g: DMatrix::zeros(m, nv),
+            y: DMatrix::zeros(nv, m),
+            schur: DMatrix::zeros(m, m),
+            rows: DVector::zeros(m),
+            phi: DVector::zeros(m),
+            perm: vec![0; m],
+            work: vec![0.0; m],
+            column: vec![0.0; nv],
+            positions: vec![0.0; tree.nq()],
+            rank: 0,
+        }
+    }
+
+    /// The multipliers `λ` of the last [`constrain`](Self::constrain), one
+    /// per row of `Φ` (zero on rows found redundant): the cut joints'
+    /// reactions, `−Gᵀ λ` the generalized forces they apply.
+    pub fn multipliers(&self) -> &[f64] {
+        self.rows.as_slice()
+    }
+
+    /// The rank of the last Schur complement (the independent rows).
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Corrects the tree's accelerations `a` (in: `a_f`; out: `v̇`) at
+    /// `(q, v)` by the cut constraints' multipliers, with `solve` applying
+    /// the tree's `M⁻¹` to a vector in place.
+    ///
+    /// # Errors
+    /// What `solve` returns.
+    pub fn constrain(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+        mut solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
+    ) -> Result<(), DynamicsError> {
+        let tree = model.tree();
+        let closure = model.loops().closure();
+        let m = closure.rows();
+        tree.update(&mut self.state, q, v);
+        closure.jacobian(tree, &self.state, &mut self.g);
+        closure.velocity_product(tree, &self.state, &mut self.scratch, self.rows.as_mut_slice());
+        // Y = M⁻¹ Gᵀ, a column per row of G.
+        for r in 0..m {
+            for (c, x) in self.column.iter_mut().enumerate() {
+                *x = self.g[(r, c)];
+            }
+            solve(&mut self.column)?;
+            self.y.column_mut(r).copy_from_slice(&self.column);
+        }
+        // (G Y) λ = G a_f + b.
+        self.g.mul_to(&self.y, &mut self.schur);
+        let a_f = nalgebra::DVectorView::from_slice(a, a.len());
+        self.rows.gemv(1.0, &self.g, &a_f, 1.0);
+        self.rank =
+            pivoted_cholesky_in_place(self.schur.as_mut_slice(), m, &mut self.perm, RANK_TOLERANCE);
+        pivoted_cholesky_solve(
+            self.schur.as_slice(),
+            m,
+            &self.perm,
+            self.rank,
+            self.rows.as_mut_slice(),
+            &mut self.work,
+        );
+        // v̇ = a_f − Y λ.
+        let mut out = nalgebra::DVectorViewMut::from_slice(a, self.column.len());
+        out.gemv(-1.0, &self.y, &self.rows, 1.0);
+        Ok(())
+    }
+
+    /// Projects the end of a step onto the constraints: Newton steps
+    /// `Δv = −Gᵀ (G Gᵀ)⁻¹ Φ` on the positions (moved along `Δv`, so a
+    /// spatial basebody's Euler parameters stay unit) until `|Φ|` is within
+    /// the model's tolerance, then `v ← v − Gᵀ (G Gᵀ)⁻¹ G v`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Projection`] when Newton's method does not reach
+    /// the tolerance.
+    pub fn project(
+        &mut self,
+        model: &Model,
+        q: &mut [f64],
+        v: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        let tree = model.tree();
+        let loops = model.loops();
+        let closure = loops.closure();
+        let m = closure.rows();
+        let mut residual = f64::INFINITY;
+        for _ in 0..PROJECTION_ITERATIONS {
+            tree.update_positions(&mut self.state, q);
+            closure.residual(tree, &self.state, self.phi.as_mut_slice());
+            residual = self.phi.amax();
+            if residual <= loops.tolerance() {
+                break;
+            }
+            closure.jacobian(tree, &self.state, &mut self.g);
+            self.minimum_norm(m);
+            // Δv = −Gᵀ μ into `column`, then q moved along it.
+            let mut step = nalgebra::DVectorViewMut::from_slice(&mut self.column, tree.nv());
+            step.gemv_tr(-1.0, &self.g, &self.phi, 0.0);
+            self.positions.copy_from_slice(q);
+            tree.integrate_configuration(&self.positions, &self.column, 1.0, q);
+        }
+        if residual.is_nan() || residual > loops.tolerance() {
+            std::hint::cold_path();
+            return Err(DynamicsError::Projection { residual });
+        }
+        // The velocities onto G v = 0, at the projected positions.
+        closure.jacobian(tree, &self.state, &mut self.g);
+        let vv = nalgebra::DVectorView::from_slice(v, tree.nv());
+        self.phi.gemv(1.0, &self.g, &vv, 0.0);
+        self.minimum_norm(m);
+        let mut out = nalgebra::DVectorViewMut::from_slice(v, tree.nv());
+        out.gemv_tr(-1.0, &self.g, &self.phi, 1.0);
+        Ok(())
+    }
+
+    /// `phi ← (G Gᵀ)⁻¹ phi`, the Gram matrix factored with pivoting (so
+    /// redundant rows are skipped); `y` holds `Gᵀ` meanwhile.
+    fn minimum_norm(&mut self, m: usize) {
+        self.g.transpose_to(&mut self.y);
+        self.y.tr_mul_to(&self.y, &mut self.schur);
+        let rank =
+            pivoted_cholesky_in_place(self.schur.as_mut_slice(), m, &mut self.perm, RANK_TOLERANCE);
+        pivoted_cholesky_solve(
+            self.schur.as_slice(),
+            m,
+            &self.perm,
+            rank,
+            self.phi.as_mut_slice(),
+            &mut self.work,
+        );
+    }
+
+    /// `max |Φ(q)|` and `max |Φ_q v|`: the constraint violation of a state.
+    pub fn violation(&mut self, model: &Model, q: &[f64], v: &[f64]) -> [f64; 2] {
+        let tree = model.tree();
+        let closure = model.loops().closure();
+        tree.update_positions(&mut self.state, q);
+        closure.residual(tree, &self.state, self.phi.as_mut_slice());
+        let position = self.phi.amax();
+        closure.jacobian(tree, &self.state, &mut self.g);
+        let vv = nalgebra::DVectorView::from_slice(v, tree.nv());
+        self.phi.gemv(1.0, &self.g, &vv, 0.0);
+        [position, self.phi.amax()]
+    }
+}

@@ -1,0 +1,421 @@
+//! Closed loops of a model: its cut constraints and a basebody held to the
+//! ground as the rows of `Φ(q) = 0` ([`Closure`]), the initial state
+//! assembled on them, and the mobility `model check` reports
+//! (`shared/spec/closed-loops.md`).
+
+use nalgebra::{DMatrix, DVector};
+use vehsim_kinematics::{Attachment, Closure, CutConstraint, CutKind, KinematicTree, Placement};
+use vehsim_topology::escape;
+
+use crate::description::{ConstraintKind, ModelDescription};
+use crate::error::ModelError;
+use crate::{Coordinates, Model, Space};
+
+/// The loops of a model: what closes them, and the state a run starts from
+/// when the file gives one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loops {
+    closure: Closure,
+    cut_names: Vec<String>,
+    row_names: Vec<String>,
+    initial: Option<InitialState>,
+    /// The tolerance on `|Φ|` of the assembly and the projections, m:
+    /// 1e-12 of the model's size.
+    tolerance: f64,
+}
+
+/// A run's initial state given by the model file, its dependent
+/// coordinates assembled on the loops.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InitialState {
+    /// The generalized positions, in the order of [`Model::coordinates`].
+    pub q: Vec<f64>,
+    /// The generalized velocities, in the order of [`Model::dof_names`].
+    pub v: Vec<f64>,
+    /// `max |Φ|` at `q`, m.
+    pub residual: f64,
+    /// Newton iterations of the assembly.
+    pub iterations: usize,
+}
+
+/// How mobile a model is at a configuration: `n_tree − rank(Φ_q)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mobility {
+    /// The tree's generalized velocities.
+    pub tree: usize,
+    /// The rank of the constraint Jacobian.
+    pub rank: usize,
+    /// The degrees of freedom, `tree − rank`.
+    pub dof: usize,
+    /// The rows found dependent on the others (by name): each is a
+    /// combination of the rows before it.
+    pub redundant: Vec<String>,
+}
+
+/// Newton iterations of an assembly before it gives up.
+const ASSEMBLY_ITERATIONS: usize = 50;
+
+impl Loops {
+    /// No loops: a tree with a free basebody.
+    pub(crate) fn tree(tree: &KinematicTree) -> Self {
+        Self {
+            closure: Closure::new(tree, Vec::new(), false, tree.is_planar()),
+            cut_names: Vec::new(),
+            row_names: Vec::new(),
+            initial: None,
+            tolerance: 1e-12,
+        }
+    }
+
+    /// The loops of a model file: its constraints as cut constraints on
+    /// `tree` (points given at the reference configuration, whose body
+    /// frames are `frames`), a `fixed` basebody held, and its `[initial]`
+    /// state assembled.
+    pub(crate) fn new(
+        d: &ModelDescription,
+        space: Space,
+        tree: &KinematicTree,
+        frames: &[Placement],
+        names: &Coordinates,
+    ) -> Result<Self, ModelError> {
+        let topology = tree.topology();
+        let mut seen = std::collections::HashSet::new();
+        let mut cuts = Vec::with_capacity(d.constraints.len());
+        let mut size = 0.0f64;
+        for c in &d.constraints {
+            let element = format!("constraint '{}'", escape(&c.name));
+            if !seen.insert(c.name.clone()) {
+                return Err(ModelError::DuplicateElement {
+                    kind: "constraint",
+                    name: c.name.clone(),
+                });
+            }
+            let mut attach = |body: &str, field: &str, p: &[f64]| {
+                let point = crate::model::vector(space, &element, field, p)?;
+                size = size.max(point.amax());
+                match topology.body_index(body) {
+                    Some(i) => Ok((Some(i), frames[i].inverse().transform_point(&point), point)),
+                    None if body == "ground" => Ok((None, point, point)),
+                    None => Err(ModelError::UnknownBody {
+                        element: element.clone(),
+                        body: body.to_owned(),
+                    }),
+                }
+            };
+            let (a, local_a, global_a) = attach(&c.body_a, "point_a", &c.point_a)?;
+            let (b, local_b, global_b) =
+                attach(&c.body_b, "point_b", c.point_b.as_deref().unwrap_or(&c.point_a))?;
+            if a == b {
+                return Err(ModelError::Loop {
+                    element,
+                    problem: "joins a body to itself: body_a and body_b must differ".into(),
+                });
+            }
+            let kind = match (c.kind, space) {
+                (ConstraintKind::Spherical, _) | (ConstraintKind::Revolute, Space::Planar) => {
+                    CutKind::Coincident
+                }
+                (ConstraintKind::Distance, _) => {
+                    let length = c.length.unwrap_or_else(|| (global_b - global_a).norm());
+                    if !(length.is_finite() && length > 0.0) {
+                        return Err(ModelError::field(
+                            &element,
+                            "length",
+                            "a positive finite number (the points' distance at the reference configuration when not given)",
+                            length,
+                        ));
+                    }
+                    CutKind::Distance { length }
+                }
+                (ConstraintKind::Revolute, Space::Spatial) => {
+                    return Err(ModelError::Loop {
+                        element,
+                        problem: "a revolute cut in a spatial model is not supported yet (spherical and distance cuts are)".into(),
+                    });
+                }
+            };
+            if c.length.is_some() && !matches!(kind, CutKind::Distance { .. }) {
+                return Err(ModelError::Loop {
+                    element,
+                    problem: "length is for a distance constraint only".into(),
+                });
+            }
+            cuts.push(CutConstraint {
+                kind,
+                a: Attachment { body: a, point: local_a },
+                b: Attachment { body: b, point: local_b },
+            });
+        }
+        let hold = d.bodies.iter().any(|b| b.basebody && b.fixed);
+        if let Some(b) = d.bodies.iter().find(|b| b.fixed && !b.basebody) {
+            return Err(ModelError::Loop {
+                element: format!("body '{}'", escape(&b.name)),
+                problem: "only the basebody can be fixed to the ground".into(),
+            });
+        }
+        let closure = Closure::new(tree, cuts, hold, space == Space::Planar);
+        let cut_names: Vec<String> = d.constraints.iter().map(|c| c.name.clone()).collect();
+        let basebody = topology.body_name(0);
+        let row_names = closure.row_names(basebody, &cut_names);
+        let tolerance =
+            1e-12 * size.max(frames.iter().map(|f| f.origin.amax()).fold(1.0, f64::max));
+        let mut loops = Self { closure, cut_names, row_names, initial: None, tolerance };
+        if let Some(initial) = &d.initial {
+            let (mut q, mut v) =
+                (tree.basebody().origin_coordinates().to_vec(), vec![0.0; tree.nv()]);
+            q.resize(tree.nq(), 0.0);
+            let mut given_q = vec![false; tree.nq()];
+            let mut given_v = vec![false; tree.nv()];
+            // A basebody's coordinates are never solved for: held at the
+            // origin, or where the file puts it.
+            given_q[..tree.basebody().nq()].fill(true);
+            given_v[..tree.basebody().nv()].fill(true);
+            let lookup = |list: &[String], name: &str, what: &str| {
+                list.iter().position(|n| n == name).ok_or_else(|| ModelError::Loop {
+                    element: "initial".into(),
+                    problem: format!("there is no {what} named '{}'", escape(name)),
+                })
+            };
+            for (name, &value) in &initial.positions {
+                let k = lookup(names.positions(), name, "coordinate")?;
+                finite(name, value)?;
+                q[k] = value;
+                given_q[k] = true;
+            }
+            for (name, &value) in &initial.rates {
+                let k = lookup(names.dofs(), name, "velocity")?;
+                finite(name, value)?;
+                v[k] = value;
+                given_v[k] = true;
+            }
+            if hold
+                && (q[..tree.basebody().nq()] != *tree.basebody().origin_coordinates()
+                    || v[..tree.basebody().nv()].iter().any(|x| *x != 0.0))
+            {
+                return Err(ModelError::Loop {
+                    element: "initial".into(),
+                    problem: "the basebody is fixed to the ground: its coordinates stay at the origin, at rest".into(),
+                });
+            }
+            let (iterations, residual) = loops.assemble(tree, &mut q, &given_q)?;
+            loops.assemble_rates(tree, &q, &mut v, &given_v);
+            loops.initial = Some(InitialState { q, v, residual, iterations });
+        }
+        Ok(loops)
+    }
+
+    /// The rows of `Φ`: a held basebody's, then each cut's.
+    pub fn closure(&self) -> &Closure {
+        &self.closure
+    }
+
+    /// Whether the model has no loop and a free basebody.
+    pub fn is_empty(&self) -> bool {
+        self.closure.is_empty()
+    }
+
+    /// The cut constraints' names, in order.
+    pub fn cut_names(&self) -> &[String] {
+        &self.cut_names
+    }
+
+    /// Each row of `Φ` named (`"E23 x"`, `"ground held: theta"`).
+    pub fn row_names(&self) -> &[String] {
+        &self.row_names
+    }
+
+    /// The initial state the model file gives, assembled.
+    pub fn initial(&self) -> Option<&InitialState> {
+        self.initial.as_ref()
+    }
+
+    /// The tolerance on `|Φ|` of the assembly and the projections, m.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Newton's method on `Φ(q) = 0` over the coordinates not `given`
+    /// (least squares, minimum-norm steps: redundant rows are harmless);
+    /// returns the iterations and `max |Φ|`.
+    fn assemble(
+        &self,
+        tree: &KinematicTree,
+        q: &mut [f64],
+        given: &[bool],
+    ) -> Result<(usize, f64), ModelError> {
+        let m = self.closure.rows();
+        if m == 0 {
+            return Ok((0, 0.0));
+        }
+        // Joint coordinates map one to one onto velocities.
+        let free: Vec<usize> =
+            (1..tree.len()).filter(|&i| !given[tree.q_index(i)]).map(|i| tree.v_index(i)).collect();
+        let offset = tree.nq() - tree.nv();
+        let mut state = tree.new_state();
+        let mut phi = DVector::zeros(m);
+        let mut g = DMatrix::zeros(m, tree.nv());
+        let mut last = f64::INFINITY;
+        for iteration in 0..=ASSEMBLY_ITERATIONS {
+            tree.update_positions(&mut state, q);
+            self.closure.residual(tree, &state, phi.as_mut_slice());
+            let worst = phi.amax();
+            if worst <= self.tolerance {
+                return Ok((iteration, worst));
+            }
+            // Stalled (no solution: the least-squares step stops
+            // improving) or out of iterations.
+            if free.is_empty()
+                || iteration == ASSEMBLY_ITERATIONS
+                || worst > 0.999 * last && iteration > 5
+            {
+                return Err(self.misses(tree, &phi, iteration));
+            }
+            last = worst;
+            self.closure.jacobian(tree, &state, &mut g);
+            let gf = g.select_columns(&free);
+            let step = gf.svd(true, true).solve(&(-&phi), 1e-12).map_err(|e| ModelError::Loop {
+                element: "initial".into(),
+                problem: format!("the assembly's least-squares step failed: {e}"),
+            })?;
+            for (&c, dx) in free.iter().zip(step.iter()) {
+                q[c + offset] += dx;
+            }
+        }
+        unreachable!("the loop returns by its last iteration")
+    }
+
+    /// The rates not `given` that make `Φ_q v = 0` (least squares,
+    /// minimum norm), the given ones kept.
+    fn assemble_rates(&self, tree: &KinematicTree, q: &[f64], v: &mut [f64], given: &[bool]) {
+        let m = self.closure.rows();
+        let free: Vec<usize> = (0..tree.nv()).filter(|&c| !given[c]).collect();
+        if m == 0 || free.is_empty() {
+            return;
+        }
+        let mut state = tree.new_state();
+        tree.update_positions(&mut state, q);
+        let mut g = DMatrix::zeros(m, tree.nv());
+        self.closure.jacobian(tree, &state, &mut g);
+        let rest = -(&g * DVector::from_column_slice(v));
+        if let Ok(dv) = g.select_columns(&free).svd(true, true).solve(&rest, 1e-12) {
+            for (&c, x) in free.iter().zip(dv.iter()) {
+                v[c] += x;
+            }
+        }
+    }
+
+    /// The one-line error of an assembly that does not close: the cut
+    /// that misses most, the bodies on its loop, and by how much.
+    fn misses(&self, tree: &KinematicTree, phi: &DVector<f64>, iterations: usize) -> ModelError {
+        let worst = phi.iamax();
+        let mut row = self.closure.held_rows();
+        let topology = tree.topology();
+        for (k, cut) in self.closure.cuts().iter().enumerate() {
+            let n = self.closure.cut_rows(k);
+            if worst < row + n {
+                let miss = match cut.kind {
+                    CutKind::Coincident => phi.rows(row, n).norm(),
+                    CutKind::Distance { .. } => phi[row].abs(),
+                };
+                let bodies = loop_bodies(tree, cut.a.body, cut.b.body);
+                let names: Vec<&str> = bodies.iter().map(|&i| topology.body_name(i)).collect();
+                return ModelError::Loop {
+                    element: format!("constraint '{}'", escape(&self.cut_names[k])),
+                    problem: format!(
+                        "the loop through {} misses by {} after {iterations} Newton iterations",
+                        names.join(", "),
+                        length(miss)
+                    ),
+                };
+            }
+            row += n;
+        }
+        ModelError::Loop {
+            element: "initial".into(),
+            problem: format!("the basebody's coordinates miss the origin by {:.3e}", phi.amax()),
+        }
+    }
+}
+
+/// The bodies of the loop a cut between bodies `a` and `b` closes (the
+/// tree's path between them; the ground is not named).
+fn loop_bodies(tree: &KinematicTree, a: Option<usize>, b: Option<usize>) -> Vec<usize> {
+    let topology = tree.topology();
+    let path = |x: Option<usize>| -> Vec<usize> {
+        x.map(|i| topology.path_to_basebody(i).collect()).unwrap_or_default()
+    };
+    let (pa, pb) = (path(a), path(b));
+    let mut bodies: Vec<usize> = pa.iter().copied().filter(|i| !pb.contains(i)).collect();
+    // The common ancestor, then b's side down.
+    if let Some(&common) = pa.iter().find(|i| pb.contains(i)) {
+        bodies.push(common);
+    }
+    bodies.extend(pb.iter().rev().copied().filter(|i| !pa.contains(i)));
+    bodies
+}
+
+/// A length for a message: mm below a metre.
+fn length(x: f64) -> String {
+    if x < 1.0 { format!("{:.3} mm", x * 1e3) } else { format!("{x:.4} m") }
+}
+
+fn finite(name: &str, value: f64) -> Result<(), ModelError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::Loop {
+            element: "initial".into(),
+            problem: format!("'{}' must be a finite number, got {value}", escape(name)),
+        })
+    }
+}
+
+impl Model {
+    /// The mobility at positions `q`: the tree's velocities minus the rank
+    /// of `Φ_q`, and the rows that depend on others, by name.
+    pub fn mobility(&self, q: &[f64]) -> Mobility {
+        let tree = self.tree();
+        let closure = self.loops().closure();
+        let m = closure.rows();
+        let nv = tree.nv();
+        if m == 0 {
+            return Mobility { tree: nv, rank: 0, dof: nv, redundant: Vec::new() };
+        }
+        let mut state = tree.new_state();
+        tree.update_positions(&mut state, q);
+        let mut g = DMatrix::zeros(m, nv);
+        closure.jacobian(tree, &state, &mut g);
+        let (rank, independent) = independent_rows(&g);
+        let redundant = (0..m)
+            .filter(|r| !independent.contains(r))
+            .map(|r| self.loops().row_names[r].clone())
+            .collect();
+        Mobility { tree: nv, rank, dof: nv - rank, redundant }
+    }
+}
+
+/// The rank of `g` and which of its rows span it, first come first
+/// chosen: a Gram-Schmidt sweep of the rows in order (each row's part
+/// orthogonal to the chosen ones, kept when it is above `1e-9` of the
+/// largest row's norm). Rows left out are combinations of earlier ones.
+fn independent_rows(g: &DMatrix<f64>) -> (usize, Vec<usize>) {
+    let scale = (0..g.nrows()).map(|r| g.row(r).norm()).fold(0.0, f64::max);
+    let mut basis: Vec<DVector<f64>> = Vec::new();
+    let mut chosen = Vec::new();
+    for r in 0..g.nrows() {
+        let mut x: DVector<f64> = g.row(r).transpose();
+        // Twice, for orthogonality to round-off.
+        for _ in 0..2 {
+            for b in &basis {
+                let c = b.dot(&x);
+                x.axpy(-c, b, 1.0);
+            }
+        }
+        let norm = x.norm();
+        if norm > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+            basis.push(x / norm);
+            chosen.push(r);
+        }
+    }
+    (chosen.len(), chosen)
+}
