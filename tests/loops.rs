@@ -36,7 +36,7 @@ const ANDREWS_AT_0_03: [(&str, f64); 7] = [
 ];
 
 /// The methods that run closed loops so far.
-const LOOP_METHODS: [Method; 1] = [Method::VelocityTransform];
+const LOOP_METHODS: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
 
 #[test]
 fn andrews_mechanism_matches_the_test_set_at_0_03_s() {

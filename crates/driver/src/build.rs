@@ -89,20 +89,26 @@ impl Build for BuildSuperelement {
 impl Build for BuildRecursive {
     type Formulation = Recursive;
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
-        tree_only(Method::Recursive, &model)?;
+        if !Recursive::supports(&model) {
+            return Err(unsupported(
+                Method::Recursive,
+                "closed loops in a spatial model are not supported by the recursive formula yet (the velocity transformation runs them)",
+            ));
+        }
         Ok(Recursive::new(model))
     }
 }
 
 /// Refuses a model with closed loops or a fixed basebody for a method that
-/// does not take them yet (the velocity transformation does).
+/// does not take them yet (the velocity transformation and, in planar
+/// models, the recursive formula do).
 fn tree_only(method: Method, model: &Model) -> Result<(), Unsupported> {
     if model.loops().is_empty() {
         Ok(())
     } else {
         Err(unsupported(
             method,
-            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation runs them)",
+            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation and the recursive formula run them)",
         ))
     }
 }

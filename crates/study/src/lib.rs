@@ -196,12 +196,15 @@ pub struct Disagreement {
 }
 
 impl Comparison {
-    /// The recursive formula's run (the reference).
+    /// The reference run: the recursive formula's, or the first method's
+    /// when it refused the model ([`compare`] returns a comparison only
+    /// when some method ran).
     pub fn reference(&self) -> &MethodRun {
         self.runs
             .iter()
             .find(|r| r.method == Method::Recursive)
-            .expect("the recursive formula always runs")
+            .or(self.runs.first())
+            .expect("a comparison holds at least one run")
     }
 
     /// The first method beyond its tolerance, if any.
@@ -236,6 +239,9 @@ pub enum CompareError {
     /// A run failed.
     #[error(transparent)]
     Run(#[from] SimulationError),
+    /// Every method refused the model.
+    #[error("no method runs this model")]
+    NoMethod,
 }
 
 /// Runs every method on `model`: a warm-up run, then `repeats` timed runs;
@@ -243,9 +249,10 @@ pub enum CompareError {
 ///
 /// # Errors
 /// [`CompareError::Repeats`] for a number of runs outside [`REPEATS`],
-/// [`CompareError::Run`] when a run fails (the superelement method's
-/// refusal of a model outside its catalogue is recorded in
-/// [`Comparison::skipped`] instead).
+/// [`CompareError::Run`] when a run fails (a method's refusal of a model
+/// it does not cover, the superelement's outside its catalogue or a
+/// method without closed loops, is recorded in [`Comparison::skipped`]
+/// instead), [`CompareError::NoMethod`] when every method refused it.
 pub fn compare(
     model: &Arc<Model>,
     options: &RunOptions,
@@ -263,7 +270,7 @@ pub fn compare(
         progress(method, done, total);
         let warm_up = match simulate(model, method, options) {
             Ok(t) => t,
-            Err(SimulationError::Unsupported { reason, .. }) if method == Method::Superelement => {
+            Err(SimulationError::Unsupported { reason, .. }) => {
                 skipped.push((method, reason));
                 done += repeats + 1;
                 continue;
@@ -288,10 +295,13 @@ pub fn compare(
             tolerance: tolerance(method, options.formulation.stabilization, model.space()),
         });
     }
+    // The recursive formula's run is the reference, or the first method's
+    // when it refused the model.
     let reference = runs
         .iter()
         .find(|r| r.method == Method::Recursive)
-        .expect("recursive runs")
+        .or(runs.first())
+        .ok_or(CompareError::NoMethod)?
         .trajectory
         .clone();
     for r in &mut runs {

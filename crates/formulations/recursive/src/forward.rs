@@ -14,11 +14,11 @@ use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{BodyAcceleration, BodyKinematics, JointKind, KinematicState};
 use vehsim_model::{
-    AppliedForces, DynamicsError, Formulation, Model, PlanarBodies, Wrench, relative,
+    AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, PlanarBodies, Wrench, relative,
 };
 
 use crate::algebra::{Planar, PlanarInertia, PlanarMotion};
-use crate::passes::{JointTerms, Joints, Link, Passes};
+use crate::passes::{JointTerms, Joints, Link, Passes, Quiet};
 use crate::spatial::Pair;
 use crate::spatial_engine::SpatialEngine;
 use crate::strut::Strut;
@@ -44,6 +44,9 @@ pub struct Recursive {
     pub(crate) kinematics: KinematicState,
     pub(crate) wrench: Vec<Pair>,
     pub(crate) acceleration: Vec<BodyAcceleration>,
+    /// The cut constraints' multipliers and projection, for a planar model
+    /// with loops.
+    loops: Option<Box<LoopDynamics>>,
 }
 
 #[derive(Debug, Clone)]
@@ -83,9 +86,13 @@ impl Recursive {
                     .map(|(b, f)| b.moment_about_z(&f.rotation))
                     .collect();
                 let mut passes = Passes::new(&parent, PlanarInertia::default());
+                // With loops every link goes through the general passes,
+                // which `M⁻¹`'s extra solves reuse.
+                let loops = !model.loops().is_empty();
                 let struts: Vec<Strut> = (1..n)
                     .filter(|&i| {
-                        planar.kind(i) == JointKind::Translational
+                        !loops
+                            && planar.kind(i) == JointKind::Translational
                             && planar.is_centred(i)
                             && tree.topology().children(i).is_empty()
                     })
@@ -108,7 +115,10 @@ impl Recursive {
             }
             None => Engine::Spatial(Box::new(SpatialEngine::new(&model))),
         };
+        let loops = (!model.loops().is_empty() && matches!(engine, Engine::Planar(_)))
+            .then(|| Box::new(LoopDynamics::new(&model)));
         Self {
+            loops,
             applied: model.new_applied_forces(),
             engine,
             kinematics: tree.new_state(),
@@ -119,7 +129,10 @@ impl Recursive {
     }
 
     /// Forward dynamics: the generalized accelerations at `(q, q̇)` under the
-    /// model's applied forces, written into `qdd`.
+    /// model's applied forces, written into `qdd`. With loops, the tree's
+    /// accelerations corrected by the cut constraints' multipliers
+    /// ([`LoopDynamics`]), `M⁻¹` applied to each constraint row by the
+    /// passes again with the articulated inertias kept (never formed).
     ///
     /// # Errors
     /// When a joint or the basebody has no inertia to accelerate, or an
@@ -131,9 +144,20 @@ impl Recursive {
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         match &mut self.engine {
-            Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
-            Engine::Spatial(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
+            Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd)?,
+            Engine::Spatial(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd)?,
         }
+        if let (Some(loops), Engine::Planar(e)) = (&mut self.loops, &mut self.engine) {
+            loops.constrain(&self.model, q, v, qdd, |x| e.apply_inverse_mass(x))?;
+            relative::finite_accelerations(qdd)?;
+        }
+        Ok(())
+    }
+
+    /// Whether the formulation runs `model`: a tree, or a planar model
+    /// with loops (the spatial engine's loops are not written yet).
+    pub fn supports(model: &Model) -> bool {
+        model.loops().is_empty() || PlanarTree::new(model.tree()).is_some()
     }
 }
 
@@ -209,6 +233,29 @@ impl PlanarEngine {
             probe += qdd_i * 0.0;
         }
         relative::finite(probe + a0.x * 0.0 + a0.y * 0.0 + a0.z * 0.0)
+    }
+}
+
+impl PlanarEngine {
+    /// `x ← M⁻¹ x` at the positions of the last
+    /// [`forward_dynamics`](Self::forward_dynamics): the forces alone
+    /// through the passes ([`Passes::inward_forces`]), the basebody's
+    /// articulated inertia solved, and outward without velocity products.
+    fn apply_inverse_mass(&mut self, x: &mut [f64]) -> Result<(), DynamicsError> {
+        for link in &mut self.passes.links {
+            link.bias = Vector3::zeros();
+        }
+        let (base, joints) = x.split_at_mut(3);
+        self.passes.links[0].bias = -Vector3::new(base[0], base[1], base[2]);
+        let tree = PlanarJoints { tree: &self.tree, state: &self.state };
+        self.passes.inward_forces(&tree, joints);
+        let root = &mut self.passes.links[0];
+        let a0 = solve_spd3(&root.inertia, &-root.bias)
+            .ok_or(DynamicsError::Singular { matrix: "articulated inertia of the basebody" })?;
+        root.acceleration = a0;
+        base.copy_from_slice(a0.as_slice());
+        let probe = self.passes.outward(&Quiet(&tree), joints);
+        relative::finite(probe)
     }
 }
 
@@ -300,6 +347,12 @@ impl SecondOrder for Recursive {
     ) -> Result<(), DynamicsError> {
         self.forward_dynamics(q, v, a)
     }
+
+    /// The Euler parameters normalized and, with loops, the state projected
+    /// onto `Φ = 0`, `Φ_q q̇ = 0`.
+    fn end_step(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
+        relative::end_step(&self.model, self.loops.as_deref_mut(), q, v)
+    }
 }
 
 impl Formulation for Recursive {
@@ -313,6 +366,14 @@ impl Formulation for Recursive {
 
     fn forces(&self) -> &AppliedForces {
         &self.applied
+    }
+
+    fn diagnostic_names(&self) -> &[&'static str] {
+        relative::loop_diagnostic_names(self.loops.as_deref())
+    }
+
+    fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
+        relative::loop_diagnostics(&self.model, self.loops.as_deref_mut(), state, out);
     }
 }
 

@@ -142,6 +142,38 @@ impl<A: Algebra> Passes<A> {
         Ok(())
     }
 
+    /// The inward pass of `M⁻¹ τ`, after an [`inward`](Self::inward) at the
+    /// same positions: the articulated inertias, `U` and `D` kept, only the
+    /// forces passed. Each link's bias holds the force applied on it
+    /// (negated, as `p`) on entry and `p^A` on exit, with no
+    /// velocity-product term: `u = τ - Sᵀ p^A`, the parent gets
+    /// `Xᵀ (p^A + U u/D)`. With [`outward`](Self::outward) over joints
+    /// without velocity products ([`Quiet`]), the accelerations are
+    /// `M⁻¹ τ` (Featherstone, *RBDA*, §8: the loop closures' extra
+    /// solves, O(n) each).
+    pub(crate) fn inward_forces(&mut self, joints: &impl Joints<A>, tau: &[f64]) {
+        let tau = &tau[..self.links.len() - 1];
+        let pass = |links: &mut [Link<A>], i: usize| {
+            let (head, tail) = links.split_at_mut(i);
+            let link = &mut tail[0];
+            let JointTerms { motion: s, offset: r, .. } = joints.joint(i);
+            let effort = tau[i - 1] - A::power(&s, &link.bias);
+            let mut passed = link.bias;
+            passed += link.u * (effort * link.d_inv);
+            link.effort = effort;
+            head[link.parent].bias += A::force_to_parent(&passed, &r);
+        };
+        if self.all_general() {
+            for i in (1..self.links.len()).rev() {
+                pass(&mut self.links, i);
+            }
+        } else {
+            for k in (0..self.general.len()).rev() {
+                pass(&mut self.links, self.general[k]);
+            }
+        }
+    }
+
     /// Outward from the basebody's acceleration (`links[0].acceleration`),
     /// over the links that are not condensed:
     /// `a_i = X a_p + c_i`, `q̈_i = (u_i - U_iᵀ a_i)/D_i`, `a_i += S_i q̈_i`;
@@ -177,5 +209,16 @@ impl<A: Algebra> Passes<A> {
         link.acceleration = a;
         qdd[i - 1] = qdd_i;
         qdd_i
+    }
+}
+
+/// Joints as [`Passes::inward_forces`] and its outward pass see them: the
+/// same motions and offsets, no velocity products (the system at rest).
+pub(crate) struct Quiet<'a, J>(pub(crate) &'a J);
+
+impl<A: Algebra, J: Joints<A>> Joints<A> for Quiet<'_, J> {
+    #[inline]
+    fn joint(&self, i: usize) -> JointTerms<A> {
+        JointTerms { velocity_product: A::zero(), ..self.0.joint(i) }
     }
 }

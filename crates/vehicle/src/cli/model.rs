@@ -25,22 +25,79 @@ pub(super) fn print_default(out: &mut dyn Write) -> Result<(), CliError> {
 pub(super) fn check(file: &Path, path_matrix: bool, out: &mut dyn Write) -> Result<(), CliError> {
     let model = load_model(file)?;
     writeln!(out, "{}", summary(&model))?;
+    if !model.loops().is_empty() {
+        write_loops(&model, out)?;
+    }
     if path_matrix {
         write_path_matrix(&model, out)?;
     }
     Ok(())
 }
 
-/// `NAME: B bodies, J joints, N degrees of freedom (q...)`.
+/// `NAME: B bodies, J joints, N degrees of freedom (q...)` (`N tree
+/// coordinates` for a model with loops).
 pub(crate) fn summary(model: &Model) -> String {
     let n = model.bodies().len();
+    // With loops the tree's coordinates are not all free: the degrees of
+    // freedom follow on the mobility line.
+    let what = if model.loops().is_empty() { "degrees of freedom" } else { "tree coordinates" };
     format!(
-        "{}: {n} bodies, {} joints, {} degrees of freedom ({})",
+        "{}: {n} bodies, {} joints, {} {what} ({})",
         vehsim_topology::escape(model.name()),
         n - 1,
         model.dof(),
         model.coordinates().join(", "),
     )
+}
+
+/// The loops of a model: its cut constraints and what they leave mobile
+/// at the initial state (the reference configuration when the file gives
+/// none), `tree coordinates − rank(Φ_q)`, with any redundant rows named.
+fn write_loops(model: &Model, out: &mut dyn Write) -> std::io::Result<()> {
+    let loops = model.loops();
+    let closure = loops.closure();
+    let q = match loops.initial() {
+        Some(initial) => initial.q.clone(),
+        None => {
+            let mut q = model.tree().basebody().origin_coordinates().to_vec();
+            q.resize(model.nq(), 0.0);
+            q
+        }
+    };
+    let mobility = model.mobility(&q);
+    let topology = model.topology();
+    let cuts: Vec<String> = closure
+        .cuts()
+        .iter()
+        .zip(loops.cut_names())
+        .map(|(cut, name)| {
+            let body = |b: Option<usize>| b.map_or("ground", |i| topology.body_name(i));
+            format!("{} ({}-{})", vehsim_topology::escape(name), body(cut.a.body), body(cut.b.body))
+        })
+        .collect();
+    let held = if closure.held_rows() > 0 { ", the basebody fixed to the ground" } else { "" };
+    writeln!(
+        out,
+        "loops: {} cut constraint{}{held}{}{}",
+        cuts.len(),
+        if cuts.len() == 1 { "" } else { "s" },
+        if cuts.is_empty() { "" } else { ": " },
+        cuts.join(", ")
+    )?;
+    writeln!(
+        out,
+        "mobility at the {}: {} tree coordinates - rank {} of {} constraint rows = {} degree{} of freedom",
+        if loops.initial().is_some() { "initial state" } else { "reference configuration" },
+        mobility.tree,
+        mobility.rank,
+        closure.rows(),
+        mobility.dof,
+        if mobility.dof == 1 { "" } else { "s" }
+    )?;
+    if !mobility.redundant.is_empty() {
+        writeln!(out, "redundant rows: {}", mobility.redundant.join(", "))?;
+    }
+    Ok(())
 }
 
 /// The path matrix π (Eq. 8) with its bodies named, one row per line:
