@@ -273,6 +273,15 @@ impl Model {
         }
     }
 
+    /// The global position of a force element's point at a state.
+    pub fn point_of<M: BodyMotions + ?Sized>(
+        &self,
+        point: &BodyPoint,
+        motions: &M,
+    ) -> Vector3<f64> {
+        point_motion(motions, point).0
+    }
+
     /// The wheel centre of `tire` at a state (global).
     pub fn tire_centre<M: BodyMotions + ?Sized>(&self, tire: &Tire, motions: &M) -> Vector3<f64> {
         motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset)

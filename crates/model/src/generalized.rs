@@ -109,8 +109,10 @@ impl Energy {
 
 impl Model {
     /// The mechanical energy at a state (`joint_positions[i - 1]` is the
-    /// variable of body `i`'s joint). With dampers and tire damping off it
-    /// is conserved: a check on every formulation.
+    /// variable of body `i`'s joint): kinetic, gravity, the springs (along
+    /// joints and between points), the tires, and `-τ q` of each constant
+    /// joint force. With dampers and tire damping off it is conserved: a
+    /// check on every formulation.
     pub fn energy<M: BodyMotions + ?Sized>(&self, motions: &M, joint_positions: &[f64]) -> Energy {
         let g = self.gravity();
         let mut kinetic = 0.0;
@@ -124,6 +126,14 @@ impl Model {
         }
         for s in self.springs() {
             potential += s.law.potential_energy(joint_positions[s.body - 1] - s.law.free_length);
+        }
+        for s in self.point_springs() {
+            let (a, b) = (self.point_of(&s.a, motions), self.point_of(&s.b, motions));
+            potential += s.law.potential_energy((b - a).norm() - s.law.free_length);
+        }
+        // A constant joint force is the gradient of `-τ q`.
+        for a in self.actuators() {
+            potential -= a.force * joint_positions[a.body - 1];
         }
         for tire in self.tires() {
             let centre = self.tire_centre(tire, motions);

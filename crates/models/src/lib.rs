@@ -49,9 +49,14 @@ pub const THREE_AXLE_TRUCK_TOML: &str = include_str!("../models/three-axle-truck
 /// 1): seven bodies, three cut revolutes, a fixed ground, no gravity.
 pub const ANDREWS_TOML: &str = include_str!("../models/andrews.toml");
 
+/// The IFToMM N four-bar mechanism with N = 40 (`shared/spec/closed-loops.md`,
+/// benchmark 2): [`four_bar_chain_toml`]`(40)`.
+pub const FOUR_BAR_CHAIN_TOML: &str = include_str!("../models/four-bar-chain.toml");
+
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 8] = [
+pub const SHIPPED: [(&str, &str); 9] = [
     ("andrews", ANDREWS_TOML),
+    ("four-bar-chain", FOUR_BAR_CHAIN_TOML),
     ("full-car", FULL_CAR_TOML),
     ("full-car-class-c", FULL_CAR_CLASS_C_TOML),
     ("full-car-symmetric", FULL_CAR_SYMMETRIC_TOML),
@@ -71,6 +76,81 @@ pub fn paper_vehicle() -> Model {
 pub fn trailing_arm_vehicle() -> Model {
     Model::from_toml(TRAILING_ARM_TOML, Path::new("."))
         .expect("the embedded trailing-arm vehicle is a valid model (checked by the test suite)")
+}
+
+/// The text of the IFToMM N four-bar mechanism (benchmark A02;
+/// `shared/spec/closed-loops.md`, benchmark 2) with `n` loops: `n + 1`
+/// vertical cranks pivoted on the ground at `(i, 0)` and `n` horizontal
+/// couplers joining their tips, uniform 1 m, 1 kg bars, gravity 9.81 m/s².
+/// Coupler `k{i}` hangs from crank `c{i-1}`'s tip and closes its loop with
+/// a cut revolute at crank `c{i}`'s tip. The first crank turns at −1 rad/s
+/// (its tip moves at +1 m/s), the other rates follow from the loops; 20 s
+/// in steps of 5 ms. `models/four-bar-chain.toml` is `four_bar_chain_toml(40)`.
+///
+/// # Panics
+/// For `n = 0`.
+pub fn four_bar_chain_toml(n: usize) -> String {
+    use std::fmt::Write;
+    assert!(n > 0, "the chain needs at least one loop");
+    let mut t = String::new();
+    let w = &mut t;
+    let _ = write!(
+        w,
+        "# The IFToMM N four-bar mechanism (benchmark A02 of the IFToMM technical committee\n\
+         # for multibody dynamics: Gonzalez, Dopico, Lugris, Cuadrado, Multibody Syst. Dyn. 16\n\
+         # (2006) 179-190), shared/spec/closed-loops.md benchmark 2, with N = {n}: {} vertical\n\
+         # cranks pivoted on the ground at (i, 0), {n} horizontal couplers joining their tips\n\
+         # B_i = (i, 1); uniform bars of 1 m and 1 kg (inertia 1/12 kg m2 about the centre),\n\
+         # gravity 9.81 m/s2. Coupler k_i hangs from crank c_(i-1)'s tip, and a cut revolute\n\
+         # joins its other end to crank c_i's tip: {n} loops, one degree of freedom. Each time\n\
+         # the cranks pass the horizontal all bars lie on one line and the constraint Jacobian\n\
+         # loses rank. Written by vehsim_models::four_bar_chain_toml({n}).\n\n\
+         name = \"four-bar-chain-{n}\"\n\
+         description = \"The IFToMM N four-bar mechanism, N = {n} (shared/spec/closed-loops.md, benchmark 2)\"\n\
+         gravity = 9.81\n\n\
+         [[bodies]]\nname = \"ground\"\nbasebody = true\nfixed = true\nmass = 1.0\ninertia = 1.0\n",
+        n + 1
+    );
+    let inertia = 1.0 / 12.0;
+    for i in 0..=n {
+        let _ = write!(
+            w,
+            "\n[[bodies]]\nname = \"crank_{i}\"\nmass = 1.0\ninertia = {inertia}\nmass_centre = [{i}.0, 0.5]\n"
+        );
+    }
+    for i in 1..=n {
+        let _ = write!(
+            w,
+            "\n[[bodies]]\nname = \"coupler_{i}\"\nmass = 1.0\ninertia = {inertia}\nmass_centre = [{}.5, 1.0]\n",
+            i - 1
+        );
+    }
+    for i in 0..=n {
+        let _ = write!(
+            w,
+            "\n[[joints]]\nname = \"pivot_{i}\"\nkind = \"revolute\"\nparent = \"ground\"\nchild = \"crank_{i}\"\npoint = [{i}.0, 0.0]\ncoordinate = \"c{i}\"\n"
+        );
+    }
+    for i in 1..=n {
+        let _ = write!(
+            w,
+            "\n[[joints]]\nname = \"tip_{}\"\nkind = \"revolute\"\nparent = \"crank_{}\"\nchild = \"coupler_{i}\"\npoint = [{}.0, 1.0]\ncoordinate = \"k{i}\"\n",
+            i - 1,
+            i - 1,
+            i - 1
+        );
+    }
+    for i in 1..=n {
+        let _ = write!(
+            w,
+            "\n[[constraints]]\nname = \"B{i}\"\nkind = \"revolute\"\nbody_a = \"coupler_{i}\"\npoint_a = [{i}.0, 1.0]\nbody_b = \"crank_{i}\"\n"
+        );
+    }
+    let _ = write!(
+        w,
+        "\n[initial.rates]\nc0 = -1.0\n\n[run]\nspeed = 0.0\nstep = 0.005\nend_time = 20.0\n"
+    );
+    t
 }
 
 /// A vehicle with `suspensions` of the paper's wheel assemblies (strut,
@@ -151,5 +231,6 @@ mod tests {
         let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
         assert_eq!(files, names);
         assert_eq!(trailing_arm_vehicle().dof(), 5);
+        assert_eq!(FOUR_BAR_CHAIN_TOML, four_bar_chain_toml(40), "models/four-bar-chain.toml");
     }
 }
