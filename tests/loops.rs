@@ -219,3 +219,41 @@ fn one_four_bar_passes_its_singular_positions_on_the_physical_branch() {
 fn the_chain_of_forty_four_bars_stays_on_the_physical_branch() {
     four_bar_chain(40, 3.0, 1e-8, 1e-5, 1e-2);
 }
+
+#[test]
+fn a_loop_that_cannot_close_is_one_line_naming_the_cut_its_bodies_and_the_miss() {
+    let text = vehsim::models::ANDREWS_TOML.replace(
+        "gamma = 0.455279819163070380255912382449",
+        "gamma = 0.555279819163070380255912382449",
+    );
+    let e = Model::from_toml(&text, Path::new(".")).unwrap_err().to_string();
+    assert!(
+        e.starts_with("constraint 'E23': the loop through K2, K1, ground, K3 misses by "),
+        "{e}"
+    );
+    assert!(e.ends_with(" mm after 0 Newton iterations") && !e.contains('\n'), "{e}");
+    // Not given, gamma is found by Newton's method with the others kept.
+    let text =
+        vehsim::models::ANDREWS_TOML.replace("gamma = 0.455279819163070380255912382449\n", "");
+    let model = Model::from_toml(&text, Path::new(".")).unwrap();
+    let initial = model.loops().initial().unwrap();
+    let gamma = model.coordinates().iter().position(|c| c == "gamma").unwrap();
+    assert!(initial.iterations > 0);
+    assert!((initial.q[gamma] - 0.455_279_819_163_070_4).abs() < 1e-12, "{}", initial.q[gamma]);
+    // Bad names and kinds.
+    for (from, to, says) in [
+        ("body_b = \"K3\"", "body_b = \"K9\"", "there is no body named 'K9'"),
+        ("beta = -0.06", "betta = -0.06", "initial: there is no coordinate named 'betta'"),
+        (
+            "kind = \"revolute\"\nbody_a",
+            "kind = \"distance\"\nlength = -1.0\nbody_a",
+            "length must be a positive",
+        ),
+        ("body_b = \"K3\"", "body_b = \"K2\"", "joins a body to itself"),
+    ] {
+        let text = vehsim::models::ANDREWS_TOML.replacen(from, to, 1);
+        assert_ne!(text, vehsim::models::ANDREWS_TOML, "{from}");
+        let e = Model::from_toml(&text, Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains(says), "{from} -> {e}");
+    }
+}
