@@ -187,7 +187,7 @@ impl PyModel {
         let c = py
             .detach(|| vehsim_study::compare(&model, &options, repeat, |_, _, _| {}))
             .map_err(error)?;
-        let columns = vehsim_study::Deviation::columns(self.model.space());
+        let columns = vehsim_study::Deviation::columns(vehsim_study::Compared::of(&self.model));
         let runs = PyList::empty(py);
         for r in &c.runs {
             let d = PyDict::new(py);

@@ -43,32 +43,86 @@ pub fn paper_time(method: Method) -> PaperTime {
     }
 }
 
+/// What a comparison compares: the chassis of a vehicle (planar or
+/// spatial), or every tree coordinate of a mechanism with loops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compared {
+    /// The chassis' vertical position, velocity and acceleration.
+    Planar,
+    /// The chassis' height, roll and pitch.
+    Spatial,
+    /// Every joint coordinate, its rate and its acceleration (a model with
+    /// closed loops or a fixed basebody).
+    Mechanism,
+}
+
+impl Compared {
+    /// What the study compares of `model`.
+    pub fn of(model: &Model) -> Self {
+        match (model.loops().is_empty(), model.space()) {
+            (false, _) => Self::Mechanism,
+            (true, Space::Planar) => Self::Planar,
+            (true, Space::Spatial) => Self::Spatial,
+        }
+    }
+}
+
 /// The largest deviations from the recursive formula allowed over a
 /// run in the columns [`Deviation`] checks: round-off for the exact
 /// rewrites, the constraint tolerance for the Cartesian method (the
 /// formulation issues' 1e-8 m with projection and 1e-6 m with
 /// Baumgarte). Planar: `y_B` (m), and ten and a thousand times that for
 /// `y_B_dot` (m/s) and `y_B_ddot` (m/s²); spatial: `z_B` (m), roll and
-/// pitch (rad).
-pub fn tolerance(method: Method, stabilization: Stabilization, space: Space) -> Deviation {
+/// pitch (rad); a mechanism: each of `q`, `q̇`, `q̈` relative to the
+/// reference run's largest magnitude of it (at least 1).
+pub fn tolerance(
+    method: Method,
+    stabilization: Stabilization,
+    compared: Compared,
+    reference: &Trajectory,
+    model: &Model,
+) -> Deviation {
     let y = match (method, stabilization) {
         (Method::Cartesian, Stabilization::Projection { .. }) => 1e-8,
         (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
         _ => 1e-9,
     };
-    let values = match space {
-        Space::Planar => [y, 10.0 * y, 1e3 * y],
-        Space::Spatial => [y, y, y],
+    let values = match compared {
+        Compared::Planar => [y, 10.0 * y, 1e3 * y],
+        Compared::Spatial => [y, y, y],
+        Compared::Mechanism => {
+            let [q, v, a] = joint_columns(model);
+            let scale = |names: &[String]| {
+                names
+                    .iter()
+                    .filter_map(|n| reference.column(n))
+                    .flat_map(|c| c.into_iter().map(f64::abs))
+                    .fold(1.0, f64::max)
+            };
+            [y * scale(&q), y * scale(&v), y * scale(&a)]
+        }
     };
-    Deviation { space, values }
+    Deviation { compared, values }
 }
 
-/// Largest absolute differences of the chassis' motion, in the columns
-/// [`Deviation::columns`] names.
+/// The names of a mechanism's joint coordinates, rates and accelerations
+/// (the basebody's left out: it is held).
+fn joint_columns(model: &Model) -> [Vec<String>; 3] {
+    let names = model.names();
+    let (nq0, nv0) = (model.tree().basebody().nq(), model.tree().basebody().nv());
+    [
+        names.positions()[nq0..].to_vec(),
+        names.velocities()[nv0..].to_vec(),
+        names.accelerations()[nv0..].to_vec(),
+    ]
+}
+
+/// Largest absolute differences of the chassis' motion, or of a
+/// mechanism's joints, in the columns [`Deviation::columns`] names.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Deviation {
-    /// Which columns: planar or spatial.
-    pub space: Space,
+    /// Which columns.
+    pub compared: Compared,
     /// One per column.
     pub values: [f64; 3],
 }
@@ -77,34 +131,43 @@ impl Deviation {
     /// The columns compared: the chassis' vertical position, velocity and
     /// acceleration `y_B`, `y_B_dot`, `y_B_ddot` of a planar model (the
     /// paper's Figs. 10-12); the height, roll and pitch `z_B`, `roll_B`,
-    /// `pitch_B` of a spatial one.
-    pub const fn columns(space: Space) -> [&'static str; 3] {
-        match space {
-            Space::Planar => ["y_B", "y_B_dot", "y_B_ddot"],
-            Space::Spatial => ["z_B", "roll_B", "pitch_B"],
+    /// `pitch_B` of a spatial one; the largest over every joint coordinate,
+    /// rate and acceleration of a mechanism.
+    pub const fn columns(compared: Compared) -> [&'static str; 3] {
+        match compared {
+            Compared::Planar => ["y_B", "y_B_dot", "y_B_ddot"],
+            Compared::Spatial => ["z_B", "roll_B", "pitch_B"],
+            Compared::Mechanism => ["q", "q_dot", "q_ddot"],
         }
     }
 
     /// The units of [`columns`](Self::columns).
-    pub const fn units(space: Space) -> [&'static str; 3] {
-        match space {
-            Space::Planar => ["m", "m/s", "m/s²"],
-            Space::Spatial => ["m", "rad", "rad"],
+    pub const fn units(compared: Compared) -> [&'static str; 3] {
+        match compared {
+            Compared::Planar => ["m", "m/s", "m/s²"],
+            Compared::Spatial => ["m", "rad", "rad"],
+            Compared::Mechanism => ["m|rad", "/s", "/s²"],
         }
     }
 
     /// No deviation.
-    pub fn zero(space: Space) -> Self {
-        Self { space, values: [0.0; 3] }
+    pub fn zero(compared: Compared) -> Self {
+        Self { compared, values: [0.0; 3] }
     }
 
-    /// The largest differences between two runs over every row.
-    pub fn between(space: Space, a: &Trajectory, b: &Trajectory) -> Deviation {
+    /// The largest differences between two runs of `model` over every row.
+    pub fn between(model: &Model, a: &Trajectory, b: &Trajectory) -> Deviation {
         let largest = |name: &str| match (a.column(name), b.column(name)) {
             (Some(x), Some(y)) => x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max),
             _ => f64::INFINITY,
         };
-        Deviation { space, values: Self::columns(space).map(largest) }
+        let compared = Compared::of(model);
+        let values = match compared {
+            Compared::Mechanism => joint_columns(model)
+                .map(|names| names.iter().map(|n| largest(n)).fold(0.0, f64::max)),
+            _ => Self::columns(compared).map(largest),
+        };
+        Deviation { compared, values }
     }
 
     /// Whether every component is within `tolerance`.
@@ -116,7 +179,7 @@ impl Deviation {
 impl std::fmt::Display for Deviation {
     /// `|Δy_B| 1.234e-12 m, |Δy_B_dot| ... m/s, ...`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let columns = Self::columns(self.space).into_iter().zip(Self::units(self.space));
+        let columns = Self::columns(self.compared).into_iter().zip(Self::units(self.compared));
         for (k, ((column, unit), value)) in columns.zip(&self.values).enumerate() {
             let sep = if k == 0 { "" } else { ", " };
             write!(f, "{sep}|Δ{column}| {value:.3e} {unit}")?;
@@ -291,8 +354,8 @@ pub fn compare(
             method,
             times,
             trajectory,
-            deviation: Deviation::zero(model.space()),
-            tolerance: tolerance(method, options.formulation.stabilization, model.space()),
+            deviation: Deviation::zero(Compared::of(model)),
+            tolerance: Deviation::zero(Compared::of(model)),
         });
     }
     // The recursive formula's run is the reference, or the first method's
@@ -305,7 +368,14 @@ pub fn compare(
         .trajectory
         .clone();
     for r in &mut runs {
-        r.deviation = Deviation::between(model.space(), &r.trajectory, &reference);
+        r.deviation = Deviation::between(model, &r.trajectory, &reference);
+        r.tolerance = tolerance(
+            r.method,
+            options.formulation.stabilization,
+            Compared::of(model),
+            &reference,
+            model,
+        );
     }
     Ok(Comparison { model: model.name().to_owned(), runs, skipped, options: *options })
 }

@@ -111,7 +111,7 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
             .iter()
             .map(|r| {
                 let p = paper_time(r.method);
-                let columns = Deviation::columns(r.deviation.space);
+                let columns = Deviation::columns(r.deviation.compared);
                 let mut m = serde_json::Map::new();
                 m.insert("name".into(), r.method.name().into());
                 m.insert("median_ms".into(), r.median_ms().into());
@@ -201,7 +201,7 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out)?;
     writeln!(out, "Agreement with the recursive formula (largest deviation over the run)")?;
     writeln!(out)?;
-    let space = reference.deviation.space;
+    let space = reference.deviation.compared;
     let [a, b, d] = Deviation::columns(space);
     let [ua, ub, ud] = Deviation::units(space);
     writeln!(
