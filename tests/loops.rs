@@ -257,3 +257,64 @@ fn a_loop_that_cannot_close_is_one_line_naming_the_cut_its_bodies_and_the_miss()
         assert!(e.contains(says), "{from} -> {e}");
     }
 }
+
+/// One four-bar as a spatial model: the plane X-Z (Z up), revolutes about
+/// −Y (so the angles keep the planar model's sign), a spherical cut at
+/// B_1. The cut's Y row is implied by the revolutes: 9 tree velocities, 6
+/// held basebody rows and 3 cut rows of rank 8 — the redundant mechanism
+/// of the spec's "planar four-bar built with spatial joints".
+fn spatial_four_bar() -> Model {
+    use vehsim::model::{
+        ConstraintKind, InertiaDescription, InertiaTensor, ModelDescription, Space,
+    };
+    let mut d = ModelDescription::from_toml(&vehsim::models::four_bar_chain_toml(1)).unwrap();
+    let lift = |v: &mut Vec<f64>| *v = vec![v[0], 0.0, v[1]];
+    d.space = Space::Spatial;
+    d.name = "four-bar-chain-1-spatial".into();
+    for b in &mut d.bodies {
+        let InertiaDescription::Moment(j) = b.inertia else { unreachable!() };
+        b.inertia = InertiaDescription::Tensor(InertiaTensor {
+            xx: j,
+            yy: j,
+            zz: j,
+            xy: 0.0,
+            xz: 0.0,
+            yz: 0.0,
+        });
+        if let Some(c) = &mut b.mass_centre {
+            lift(c);
+        }
+    }
+    for j in &mut d.joints {
+        lift(&mut j.point);
+        j.axis = Some(vec![0.0, -1.0, 0.0]);
+    }
+    for c in &mut d.constraints {
+        c.kind = ConstraintKind::Spherical;
+        lift(&mut c.point_a);
+    }
+    Model::new(d, Path::new(".")).unwrap()
+}
+
+#[test]
+fn a_planar_four_bar_on_spatial_joints_finds_its_redundant_row_and_moves_as_the_planar_one() {
+    let spatial = Arc::new(spatial_four_bar());
+    let initial = spatial.loops().initial().unwrap();
+    let mobility = spatial.mobility(&initial.q);
+    assert_eq!((mobility.tree, mobility.rank, mobility.dof), (9, 8, 1));
+    assert_eq!(mobility.redundant, ["B1 y"]);
+    let planar = Arc::new(
+        Model::from_toml(&vehsim::models::four_bar_chain_toml(1), Path::new(".")).unwrap(),
+    );
+    let mut options = RunOptions::from_model(&planar);
+    options.end_time = 5.0;
+    let reference = simulate(&planar, Method::Recursive, &options).unwrap();
+    let run = simulate(&spatial, Method::VelocityTransform, &options).unwrap();
+    for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
+        let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
+        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+        assert!(worst < 1e-9, "{name}: spatial and planar differ by {worst:e}");
+    }
+    let violation = run.column("constraint_violation").unwrap();
+    assert!(violation.iter().all(|v| *v < 1e-12));
+}

@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use vehsim_cartesian::{Cartesian, CartesianOptions};
-use vehsim_model::{Formulation, Model, Space};
+use vehsim_model::{Formulation, Model};
 use vehsim_recursive::Recursive;
 use vehsim_superelement::Superelement;
 use vehsim_velocity_transform::{Solver as VtSolver, VelocityTransform};
@@ -74,12 +74,6 @@ impl Build for BuildCartesian {
 impl Build for BuildVelocityTransform {
     type Formulation = VelocityTransform;
     fn build(&self, model: Arc<Model>) -> Result<VelocityTransform, Unsupported> {
-        if !model.loops().is_empty() && model.space() == Space::Spatial {
-            return Err(unsupported(
-                Method::VelocityTransform,
-                "closed loops in a spatial model are not supported yet (planar ones are)",
-            ));
-        }
         Ok(VelocityTransform::with_solver(model, self.0))
     }
 }
@@ -98,7 +92,7 @@ impl Build for BuildRecursive {
         if !Recursive::supports(&model) {
             return Err(unsupported(
                 Method::Recursive,
-                "closed loops in a spatial model are not supported yet (planar ones are)",
+                "closed loops in a spatial model are not supported by the recursive formula yet (the velocity transformation runs them)",
             ));
         }
         Ok(Recursive::new(model))
@@ -114,7 +108,7 @@ fn tree_only(method: Method, model: &Model) -> Result<(), Unsupported> {
     } else {
         Err(unsupported(
             method,
-            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation and the recursive formula run planar ones)",
+            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation runs them, and the recursive formula planar ones)",
         ))
     }
 }

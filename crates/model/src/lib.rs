@@ -78,8 +78,9 @@ pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench
 pub use constrained::LoopDynamics;
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{
-    BodyDescription, DamperDescription, InertiaDescription, InertiaTensor, JointDescription,
-    JointKindDescription, ModelDescription, RoadDescription, RunDescription, SpringDescription,
+    ActuatorDescription, BodyDescription, ConstraintDescription, ConstraintKind, DamperDescription,
+    InertiaDescription, InertiaTensor, InitialDescription, JointDescription, JointKindDescription,
+    ModelDescription, PointSpringDescription, RoadDescription, RunDescription, SpringDescription,
     TireDescription,
 };
 pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
