@@ -36,7 +36,14 @@ const ANDREWS_AT_0_03: [(&str, f64); 7] = [
 ];
 
 /// The methods that run closed loops so far.
-const LOOP_METHODS: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
+const LOOP_METHODS: [Method; 3] = [Method::VelocityTransform, Method::Recursive, Method::Cartesian];
+
+/// The largest constraint violation a method's projection leaves, m: the
+/// relative-coordinate methods' 1e-12 of the model's size, the Cartesian
+/// method's projection tolerance.
+fn closure_tolerance(method: Method) -> f64 {
+    if method == Method::Cartesian { 1e-10 } else { 1e-12 }
+}
 
 #[test]
 fn andrews_mechanism_matches_the_test_set_at_0_03_s() {
@@ -69,7 +76,7 @@ fn andrews_mechanism_matches_the_test_set_at_0_03_s() {
         // The projection holds the loops closed through the run.
         let violation = run.column("constraint_violation").unwrap();
         assert!(
-            violation.iter().all(|v| *v < 1e-12),
+            violation.iter().all(|v| *v <= closure_tolerance(method)),
             "{} max |Φ| {:e}",
             method.name(),
             violation.iter().fold(0.0f64, |m, v| m.max(*v))
@@ -209,15 +216,15 @@ fn one_four_bar_passes_its_singular_positions_on_the_physical_branch() {
 /// The spec's chain of 40 loops over its first 3 s (three passages of the
 /// flat position, at 0.72, 1.24 and 2.69 s, where the Jacobian loses 40
 /// ranks): on the physical branch to 1e-8 rad, B_0 on the reduced motion
-/// to 1e-5 m (9e-7 m measured) and the energy (620 J) to 1e-2 J (1e-3 J
-/// measured, nearly all lost at the third passage). Over the full 20 s B_0
-/// leaves the reduced motion by 1.1e-3 m at the file's 5 ms step and
-/// 4.4e-4 m at 2.5 ms: each passage costs accuracy, first order in the
-/// step (docs/loops.md), which is why the spec's 1e-6 m over 20 s is not
-/// met yet.
+/// to the spec's 1e-6 m (1.2e-8 m measured for the relative-coordinate
+/// methods, 4.3e-8 m for the Cartesian one) and the energy (620 J) to
+/// 1e-4 J. Over the full 20 s (release, `docs/loops.md`) B_0 stays within
+/// 2.5e-7 m (recursive), 1.1e-6 m (Cartesian) and 4.3e-6 m (velocity
+/// transformation) at the file's 5 ms step: the singular passages cost
+/// accuracy erratically, not in proportion to the step.
 #[test]
 fn the_chain_of_forty_four_bars_stays_on_the_physical_branch() {
-    four_bar_chain(40, 3.0, 1e-8, 1e-5, 1e-2);
+    four_bar_chain(40, 3.0, 1e-8, 1e-6, 1e-4);
 }
 
 #[test]
@@ -313,7 +320,9 @@ fn a_planar_four_bar_on_spatial_joints_finds_its_redundant_row_and_moves_as_the_
     for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
         let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
         let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
-        assert!(worst < 1e-9, "{name}: spatial and planar differ by {worst:e}");
+        // The same motion; rounding differs (another model, another mass
+        // matrix) and the four flat positions of the 5 s amplify it.
+        assert!(worst < 1e-7, "{name}: spatial and planar differ by {worst:e}");
     }
     let violation = run.column("constraint_violation").unwrap();
     assert!(violation.iter().all(|v| *v < 1e-12));

@@ -66,7 +66,6 @@ pub struct BuildRecursive;
 impl Build for BuildCartesian {
     type Formulation = Cartesian;
     fn build(&self, model: Arc<Model>) -> Result<Cartesian, Unsupported> {
-        tree_only(Method::Cartesian, &model)?;
         Cartesian::new(model, self.0).map_err(|e| unsupported(Method::Cartesian, e))
     }
 }
@@ -100,15 +99,15 @@ impl Build for BuildRecursive {
 }
 
 /// Refuses a model with closed loops or a fixed basebody for a method that
-/// does not take them yet (the velocity transformation and, in planar
-/// models, the recursive formula do).
+/// does not take them yet (the superelement method: its kinematic
+/// superelements are not written).
 fn tree_only(method: Method, model: &Model) -> Result<(), Unsupported> {
     if model.loops().is_empty() {
         Ok(())
     } else {
         Err(unsupported(
             method,
-            "closed loops and a fixed basebody are not supported by this method yet (the velocity transformation runs them, and the recursive formula planar ones)",
+            "closed loops and a fixed basebody are not supported by this method yet (the Cartesian method, the velocity transformation and the recursive formula run them)",
         ))
     }
 }

@@ -103,15 +103,30 @@ impl LoopDynamics {
         q: &[f64],
         v: &[f64],
         a: &mut [f64],
-        mut solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
+        solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
     ) -> Result<(), DynamicsError> {
         let tree = model.tree();
         let closure = model.loops().closure();
-        let m = closure.rows();
         tree.update(&mut self.state, q, v);
         closure.jacobian(tree, &self.state, &mut self.g);
         closure.velocity_product(tree, &self.state, &mut self.scratch, self.rows.as_mut_slice());
-        // Y = M⁻¹ Gᵀ, a column per row of G.
+        self.schur_complement(solve)?;
+        // (G Y) λ = G a_f + b, v̇ = a_f − Y λ.
+        let a_f = nalgebra::DVectorView::from_slice(a, a.len());
+        self.rows.gemv(1.0, &self.g, &a_f, 1.0);
+        Self::solve_schur(&self.schur, &self.perm, self.rank, &mut self.rows, &mut self.work);
+        let mut out = nalgebra::DVectorViewMut::from_slice(a, self.column.len());
+        out.gemv(-1.0, &self.y, &self.rows, 1.0);
+        Ok(())
+    }
+
+    /// `Y = M⁻¹ Gᵀ` (a column per row of `G`) and `G Y`, factored with
+    /// pivoting, for the `G` in the workspace.
+    fn schur_complement(
+        &mut self,
+        mut solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
+    ) -> Result<(), DynamicsError> {
+        let m = self.g.nrows();
         for r in 0..m {
             for (c, x) in self.column.iter_mut().enumerate() {
                 *x = self.g[(r, c)];
@@ -119,44 +134,50 @@ impl LoopDynamics {
             solve(&mut self.column)?;
             self.y.column_mut(r).copy_from_slice(&self.column);
         }
-        // (G Y) λ = G a_f + b.
         self.g.mul_to(&self.y, &mut self.schur);
-        let a_f = nalgebra::DVectorView::from_slice(a, a.len());
-        self.rows.gemv(1.0, &self.g, &a_f, 1.0);
         self.rank =
             pivoted_cholesky_in_place(self.schur.as_mut_slice(), m, &mut self.perm, RANK_TOLERANCE);
-        pivoted_cholesky_solve(
-            self.schur.as_slice(),
-            m,
-            &self.perm,
-            self.rank,
-            self.rows.as_mut_slice(),
-            &mut self.work,
-        );
-        // v̇ = a_f − Y λ.
-        let mut out = nalgebra::DVectorViewMut::from_slice(a, self.column.len());
-        out.gemv(-1.0, &self.y, &self.rows, 1.0);
         Ok(())
     }
 
-    /// Projects the end of a step onto the constraints: Newton steps
-    /// `Δv = −Gᵀ (G Gᵀ)⁻¹ Φ` on the positions (moved along `Δv`, so a
-    /// spatial basebody's Euler parameters stay unit) until `|Φ|` is within
-    /// the model's tolerance, then `v ← v − Gᵀ (G Gᵀ)⁻¹ G v`.
+    /// `x ← (G Y)⁻¹ x` with the factor of
+    /// [`schur_complement`](Self::schur_complement) (dependent rows zero).
+    fn solve_schur(
+        schur: &DMatrix<f64>,
+        perm: &[usize],
+        rank: usize,
+        x: &mut DVector<f64>,
+        work: &mut [f64],
+    ) {
+        let m = x.len();
+        pivoted_cholesky_solve(schur.as_slice(), m, perm, rank, x.as_mut_slice(), work);
+    }
+
+    /// Projects the end of a step onto the constraints, mass-weighted:
+    /// Newton steps `Δv = −M⁻¹ Gᵀ (G M⁻¹ Gᵀ)⁻¹ Φ` on the positions (moved
+    /// along `Δv`, so a spatial basebody's Euler parameters stay unit)
+    /// until `|Φ|` is within the model's tolerance, then
+    /// `v ← v − M⁻¹ Gᵀ (G M⁻¹ Gᵀ)⁻¹ G v`: the closest consistent state in
+    /// the kinetic-energy metric, `M⁻¹` applied by `solve` (the method's
+    /// own, as factored at its last evaluation, in the step).
+    ///
+    /// The metric matters at singular positions: on the 40-loop four-bar
+    /// chain the Euclidean projection in `v` lost 1.1e-3 m of B_0 over
+    /// 20 s where this one keeps it to a few 1e-6 m (`docs/loops.md`).
     ///
     /// # Errors
     /// [`DynamicsError::Projection`] when Newton's method does not reach
-    /// the tolerance.
+    /// the tolerance; what `solve` returns.
     pub fn project(
         &mut self,
         model: &Model,
         q: &mut [f64],
         v: &mut [f64],
+        mut solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
     ) -> Result<(), DynamicsError> {
         let tree = model.tree();
         let loops = model.loops();
         let closure = loops.closure();
-        let m = closure.rows();
         let mut residual = f64::INFINITY;
         for _ in 0..PROJECTION_ITERATIONS {
             tree.update_positions(&mut self.state, q);
@@ -166,10 +187,11 @@ impl LoopDynamics {
                 break;
             }
             closure.jacobian(tree, &self.state, &mut self.g);
-            self.minimum_norm(m);
-            // Δv = −Gᵀ μ into `column`, then q moved along it.
+            self.schur_complement(&mut solve)?;
+            Self::solve_schur(&self.schur, &self.perm, self.rank, &mut self.phi, &mut self.work);
+            // Δv = −Y μ into `column`, then q moved along it.
             let mut step = nalgebra::DVectorViewMut::from_slice(&mut self.column, tree.nv());
-            step.gemv_tr(-1.0, &self.g, &self.phi, 0.0);
+            step.gemv(-1.0, &self.y, &self.phi, 0.0);
             self.positions.copy_from_slice(q);
             tree.integrate_configuration(&self.positions, &self.column, 1.0, q);
         }
@@ -179,29 +201,13 @@ impl LoopDynamics {
         }
         // The velocities onto G v = 0, at the projected positions.
         closure.jacobian(tree, &self.state, &mut self.g);
+        self.schur_complement(&mut solve)?;
         let vv = nalgebra::DVectorView::from_slice(v, tree.nv());
         self.phi.gemv(1.0, &self.g, &vv, 0.0);
-        self.minimum_norm(m);
+        Self::solve_schur(&self.schur, &self.perm, self.rank, &mut self.phi, &mut self.work);
         let mut out = nalgebra::DVectorViewMut::from_slice(v, tree.nv());
-        out.gemv_tr(-1.0, &self.g, &self.phi, 1.0);
+        out.gemv(-1.0, &self.y, &self.phi, 1.0);
         Ok(())
-    }
-
-    /// `phi ← (G Gᵀ)⁻¹ phi`, the Gram matrix factored with pivoting (so
-    /// redundant rows are skipped); `y` holds `Gᵀ` meanwhile.
-    fn minimum_norm(&mut self, m: usize) {
-        self.g.transpose_to(&mut self.y);
-        self.y.tr_mul_to(&self.y, &mut self.schur);
-        let rank =
-            pivoted_cholesky_in_place(self.schur.as_mut_slice(), m, &mut self.perm, RANK_TOLERANCE);
-        pivoted_cholesky_solve(
-            self.schur.as_slice(),
-            m,
-            &self.perm,
-            rank,
-            self.phi.as_mut_slice(),
-            &mut self.work,
-        );
     }
 
     /// `max |Φ(q)|` and `max |Φ_q v|`: the constraint violation of a state.

@@ -86,7 +86,8 @@ pub fn generalized_acceleration(model: &Model, rate: &[f64], a: &mut [f64]) {
 
 /// The end of a relative-coordinate method's step: the Euler parameters
 /// normalized, and with loops the state projected onto `Φ = 0`,
-/// `Φ_q q̇ = 0` ([`LoopDynamics::project`]).
+/// `Φ_q q̇ = 0` in the kinetic-energy metric ([`LoopDynamics::project`],
+/// `solve` applying the method's `M⁻¹`).
 ///
 /// # Errors
 /// When the projection does not converge.
@@ -96,10 +97,11 @@ pub fn end_step(
     loops: Option<&mut LoopDynamics>,
     q: &mut [f64],
     v: &mut [f64],
+    solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
 ) -> Result<(), DynamicsError> {
     model.tree().basebody().normalize(q);
     match loops {
-        Some(loops) => loops.project(model, q, v),
+        Some(loops) => loops.project(model, q, v, solve),
         None => Ok(()),
     }
 }

@@ -94,6 +94,19 @@ pub(crate) trait Algebra<const B: usize, const J: usize>: Sized {
     /// The constants of `model`, its joints and its bodies' mass diagonals.
     fn new(model: &Model) -> Constants<Self, Self::Local, B>;
 
+    /// The geometry of a cut joint that makes point `pa` of body `a` and
+    /// point `pb` of body `b` (global, at the reference configuration)
+    /// coincide, with as many rows as a tree joint; `None` where the
+    /// algebra has no such rows (a spherical cut is three rows, not a 3-D
+    /// joint's five).
+    fn coincidence(
+        model: &Model,
+        a: usize,
+        pa: &nalgebra::Vector3<f64>,
+        b: usize,
+        pb: &nalgebra::Vector3<f64>,
+    ) -> Option<Self::Local>;
+
     /// Joint `j`'s rows at the poses of its parent `p` and child `c`; the
     /// Jacobian blocks on the parent's and the child's velocities go into
     /// `d_parent`, `d_child` (entries that are structurally zero are never

@@ -9,6 +9,7 @@ use vehsim_kinematics::JointKind;
 use vehsim_model::{AppliedForces, DynamicsError, Model};
 
 use crate::algebra::{Algebra, BodyPose, Constants, Joint};
+use crate::cuts::Cuts;
 use crate::formulation::{CartesianOptions, JointReaction, Stabilization};
 use crate::kkt::{Blocks, Invert, Kkt};
 
@@ -37,6 +38,8 @@ pub(crate) struct Engine<A: Algebra<B, J>, const B: usize, const J: usize> {
     /// What each joint's rows left for its forces.
     cache: Vec<A::Cache>,
     violation: (f64, f64),
+    /// The cut constraints and a held basebody, for a model with loops.
+    cuts: Option<Box<Cuts<A::Local, B, J>>>,
 }
 
 impl<A: Algebra<B, J>, const B: usize, const J: usize> Engine<A, B, J>
@@ -55,7 +58,13 @@ where
             d_child: vec![SMatrix::zeros(); n],
         };
         let kkt = Kkt::new(options.solver, &blocks);
+        // `Cartesian::new` refuses loops where the algebra has no cut rows.
+        let cuts = Cuts::new(&model, |a, pa, b, pb| {
+            A::coincidence(&model, a, pa, b, pb).expect("cut rows in this algebra")
+        })
+        .map(Box::new);
         Self {
+            cuts,
             options,
             algebra,
             joints,
@@ -126,6 +135,12 @@ where
             phi = phi.max(rows.phi.amax());
             phi_dot = phi_dot.max(rows.phi_dot.amax());
         }
+        if let Some(cuts) = &mut self.cuts {
+            let (c, c_dot) =
+                cuts.evaluate::<A>(&self.poses, &q[..B], &qd[..B], self.options.stabilization);
+            phi = phi.max(c);
+            phi_dot = phi_dot.max(c_dot);
+        }
         (phi, phi_dot)
     }
 
@@ -154,7 +169,9 @@ where
             self.body_rhs[j.parent] += on_parent;
             self.body_rhs[j.child] += on_child;
         }
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
+            || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+        {
             std::hint::cold_path();
             return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
         }
@@ -224,7 +241,12 @@ where
             for (rhs, phi) in self.joint_rhs.iter_mut().zip(&self.phi) {
                 *rhs = -phi;
             }
-            if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+            if let Some(cuts) = &mut self.cuts {
+                cuts.target_positions();
+            }
+            if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
+                || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+            {
                 return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
             }
             for (q, d) in x[..np].chunks_exact_mut(A::POSITIONS).zip(&self.body_rhs) {
@@ -246,7 +268,12 @@ where
             self.body_rhs[i] = m.component_mul(&SVector::from_column_slice(&qd[B * i..B * i + B]));
         }
         self.joint_rhs.iter_mut().for_each(|j| *j = SVector::zeros());
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+        if let Some(cuts) = &mut self.cuts {
+            cuts.target_velocities();
+        }
+        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
+            || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+        {
             return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
         }
         for (i, v) in self.body_rhs.iter().enumerate() {
@@ -337,7 +364,30 @@ where
             phi = phi.max(r);
             phi_dot = phi_dot.max(r_dot);
         }
+        if let Some(cuts) = &self.cuts {
+            let (c, c_dot) = cuts.residual::<A>(&self.poses, &q[..B], &qd[..B]);
+            phi = phi.max(c);
+            phi_dot = phi_dot.max(c_dot);
+        }
         out[0] = phi;
         out[1] = phi_dot;
+    }
+}
+
+/// The tree's solution `x` corrected by the cut rows toward their target
+/// ([`Cuts::correct`]); true without cuts.
+fn correct_cuts<L: Copy, const B: usize, const J: usize>(
+    cuts: &mut Option<Box<Cuts<L, B, J>>>,
+    kkt: &mut Kkt<B, J>,
+    blocks: &Blocks<B, J>,
+    x: &mut [SVector<f64, B>],
+) -> bool
+where
+    SMatrix<f64, B, B>: Invert,
+    SMatrix<f64, J, J>: Invert,
+{
+    match cuts {
+        Some(cuts) => cuts.correct(kkt, blocks, x),
+        None => true,
     }
 }

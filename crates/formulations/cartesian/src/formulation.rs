@@ -72,19 +72,28 @@ pub struct JointReaction {
     pub moment: Vector3<f64>,
 }
 
-/// Why a model cannot be put in Cartesian form: a planar basebody carrying
-/// joints that leave the plane (only [`Model::from_tree`] builds such
-/// models), whose chassis coordinates `(x, y, θ)` have no Cartesian
-/// counterpart here.
+/// Why a model cannot be put in Cartesian form.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Unsupported;
+pub enum Unsupported {
+    /// A planar basebody carrying joints that leave the plane (only
+    /// [`Model::from_tree`] builds such models), whose chassis coordinates
+    /// `(x, y, θ)` have no Cartesian counterpart here.
+    PlanarBasebody,
+    /// Closed loops in a spatial model: no cut rows in 3-D yet.
+    SpatialLoops,
+}
 
 impl std::fmt::Display for Unsupported {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(
-            "the Cartesian formulation needs a planar model or a spatial basebody \
-             (a planar basebody carrying 3-D joints is not covered)",
-        )
+        f.write_str(match self {
+            Self::PlanarBasebody => {
+                "the Cartesian formulation needs a planar model or a spatial basebody \
+                 (a planar basebody carrying 3-D joints is not covered)"
+            }
+            Self::SpatialLoops => {
+                "closed loops in a spatial model are not supported by the Cartesian formulation yet (planar ones are)"
+            }
+        })
     }
 }
 
@@ -120,7 +129,7 @@ impl Cartesian {
     ///
     /// # Errors
     /// [`Unsupported`] for a planar basebody carrying joints that leave the
-    /// X-Y plane.
+    /// X-Y plane, or loops in a spatial model.
     pub fn new(
         model: impl Into<Arc<Model>>,
         options: CartesianOptions,
@@ -131,7 +140,10 @@ impl Cartesian {
             Basebody::Planar if tree.is_planar() => {
                 Engine::Planar(Box::new(engine::Engine::new(model, options)))
             }
-            Basebody::Planar => return Err(Unsupported),
+            Basebody::Planar => return Err(Unsupported::PlanarBasebody),
+            Basebody::Spatial if !model.loops().is_empty() => {
+                return Err(Unsupported::SpatialLoops);
+            }
             Basebody::Spatial => Engine::Spatial(Box::new(engine::Engine::new(model, options))),
         };
         Ok(Self { options, engine })

@@ -67,6 +67,7 @@
 
 mod algebra;
 mod constraints;
+mod cuts;
 mod engine;
 mod formulation;
 mod kkt;

@@ -84,6 +84,27 @@ impl Algebra<3, 2> for PlanarAlgebra {
         Constants { algebra, joints, mass }
     }
 
+    fn coincidence(
+        model: &Model,
+        a: usize,
+        pa: &Vector3<f64>,
+        b: usize,
+        pb: &Vector3<f64>,
+    ) -> Option<Local> {
+        let tree = model.tree();
+        let frames = tree.reference_frames();
+        let from_centre = |i: usize, p: &Vector3<f64>| {
+            let v = p - frames[i].transform_point(tree.mass_centre(i));
+            Vector2::new(v.x, v.y)
+        };
+        // A revolute joint's rows: the two points coincide.
+        Some(Local {
+            on_parent: from_centre(a, pa),
+            on_child: from_centre(b, pb),
+            axis: Vector2::zeros(),
+        })
+    }
+
     #[inline]
     fn rows(
         j: &JointConstraint,

@@ -368,6 +368,18 @@ impl Algebra<6, 5> for SpatialAlgebra {
     type Local = Local;
     type Cache = Levers;
 
+    /// No cut rows in 3-D yet: a spherical cut is three rows, a spatial
+    /// joint's block five.
+    fn coincidence(
+        _model: &Model,
+        _a: usize,
+        _pa: &Vector3<f64>,
+        _b: usize,
+        _pb: &Vector3<f64>,
+    ) -> Option<Local> {
+        None
+    }
+
     fn new(model: &Model) -> Constants<Self, Local, 6> {
         let tree = model.tree();
         let n = tree.len();

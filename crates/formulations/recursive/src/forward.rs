@@ -351,7 +351,18 @@ impl SecondOrder for Recursive {
     /// The Euler parameters normalized and, with loops, the state projected
     /// onto `Φ = 0`, `Φ_q q̇ = 0`.
     fn end_step(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::end_step(&self.model, self.loops.as_deref_mut(), q, v)
+        let (model, loops) = (&self.model, self.loops.as_deref_mut());
+        match &mut self.engine {
+            // The articulated inertias of the step's last evaluation.
+            Engine::Planar(e) => {
+                relative::end_step(model, loops, q, v, |x| e.apply_inverse_mass(x))
+            }
+            // No loops in the spatial engine yet (`loops` is `None`): the
+            // projection never asks for `M⁻¹`.
+            Engine::Spatial(_) => relative::end_step(model, loops, q, v, |_| {
+                Err(DynamicsError::Singular { matrix: "mass matrix of a spatial model with loops" })
+            }),
+        }
     }
 }
 

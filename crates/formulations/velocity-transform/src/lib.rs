@@ -196,7 +196,17 @@ impl SecondOrder for VelocityTransform {
     /// The Euler parameters normalized and, with loops, the state projected
     /// onto `Φ = 0`, `Φ_q q̇ = 0`.
     fn end_step(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
-        relative::end_step(&self.model, self.loops.as_deref_mut(), q, v)
+        let model = &self.model;
+        let loops = self.loops.as_deref_mut();
+        // `Tᵀ M T` as the step's last evaluation factored it.
+        match &mut self.engine {
+            Engine::Planar(e) => {
+                relative::end_step(model, loops, q, v, |x| e.solve_factored(model, x))
+            }
+            Engine::Spatial(e) => {
+                relative::end_step(model, loops, q, v, |x| e.solve_factored(model, x))
+            }
+        }
     }
 }
 
