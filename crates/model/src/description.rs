@@ -312,13 +312,19 @@ pub struct SpringDescription {
 impl SpringDescription {
     /// The force law.
     pub fn law(&self) -> BilinearSpring {
-        BilinearSpring {
-            stiffness: self.stiffness,
-            free_length: self.free_length,
-            knee: self.knee,
-            stiffness_ratio: self.stiffness_ratio.unwrap_or(1.0),
-        }
+        bilinear(self.stiffness, self.free_length, self.knee, self.stiffness_ratio)
     }
+}
+
+/// A bilinear spring as a model file gives one (the ratio 1 when absent:
+/// linear).
+fn bilinear(
+    stiffness: f64,
+    free_length: f64,
+    knee: Option<f64>,
+    ratio: Option<f64>,
+) -> BilinearSpring {
+    BilinearSpring { stiffness, free_length, knee, stiffness_ratio: ratio.unwrap_or(1.0) }
 }
 
 /// An asymmetric damper along a joint's variable.
@@ -588,12 +594,7 @@ pub struct PointSpringDescription {
 impl PointSpringDescription {
     /// The spring's law along the points' distance.
     pub fn law(&self) -> BilinearSpring {
-        BilinearSpring {
-            stiffness: self.stiffness,
-            free_length: self.free_length,
-            knee: self.knee,
-            stiffness_ratio: self.stiffness_ratio.unwrap_or(1.0),
-        }
+        bilinear(self.stiffness, self.free_length, self.knee, self.stiffness_ratio)
     }
 }
 
