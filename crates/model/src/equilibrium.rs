@@ -59,7 +59,7 @@ pub enum EquilibriumError {
     /// The model has closed loops or a basebody fixed to the ground, for
     /// which no static equilibrium is solved yet.
     #[error(
-        "static equilibrium of a model with closed loops or a fixed basebody is not solved yet: give the initial state in the model file's [initial] table"
+        "static equilibrium of a model with closed loops or a fixed basebody is not solved yet (its runs start from the model file's [initial] state)"
     )]
     Loops,
     /// The stiffness matrix is singular: some coordinate has no restoring
