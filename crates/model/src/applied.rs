@@ -234,6 +234,16 @@ impl Model {
         for d in self.dampers() {
             out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
         }
+        if !(self.actuators().is_empty() && self.point_springs().is_empty()) {
+            self.point_elements(motions, out);
+        }
+    }
+
+    /// The actuators' and point-to-point springs' share of
+    /// [`applied_forces`](Self::applied_forces); out of line, so that a
+    /// vehicle without them does not carry it.
+    #[inline(never)]
+    fn point_elements<M: BodyMotions + ?Sized>(&self, motions: &M, out: &mut AppliedForces) {
         for a in self.actuators() {
             out.joints[a.body - 1] += a.force;
         }

@@ -143,10 +143,24 @@ impl Recursive {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        match &mut self.engine {
-            Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd)?,
-            Engine::Spatial(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd)?,
+        let tree = match &mut self.engine {
+            Engine::Planar(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
+            Engine::Spatial(e) => e.forward_dynamics(&self.model, &mut self.applied, q, v, qdd),
+        };
+        // A tree's result passes straight through (no re-wrapping of the
+        // error on the evaluation's path).
+        if self.loops.is_none() {
+            return tree;
         }
+        tree?;
+        self.close_loops(q, v, qdd)
+    }
+
+    /// The tree's accelerations corrected by the cut constraints'
+    /// multipliers; out of line, so that a tree's evaluation does not
+    /// carry it.
+    #[inline(never)]
+    fn close_loops(&mut self, q: &[f64], v: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
         if let (Some(loops), Engine::Planar(e)) = (&mut self.loops, &mut self.engine) {
             loops.constrain(&self.model, q, v, qdd, |x| e.apply_inverse_mass(x))?;
             relative::finite_accelerations(qdd)?;

@@ -159,17 +159,23 @@ impl VelocityTransform {
             Engine::Planar(e) => e.forward_dynamics(model, q, v, qdd)?,
             Engine::Spatial(e) => e.forward_dynamics(model, q, v, qdd)?,
         }
-        if let Some(loops) = &mut self.loops {
-            match &mut self.engine {
-                Engine::Planar(e) => {
-                    loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x))?
-                }
-                Engine::Spatial(e) => {
-                    loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x))?
-                }
-            }
+        if self.loops.is_some() {
+            self.close_loops(q, v, qdd)?;
         }
         Ok(())
+    }
+
+    /// The tree's accelerations corrected by the cut constraints'
+    /// multipliers; out of line, so that a tree's evaluation does not
+    /// carry it.
+    #[inline(never)]
+    fn close_loops(&mut self, q: &[f64], v: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
+        let model = &self.model;
+        let Some(loops) = &mut self.loops else { return Ok(()) };
+        match &mut self.engine {
+            Engine::Planar(e) => loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x)),
+            Engine::Spatial(e) => loops.constrain(model, q, v, qdd, |x| e.solve_factored(model, x)),
+        }
     }
 }
 
