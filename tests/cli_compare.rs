@@ -137,3 +137,29 @@ fn compare_usage_and_output_errors() {
     );
     assert!(out.stdout.is_empty(), "nothing printed when the command fails");
 }
+
+/// `compare` on a mechanism with loops: the methods that take it compared
+/// over every joint coordinate, the one that does not listed with its
+/// reason, and each method's constraint violation.
+#[test]
+fn compare_on_a_loop_model_reports_the_joints_agreement_and_the_constraint_violation() {
+    let dir = TempDir::new("cli-compare-loops");
+    let model = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/andrews.toml");
+    let out = run_vehsim(
+        &["compare", "--model", model.to_str().unwrap(), "--repeat", "1"],
+        dir.path(),
+        b"",
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("superelement         not run: closed loops"), "{text}");
+    assert!(text.contains("q (m|rad)"), "{text}");
+    let table =
+        text.split("Constraint violation (largest over the run)").nth(1).expect("the table");
+    for method in ["cartesian", "velocity-transform", "recursive"] {
+        let line = table.lines().find(|l| l.starts_with(method)).expect(method);
+        let values: Vec<f64> =
+            line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+        assert!(values[0] <= 1e-10 && values[1] <= 1e-9, "{line}");
+    }
+}

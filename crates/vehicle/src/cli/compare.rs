@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::CliError;
 use super::options::{FormulationArgs, RunArgs};
-use crate::compare::{Comparison, Deviation, compare, paper_time};
+use crate::compare::{Compared, Comparison, Deviation, compare, paper_time};
 use crate::{Method, model_or_default};
 
 #[derive(Debug, Args)]
@@ -225,6 +225,30 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
             z,
             r.tolerance.values[0]
         )?;
+    }
+    if space == Compared::Mechanism {
+        write_violations(c, out)?;
+    }
+    Ok(())
+}
+
+/// A mechanism's constraint violation by method: the largest `|Φ|` and
+/// `|Φ_q q̇|` over the run (each method's `constraint_violation` columns).
+fn write_violations(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(out)?;
+    writeln!(out, "Constraint violation (largest over the run)")?;
+    writeln!(out)?;
+    writeln!(out, "{:<20} {:>12} {:>15}", "method", "|Φ| (m)", "|Φ_q q̇| (m/s)")?;
+    for r in &c.runs {
+        let largest = |name: &str| {
+            r.trajectory.column(name).map(|v| v.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+        };
+        match (largest("constraint_violation"), largest("constraint_velocity_violation")) {
+            (Some(p), Some(v)) => {
+                writeln!(out, "{:<20} {:>12.2e} {:>15.2e}", r.method.name(), p, v)?;
+            }
+            _ => writeln!(out, "{:<20} {:>12} {:>15}", r.method.name(), "-", "-")?,
+        }
     }
     Ok(())
 }
