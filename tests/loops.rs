@@ -8,6 +8,13 @@ use std::sync::Arc;
 use vehsim::model::Model;
 use vehsim::{Method, RunOptions, SimulationError, simulate};
 
+/// The methods that take spatial models with loops.
+const SPATIAL_LOOP_METHODS: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
+
+/// Bricard's energy drift over the 10 s at the file's 1 ms RK4 step, J
+/// (measured: 3.9e-10 J with the velocity transformation).
+const BRICARD_ENERGY: f64 = 1e-8;
+
 fn shipped(name: &str) -> Model {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
     vehsim::load_model(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
@@ -316,14 +323,46 @@ fn a_planar_four_bar_on_spatial_joints_finds_its_redundant_row_and_moves_as_the_
     let mut options = RunOptions::from_model(&planar);
     options.end_time = 5.0;
     let reference = simulate(&planar, Method::Recursive, &options).unwrap();
-    let run = simulate(&spatial, Method::VelocityTransform, &options).unwrap();
-    for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
-        let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
-        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
-        // The same motion; rounding differs (another model, another mass
-        // matrix) and the four flat positions of the 5 s amplify it.
-        assert!(worst < 1e-7, "{name}: spatial and planar differ by {worst:e}");
+    for method in SPATIAL_LOOP_METHODS {
+        let run = simulate(&spatial, method, &options).unwrap();
+        for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
+            let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
+            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+            // The same motion; rounding differs (another model, another
+            // mass matrix) and the four flat positions of the 5 s amplify
+            // it.
+            assert!(
+                worst < 1e-7,
+                "{} {name}: spatial and planar differ by {worst:e}",
+                method.name()
+            );
+        }
+        let violation = run.column("constraint_violation").unwrap();
+        assert!(violation.iter().all(|v| *v < 1e-12), "{}", method.name());
     }
-    let violation = run.column("constraint_violation").unwrap();
-    assert!(violation.iter().all(|v| *v < 1e-12));
+}
+
+/// Bricard's mechanism (`models/bricard.toml`): Grübler's count says
+/// rigid, the axes leave one degree of freedom. `model check`'s mobility
+/// finds the cut's redundant row; released from rest, the bars swing
+/// through large angles (bar 1 half a turn) with the loop closed and the
+/// energy kept.
+#[test]
+fn bricard_finds_its_redundant_row_keeps_its_loop_closed_and_its_energy() {
+    let model = Arc::new(shipped("bricard.toml"));
+    let initial = model.loops().initial().unwrap();
+    let mobility = model.mobility(&initial.q);
+    assert_eq!((mobility.tree, mobility.rank, mobility.dof), (11, 10, 1));
+    assert_eq!(mobility.redundant, ["J6 axis 2"]);
+    for method in SPATIAL_LOOP_METHODS {
+        let run = simulate(&model, method, &RunOptions::from_model(&model)).unwrap();
+        let name = method.name();
+        let violation = run.column("constraint_violation").unwrap();
+        let worst = violation.iter().fold(0.0f64, |m, v| m.max(*v));
+        assert!(worst < 1e-10, "{name}: the loop opens by {worst:e} m");
+        let swing = run.column("theta_1").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(swing > 3.0, "{name}: bar 1 turns only {swing} rad");
+        let drift = largest_drift(&energies(&model, &run));
+        assert!(drift < BRICARD_ENERGY, "{name}: energy drifts by {drift:e} J");
+    }
 }

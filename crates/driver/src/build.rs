@@ -88,12 +88,6 @@ impl Build for BuildSuperelement {
 impl Build for BuildRecursive {
     type Formulation = Recursive;
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
-        if !Recursive::supports(&model) {
-            return Err(unsupported(
-                Method::Recursive,
-                "closed loops in a spatial model are not supported by the recursive formula yet (the velocity transformation runs them)",
-            ));
-        }
         Ok(Recursive::new(model))
     }
 }

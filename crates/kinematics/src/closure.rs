@@ -42,6 +42,45 @@ pub enum CutKind {
         /// The link's length `L`, m.
         length: f64,
     },
+    /// A revolute joint in 3-D: the points coincide and B's axis stays
+    /// normal to two directions fixed on A (normal to A's axis), five
+    /// rows: `e = 0`, `(R_A n_k) · (R_B a_B) = 0`.
+    Revolute {
+        /// Two unit directions on A normal to its axis (A's frame).
+        normals: [Vector3<f64>; 2],
+        /// B's axis (B's frame).
+        axis: Vector3<f64>,
+    },
+    /// A universal joint: the points coincide and B's axis stays normal
+    /// to A's, four rows: `e = 0`, `(R_A a_A) · (R_B a_B) = 0`.
+    Universal {
+        /// A's axis (A's frame).
+        axis_a: Vector3<f64>,
+        /// B's axis (B's frame), normal to A's.
+        axis_b: Vector3<f64>,
+    },
+}
+
+impl CutKind {
+    /// A revolute cut whose axis is `axis_a` on A (A's frame) and `axis_b`
+    /// on B (B's frame), the two the same line when the joint is closed.
+    pub fn revolute(axis_a: &Vector3<f64>, axis_b: &Vector3<f64>) -> Self {
+        let a = axis_a.normalize();
+        // The coordinate axis least along `a`, made normal to it.
+        let k = a.iamin();
+        let first = (Vector3::ith(k, 1.0) - a * a[k]).normalize();
+        Self::Revolute { normals: [first, a.cross(&first)], axis: axis_b.normalize() }
+    }
+
+    /// The directions on A that must stay normal to the direction on B,
+    /// and that direction: none for a coincidence or a distance.
+    fn normals(&self) -> (&[Vector3<f64>], Vector3<f64>) {
+        match self {
+            Self::Revolute { normals, axis } => (normals, *axis),
+            Self::Universal { axis_a, axis_b } => (std::slice::from_ref(axis_a), *axis_b),
+            Self::Coincident | Self::Distance { .. } => (&[], Vector3::zeros()),
+        }
+    }
 }
 
 /// One cut constraint between two attachments.
@@ -72,8 +111,8 @@ pub struct Closure {
 /// The number of rows of `Φ` a [`Closure`] would have.
 fn rows_of(kind: CutKind, point_rows: usize) -> usize {
     match kind {
-        CutKind::Coincident => point_rows,
         CutKind::Distance { .. } => 1,
+        _ => point_rows + kind.normals().0.len(),
     }
 }
 
@@ -81,6 +120,10 @@ impl Closure {
     /// The closure of `tree` by `cuts`, with the basebody held to the ground
     /// when `hold_basebody`; `planar` for a model in the X-Y plane (a
     /// coincidence is then two rows).
+    ///
+    /// # Panics
+    /// If a planar closure is given a revolute or universal cut (in the
+    /// plane a revolute cut is [`CutKind::Coincident`]).
     pub fn new(
         tree: &KinematicTree,
         cuts: Vec<CutConstraint>,
@@ -88,6 +131,10 @@ impl Closure {
         planar: bool,
     ) -> Self {
         let point_rows = if planar { 2 } else { 3 };
+        assert!(
+            !planar || cuts.iter().all(|c| c.kind.normals().0.is_empty()),
+            "a planar cut is a coincidence or a distance"
+        );
         let cut_rows = cuts.iter().map(|c| rows_of(c.kind, point_rows)).collect();
         let held = if hold_basebody { tree.basebody().nv() } else { 0 };
         Self { cuts, cut_rows, held, point_rows }
@@ -145,9 +192,17 @@ impl Closure {
             let e = point(state, &cut.b) - point(state, &cut.a);
             let r = &mut cuts[row..row + n];
             match cut.kind {
-                CutKind::Coincident => r.copy_from_slice(&e.as_slice()[..n]),
                 CutKind::Distance { length } => {
                     r[0] = (e.norm_squared() - length * length) / (2.0 * length);
+                }
+                _ => {
+                    let (r, normal) = r.split_at_mut(self.point_rows);
+                    r.copy_from_slice(&e.as_slice()[..self.point_rows]);
+                    let (on_a, on_b) = cut.kind.normals();
+                    let d_b = direction(state, cut.b.body, &on_b);
+                    for (x, d) in normal.iter_mut().zip(on_a) {
+                        *x = direction(state, cut.a.body, d).dot(&d_b);
+                    }
                 }
             }
             row += n;
@@ -174,22 +229,30 @@ impl Closure {
         let mut row = self.held;
         for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
             let e = point(state, &cut.b) - point(state, &cut.a);
-            let direction = match cut.kind {
-                CutKind::Coincident => None,
+            let along = match cut.kind {
                 CutKind::Distance { length } => Some(e / length),
+                _ => None,
             };
+            // Each normal row's rate is `(ω_A − ω_B) · (d_A × d_B)`.
+            let (on_a, on_b) = cut.kind.normals();
+            let d_b = direction(state, cut.b.body, &on_b);
+            let mut turns = [Vector3::zeros(); 2];
+            for (t, d) in turns.iter_mut().zip(on_a) {
+                *t = direction(state, cut.a.body, d).cross(&d_b);
+            }
+            let turns = &turns[..on_a.len()];
             for (attachment, sign) in [(&cut.b, 1.0), (&cut.a, -1.0)] {
                 let Some(body) = attachment.body else { continue };
                 let p = point(state, attachment);
-                each_column(tree, state, body, &p, |c, velocity| {
-                    let velocity = velocity * sign;
-                    match direction {
-                        None => {
-                            for (r, x) in velocity.iter().take(n).enumerate() {
-                                out[(row + r, c)] += x;
-                            }
+                each_column(tree, state, body, &p, |c, velocity, angular| match along {
+                    Some(d) => out[(row, c)] += sign * d.dot(&velocity),
+                    None => {
+                        for (r, x) in velocity.iter().take(self.point_rows).enumerate() {
+                            out[(row + r, c)] += sign * x;
                         }
-                        Some(d) => out[(row, c)] += d.dot(&velocity),
+                        for (r, t) in turns.iter().enumerate() {
+                            out[(row + self.point_rows + r, c)] -= sign * angular.dot(t);
+                        }
                     }
                 });
             }
@@ -225,11 +288,27 @@ impl Closure {
             let relative = acceleration(&cut.b) - acceleration(&cut.a);
             let r = &mut out[row..row + n];
             match cut.kind {
-                CutKind::Coincident => r.copy_from_slice(&relative.as_slice()[..n]),
                 CutKind::Distance { length } => {
                     let e = point(state, &cut.b) - point(state, &cut.a);
                     let rate = point_velocity(state, &cut.b) - point_velocity(state, &cut.a);
                     r[0] = (rate.norm_squared() + e.dot(&relative)) / length;
+                }
+                _ => {
+                    let (r, normal) = r.split_at_mut(self.point_rows);
+                    r.copy_from_slice(&relative.as_slice()[..self.point_rows]);
+                    // `d/dt [(ω_A − ω_B) · (d_A × d_B)]` with `v̇ = 0`.
+                    let spin = |a: &Attachment| match a.body {
+                        Some(i) => (state.body(i).angular_velocity, scratch[i].angular),
+                        None => (Vector3::zeros(), Vector3::zeros()),
+                    };
+                    let ((w_a, dw_a), (w_b, dw_b)) = (spin(&cut.a), spin(&cut.b));
+                    let (on_a, on_b) = cut.kind.normals();
+                    let d_b = direction(state, cut.b.body, &on_b);
+                    for (x, d) in normal.iter_mut().zip(on_a) {
+                        let d_a = direction(state, cut.a.body, d);
+                        let turn_rate = w_a.cross(&d_a).cross(&d_b) + d_a.cross(&w_b.cross(&d_b));
+                        *x = (dw_a - dw_b).dot(&d_a.cross(&d_b)) + (w_a - w_b).dot(&turn_rate);
+                    }
                 }
             }
             row += n;
@@ -246,10 +325,15 @@ impl Closure {
         };
         let mut out: Vec<String> =
             held_axes.iter().take(self.held).map(|a| format!("{basebody} held: {a}")).collect();
-        for ((cut, &n), name) in self.cuts.iter().zip(&self.cut_rows).zip(names) {
+        for (cut, name) in self.cuts.iter().zip(names) {
             match cut.kind {
-                CutKind::Coincident => out.extend(axes[..n].iter().map(|a| format!("{name} {a}"))),
                 CutKind::Distance { .. } => out.push(format!("{name} length")),
+                _ => {
+                    let p = self.point_rows;
+                    out.extend(axes[..p].iter().map(|a| format!("{name} {a}")));
+                    let normals = cut.kind.normals().0.len();
+                    out.extend((1..=normals).map(|k| format!("{name} axis {k}")));
+                }
             }
         }
         out
@@ -273,6 +357,15 @@ pub fn point(state: &KinematicState, a: &Attachment) -> Vector3<f64> {
     }
 }
 
+/// A direction fixed on a body (its frame's components), or on the ground,
+/// in global components, after [`KinematicTree::update_positions`].
+fn direction(state: &KinematicState, body: Option<usize>, d: &Vector3<f64>) -> Vector3<f64> {
+    match body {
+        Some(i) => state.body(i).rotation * d,
+        None => *d,
+    }
+}
+
 /// The global velocity of an attachment, after [`KinematicTree::update`].
 pub fn point_velocity(state: &KinematicState, a: &Attachment) -> Vector3<f64> {
     match a.body {
@@ -281,28 +374,28 @@ pub fn point_velocity(state: &KinematicState, a: &Attachment) -> Vector3<f64> {
     }
 }
 
-/// Calls `f(c, ∂ṗ/∂v_c)` for every generalized velocity `c` that moves the
-/// point `p` fixed on `body`: the basebody's and those of the joints on
-/// the body's path to it.
+/// Calls `f(c, ∂ṗ/∂v_c, ∂ω/∂v_c)` for every generalized velocity `c` that
+/// moves the point `p` fixed on `body`: the basebody's and those of the
+/// joints on the body's path to it.
 fn each_column(
     tree: &KinematicTree,
     state: &KinematicState,
     body: usize,
     p: &Vector3<f64>,
-    mut f: impl FnMut(usize, Vector3<f64>),
+    mut f: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
 ) {
     let base = tree.basebody();
     let b0 = state.body(0);
     for c in 0..base.nv() {
         let (linear, angular) = base.motion_column(&b0.rotation, c);
-        f(c, linear + angular.cross(&(p - b0.origin)));
+        f(c, linear + angular.cross(&(p - b0.origin)), angular);
     }
     for j in tree.topology().path_to_basebody(body).filter(|&j| j != 0) {
         let bj = state.body(j);
-        let column = match tree.joint(j).kind {
-            JointKind::Revolute => bj.axis.cross(&(p - bj.origin)),
-            JointKind::Translational => bj.axis,
+        let (linear, angular) = match tree.joint(j).kind {
+            JointKind::Revolute => (bj.axis.cross(&(p - bj.origin)), bj.axis),
+            JointKind::Translational => (bj.axis, Vector3::zeros()),
         };
-        f(tree.v_index(j), column);
+        f(tree.v_index(j), linear, angular);
     }
 }

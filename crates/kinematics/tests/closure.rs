@@ -1,6 +1,7 @@
 //! The loop closures' derivatives on random trees with random cuts
 //! (coincident points and distances between random bodies or the ground,
-//! planar and spatial): `G v` is the rate of `Φ(q(t))` and `b` the rate of
+//! planar and spatial; revolute and universal cuts with random axes in
+//! spatial trees): `G v` is the rate of `Φ(q(t))` and `b` the rate of
 //! `G(q(t)) v` along the motion with constant `v`, by central differences.
 
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -16,17 +17,23 @@ fn attachment(tree: &KinematicTree, pick: usize, point: [f64; 3]) -> Attachment 
     Attachment { body, point: Vector3::from(point) }
 }
 
-/// A random cut: two picks of body (or ground), two points, and a length
-/// (zero for a coincidence).
-type Pick = (usize, usize, [f64; 3], [f64; 3], f64);
+/// A random cut: two picks of body (or ground), two points, a kind (0 a
+/// coincidence, 1 a distance, 2 a revolute, 3 a universal joint; the last
+/// two a coincidence in a planar tree), a length and two axes.
+type Pick = (usize, usize, [f64; 3], [f64; 3], usize, f64, [[f64; 3]; 2]);
 
 fn closure(tree: &KinematicTree, picks: &[Pick]) -> Closure {
     let cuts = picks
         .iter()
-        .map(|&(a, b, pa, pb, length)| CutConstraint {
-            kind: if length > 0.0 { CutKind::Distance { length } } else { CutKind::Coincident },
-            a: attachment(tree, a, pa),
-            b: attachment(tree, b, pb),
+        .map(|&(a, b, pa, pb, kind, length, [axis_a, axis_b])| {
+            let (axis_a, axis_b) = (Vector3::from(axis_a), Vector3::from(axis_b));
+            let kind = match kind {
+                1 => CutKind::Distance { length },
+                2 if !tree.is_planar() => CutKind::revolute(&axis_a, &axis_b),
+                3 if !tree.is_planar() => CutKind::Universal { axis_a, axis_b },
+                _ => CutKind::Coincident,
+            };
+            CutConstraint { kind, a: attachment(tree, a, pa), b: attachment(tree, b, pb) }
         })
         .collect();
     Closure::new(tree, cuts, picks.len().is_multiple_of(2), tree.is_planar())
@@ -57,8 +64,9 @@ fn moved(tree: &KinematicTree, q: &[f64], v: &[f64], t: f64) -> Vec<f64> {
 
 fn cut() -> impl Strategy<Value = Pick> {
     let point = || prop::array::uniform3(-1.0..1.0f64);
-    let length = prop_oneof![Just(0.0), 0.5..2.0f64];
-    (0..64usize, 0..64usize, point(), point(), length)
+    // Axes away from zero, so that a revolute cut's normals are defined.
+    let axis = || prop::array::uniform3(0.2..1.0f64);
+    (0..64usize, 0..64usize, point(), point(), 0..4usize, 0.5..2.0f64, [axis(), axis()])
 }
 
 proptest! {

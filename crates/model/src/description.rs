@@ -531,6 +531,9 @@ pub enum ConstraintKind {
     /// A revolute joint: in a planar model the two points coincide (2
     /// rows); in a spatial one the axes stay aligned too (5 rows).
     Revolute,
+    /// A universal joint (spatial models): the points coincide and the
+    /// two bodies' axes stay normal to each other (4 rows).
+    Universal,
     /// The two points stay a fixed distance apart (1 row).
     Distance,
 }
@@ -558,6 +561,15 @@ pub struct ConstraintDescription {
     /// the reference configuration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length: Option<f64>,
+    /// A spatial revolute's axis, or a universal joint's axis on
+    /// `body_a`, at the reference configuration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<Vec<f64>>,
+    /// A universal joint's axis on `body_b` (normal to `axis` where the
+    /// joint is closed), or a revolute's on `body_b` when the loop is open
+    /// at the reference configuration (default: `axis`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis_b: Option<Vec<f64>>,
 }
 
 /// A spring, with an optional linear damper beside it, along the line

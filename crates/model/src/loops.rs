@@ -3,11 +3,11 @@
 //! assembled on them, and the mobility `model check` reports
 //! (`shared/spec/closed-loops.md`).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 use vehsim_kinematics::{Attachment, Closure, CutConstraint, CutKind, KinematicTree, Placement};
 use vehsim_topology::escape;
 
-use crate::description::{ConstraintKind, ModelDescription};
+use crate::description::{ConstraintDescription, ConstraintKind, ModelDescription};
 use crate::error::ModelError;
 use crate::{Coordinates, Model, Space};
 
@@ -111,35 +111,7 @@ impl Loops {
                     problem: "joins a body to itself: body_a and body_b must differ".into(),
                 });
             }
-            let kind = match (c.kind, space) {
-                (ConstraintKind::Spherical, _) | (ConstraintKind::Revolute, Space::Planar) => {
-                    CutKind::Coincident
-                }
-                (ConstraintKind::Distance, _) => {
-                    let length = c.length.unwrap_or_else(|| (global_b - global_a).norm());
-                    if !(length.is_finite() && length > 0.0) {
-                        return Err(ModelError::field(
-                            &element,
-                            "length",
-                            "a positive finite number (the points' distance at the reference configuration when not given)",
-                            length,
-                        ));
-                    }
-                    CutKind::Distance { length }
-                }
-                (ConstraintKind::Revolute, Space::Spatial) => {
-                    return Err(ModelError::Loop {
-                        element,
-                        problem: "a revolute cut in a spatial model is not supported yet (spherical and distance cuts are)".into(),
-                    });
-                }
-            };
-            if c.length.is_some() && !matches!(kind, CutKind::Distance { .. }) {
-                return Err(ModelError::Loop {
-                    element,
-                    problem: "length is for a distance constraint only".into(),
-                });
-            }
+            let kind = cut_kind(c, space, &element, frames, (a, b), global_b - global_a)?;
             cuts.push(CutConstraint {
                 kind,
                 a: Attachment { body: a, point: local_a },
@@ -313,9 +285,15 @@ impl Loops {
         for (k, cut) in self.closure.cuts().iter().enumerate() {
             let n = self.closure.cut_rows(k);
             if worst < row + n {
+                let points = self.closure.point_rows();
                 let miss = match cut.kind {
-                    CutKind::Coincident => phi.rows(row, n).norm(),
-                    CutKind::Distance { .. } => phi[row].abs(),
+                    CutKind::Distance { .. } => length(phi[row].abs()),
+                    // The points meet; the axes do not.
+                    _ if phi.rows(row, points).norm() <= self.tolerance => format!(
+                        "{:.3} mrad in its axes",
+                        phi.rows(row + points, n - points).amax() * 1e3
+                    ),
+                    _ => length(phi.rows(row, points).norm()),
                 };
                 let bodies = loop_bodies(tree, cut.a.body, cut.b.body);
                 let names: Vec<&str> = bodies.iter().map(|&i| topology.body_name(i)).collect();
@@ -324,7 +302,7 @@ impl Loops {
                     problem: format!(
                         "the loop through {} misses by {} after {iterations} Newton iterations",
                         names.join(", "),
-                        length(miss)
+                        miss
                     ),
                 };
             }
@@ -335,6 +313,82 @@ impl Loops {
             problem: format!("the basebody's coordinates miss the origin by {:.3e}", phi.amax()),
         }
     }
+}
+
+/// What constraint `c` holds, as a cut on bodies `(a, b)` whose frames at
+/// the reference configuration are `frames`; `gap` is `p_B − p_A` there.
+fn cut_kind(
+    c: &ConstraintDescription,
+    space: Space,
+    element: &str,
+    frames: &[Placement],
+    (a, b): (Option<usize>, Option<usize>),
+    gap: Vector3<f64>,
+) -> Result<CutKind, ModelError> {
+    let problem = |problem: &str| ModelError::Loop {
+        element: element.to_owned(),
+        problem: problem.to_owned(),
+    };
+    if c.length.is_some() && c.kind != ConstraintKind::Distance {
+        return Err(problem("length is for a distance constraint only"));
+    }
+    let axes_wanted = space == Space::Spatial
+        && matches!(c.kind, ConstraintKind::Revolute | ConstraintKind::Universal);
+    if !axes_wanted && (c.axis.is_some() || c.axis_b.is_some()) {
+        return Err(problem(
+            "axis and axis_b are for a revolute or universal constraint in a spatial model",
+        ));
+    }
+    // An axis given at the reference configuration, in its body's frame.
+    let axis = |field: &str, v: &Option<Vec<f64>>, body: Option<usize>| match v {
+        None => {
+            let kind = if c.kind == ConstraintKind::Universal { "universal" } else { "revolute" };
+            Err(problem(&format!("a {kind} constraint in a spatial model needs {field}")))
+        }
+        Some(v) => {
+            let global = crate::model::vector(space, element, field, v)?;
+            if !(global.norm() > 0.0) {
+                return Err(ModelError::field(
+                    element,
+                    field,
+                    "a non-zero direction",
+                    crate::model::format_vector(v),
+                ));
+            }
+            let global = global.normalize();
+            Ok(body.map_or(global, |i| frames[i].rotation.transpose() * global))
+        }
+    };
+    Ok(match (c.kind, space) {
+        (ConstraintKind::Spherical, _) | (ConstraintKind::Revolute, Space::Planar) => {
+            CutKind::Coincident
+        }
+        (ConstraintKind::Universal, Space::Planar) => {
+            return Err(problem(
+                "a universal constraint needs a spatial model (in the plane a revolute joins two points)",
+            ));
+        }
+        (ConstraintKind::Distance, _) => {
+            let length = c.length.unwrap_or_else(|| gap.norm());
+            if !(length.is_finite() && length > 0.0) {
+                return Err(ModelError::field(
+                    element,
+                    "length",
+                    "a positive finite number (the points' distance at the reference configuration when not given)",
+                    length,
+                ));
+            }
+            CutKind::Distance { length }
+        }
+        (ConstraintKind::Revolute, Space::Spatial) => {
+            let axis_b = c.axis_b.as_ref().or(c.axis.as_ref()).cloned();
+            CutKind::revolute(&axis("axis", &c.axis, a)?, &axis("axis", &axis_b, b)?)
+        }
+        (ConstraintKind::Universal, Space::Spatial) => CutKind::Universal {
+            axis_a: axis("axis", &c.axis, a)?,
+            axis_b: axis("axis_b", &c.axis_b, b)?,
+        },
+    })
 }
 
 /// The bodies of the loop a cut between bodies `a` and `b` closes (the

@@ -826,7 +826,7 @@ fn finite_at_least(location: &str, field: &str, value: f64, min: f64) -> Result<
     }
 }
 
-fn format_vector(v: &[f64]) -> String {
+pub(crate) fn format_vector(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| vehsim_text::number(*x)).collect();
     format!("[{}]", parts.join(", "))
 }

@@ -53,9 +53,15 @@ pub const ANDREWS_TOML: &str = include_str!("../models/andrews.toml");
 /// benchmark 2): [`four_bar_chain_toml`]`(40)`.
 pub const FOUR_BAR_CHAIN_TOML: &str = include_str!("../models/four-bar-chain.toml");
 
+/// Bricard's overconstrained mechanism (`shared/spec/closed-loops.md`,
+/// "Redundant constraints"): five bars on six revolutes, one of the cut's
+/// five rows redundant.
+pub const BRICARD_TOML: &str = include_str!("../models/bricard.toml");
+
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 9] = [
+pub const SHIPPED: [(&str, &str); 10] = [
     ("andrews", ANDREWS_TOML),
+    ("bricard", BRICARD_TOML),
     ("four-bar-chain", FOUR_BAR_CHAIN_TOML),
     ("full-car", FULL_CAR_TOML),
     ("full-car-class-c", FULL_CAR_CLASS_C_TOML),

@@ -115,8 +115,7 @@ impl Recursive {
             }
             None => Engine::Spatial(Box::new(SpatialEngine::new(&model))),
         };
-        let loops = (!model.loops().is_empty() && matches!(engine, Engine::Planar(_)))
-            .then(|| Box::new(LoopDynamics::new(&model)));
+        let loops = (!model.loops().is_empty()).then(|| Box::new(LoopDynamics::new(&model)));
         Self {
             loops,
             applied: model.new_applied_forces(),
@@ -161,17 +160,23 @@ impl Recursive {
     /// carry it.
     #[inline(never)]
     fn close_loops(&mut self, q: &[f64], v: &[f64], qdd: &mut [f64]) -> Result<(), DynamicsError> {
-        if let (Some(loops), Engine::Planar(e)) = (&mut self.loops, &mut self.engine) {
-            loops.constrain(&self.model, q, v, qdd, |x| e.apply_inverse_mass(x))?;
+        if let Some(loops) = &mut self.loops {
+            let (model, engine) = (&self.model, &mut self.engine);
+            loops.constrain(model, q, v, qdd, |x| engine.apply_inverse_mass(model, x))?;
             relative::finite_accelerations(qdd)?;
         }
         Ok(())
     }
+}
 
-    /// Whether the formulation runs `model`: a tree, or a planar model
-    /// with loops (the spatial engine's loops are not written yet).
-    pub fn supports(model: &Model) -> bool {
-        model.loops().is_empty() || PlanarTree::new(model.tree()).is_some()
+impl Engine {
+    /// `x ← M⁻¹ x` at the positions of the last forward dynamics, by the
+    /// passes with the articulated inertias kept (never formed).
+    fn apply_inverse_mass(&mut self, model: &Model, x: &mut [f64]) -> Result<(), DynamicsError> {
+        match self {
+            Engine::Planar(e) => e.apply_inverse_mass(x),
+            Engine::Spatial(e) => e.apply_inverse_mass(model.tree(), x),
+        }
     }
 }
 
@@ -365,18 +370,9 @@ impl SecondOrder for Recursive {
     /// The Euler parameters normalized and, with loops, the state projected
     /// onto `Φ = 0`, `Φ_q q̇ = 0`.
     fn end_step(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
-        let (model, loops) = (&self.model, self.loops.as_deref_mut());
-        match &mut self.engine {
-            // The articulated inertias of the step's last evaluation.
-            Engine::Planar(e) => {
-                relative::end_step(model, loops, q, v, |x| e.apply_inverse_mass(x))
-            }
-            // No loops in the spatial engine yet (`loops` is `None`): the
-            // projection never asks for `M⁻¹`.
-            Engine::Spatial(_) => relative::end_step(model, loops, q, v, |_| {
-                Err(DynamicsError::Singular { matrix: "mass matrix of a spatial model with loops" })
-            }),
-        }
+        let (model, loops, engine) = (&self.model, self.loops.as_deref_mut(), &mut self.engine);
+        // The articulated inertias of the step's last evaluation.
+        relative::end_step(model, loops, q, v, |x| engine.apply_inverse_mass(model, x))
     }
 }
 

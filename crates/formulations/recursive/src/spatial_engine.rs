@@ -14,7 +14,9 @@
 //!
 //! Struts (leaf bodies at their mass centre on translational joints: the
 //! full car's wheel assemblies) are articulated in closed form
-//! ([`SpatialStrut`]), as in the plane.
+//! ([`SpatialStrut`]), as in the plane, except in a model with loops,
+//! whose `M⁻¹` solves reuse the general passes
+//! ([`SpatialEngine::apply_inverse_mass`]).
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use vehsim_kinematics::{Basebody, BodyAcceleration, JointKind, KinematicState, KinematicTree};
@@ -22,7 +24,7 @@ use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench, rel
 
 use crate::algebra::Spatial;
 use crate::forward::net_wrench;
-use crate::passes::{JointTerms, Joints, Link, Passes};
+use crate::passes::{JointTerms, Joints, Link, Passes, Quiet};
 use crate::spatial::{Inertia, Pair};
 
 /// A leaf body whose origin is its mass centre, on a translational joint
@@ -185,6 +187,8 @@ pub(crate) struct SpatialEngine {
     struts: Vec<SpatialStrut>,
     is_strut: Vec<bool>,
     passes: Passes<Spatial>,
+    /// `W_B` of the last evaluation.
+    rotation: Matrix3<f64>,
 }
 
 impl SpatialEngine {
@@ -208,9 +212,13 @@ impl SpatialEngine {
             .collect();
         let zero = Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
         let mut passes = Passes::new(&parent, zero);
+        // With loops every link goes through the general passes, which
+        // `M⁻¹`'s extra solves reuse.
+        let loops = !model.loops().is_empty();
         let struts: Vec<SpatialStrut> = (1..n)
             .filter(|&i| {
-                parent[i] == 0
+                !loops
+                    && parent[i] == 0
                     && tree.joint(i).kind == JointKind::Translational
                     && *tree.mass_centre(i) == Vector3::zeros()
                     && tree.topology().children(i).is_empty()
@@ -246,6 +254,7 @@ impl SpatialEngine {
             struts,
             is_strut,
             passes,
+            rotation: Matrix3::identity(),
         }
     }
 
@@ -261,6 +270,7 @@ impl SpatialEngine {
         let base = tree.basebody();
         let (nqb, nvb) = (base.nq(), base.nv());
         let (w, origin) = base.pose(&q[..nqb]);
+        self.rotation = w;
         // The basebody's motion in its own axes.
         let (linear, angular) = base.motion(&w, &v[..nvb]);
         let chassis = &mut self.bodies[0];
@@ -342,6 +352,41 @@ impl SpatialEngine {
             probe += qdd_i * 0.0;
         }
         relative::finite(qdd[..nvb].iter().fold(probe, |sum, a| sum + a * 0.0))
+    }
+
+    /// `x ← M⁻¹ x` at the positions of the last
+    /// [`forward_dynamics`](Self::forward_dynamics) of a model without
+    /// struts (one with loops): the forces alone through the passes
+    /// ([`Passes::inward_forces`]), the basebody's articulated inertia
+    /// solved, and outward without velocity products. The basebody's
+    /// generalized force is its global force (a planar one's `F_x, F_y`)
+    /// and its moment in its own axes (`M_z`), turned into the basebody's
+    /// axes as its velocities are.
+    pub(crate) fn apply_inverse_mass(
+        &mut self,
+        tree: &KinematicTree,
+        x: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        debug_assert!(self.struts.is_empty(), "M⁻¹ through the general passes only");
+        let base = tree.basebody();
+        for link in &mut self.passes.links {
+            link.bias = Pair::zero();
+        }
+        let (xb, joints) = x.split_at_mut(base.nv());
+        let (force, moment) = match base {
+            Basebody::Spatial => {
+                (Vector3::new(xb[0], xb[1], xb[2]), Vector3::new(xb[3], xb[4], xb[5]))
+            }
+            Basebody::Planar => (Vector3::new(xb[0], xb[1], 0.0), Vector3::new(0.0, 0.0, xb[2])),
+        };
+        let w = self.rotation;
+        self.passes.links[0].bias = Pair { linear: -w.tr_mul(&force), angular: -moment };
+        let tree_joints = SpatialJoints { tree, state: &self.state };
+        self.passes.inward_forces(&tree_joints, joints);
+        let a0 = solve_basebody(base, &w, &self.passes.links[0], xb)?;
+        self.passes.links[0].acceleration = a0;
+        let probe = self.passes.outward(&Quiet(&tree_joints), joints);
+        relative::finite(probe)
     }
 
     /// The rigid terms and the inward pass of the bodies that are not
