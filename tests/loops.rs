@@ -9,7 +9,8 @@ use vehsim::model::Model;
 use vehsim::{Method, RunOptions, SimulationError, simulate};
 
 /// The methods that take spatial models with loops.
-const SPATIAL_LOOP_METHODS: [Method; 2] = [Method::VelocityTransform, Method::Recursive];
+const SPATIAL_LOOP_METHODS: [Method; 3] =
+    [Method::VelocityTransform, Method::Recursive, Method::Cartesian];
 
 /// Bricard's energy drift over the 10 s at the file's 1 ms RK4 step, J
 /// (measured: 3.9e-10 J with the velocity transformation).
@@ -149,8 +150,14 @@ fn andrews_mechanism_conserves_its_energy() {
 /// by RK4 at `step / substeps`; the tip of the first crank `(cos θ, sin θ)`
 /// at every `step`.
 fn reduced_chain(n: usize, step: f64, rows: usize) -> Vec<(f64, f64)> {
+    reduced_parallelogram(n, 1.0, step, rows)
+}
+
+/// As [`reduced_chain`] with couplers of mass `coupler` (relative to the
+/// cranks'): `((N+1)/3 + N c) θ̈ = −((N+1)/2 + N c) g cos θ`.
+fn reduced_parallelogram(n: usize, coupler: f64, step: f64, rows: usize) -> Vec<(f64, f64)> {
     let n = n as f64;
-    let (a, b) = ((n + 1.0) / 3.0 + n, ((n + 1.0) / 2.0 + n) * 9.81);
+    let (a, b) = ((n + 1.0) / 3.0 + n * coupler, ((n + 1.0) / 2.0 + n * coupler) * 9.81);
     let f = |y: [f64; 2]| [y[1], -b / a * y[0].cos()];
     let substeps = 50;
     let h = step / substeps as f64;
@@ -322,23 +329,32 @@ fn a_planar_four_bar_on_spatial_joints_finds_its_redundant_row_and_moves_as_the_
     );
     let mut options = RunOptions::from_model(&planar);
     options.end_time = 5.0;
-    let reference = simulate(&planar, Method::Recursive, &options).unwrap();
     for method in SPATIAL_LOOP_METHODS {
+        let reference = simulate(&planar, method, &options).unwrap();
+        // The same motion by the same method; rounding differs (another
+        // model, other coordinates) and the four flat positions of the 5 s
+        // amplify it. The Cartesian method integrates other coordinates in
+        // 3-D (Euler parameters, not angles), whose RK4 error differs: its
+        // planar run is itself 6.3e-8 from the recursive one, its spatial
+        // run 1.2e-7 from its planar one (measured).
+        let bound = if method == Method::Cartesian { 5e-7 } else { 1e-7 };
         let run = simulate(&spatial, method, &options).unwrap();
         for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
             let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
             let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
-            // The same motion; rounding differs (another model, another
-            // mass matrix) and the four flat positions of the 5 s amplify
-            // it.
             assert!(
-                worst < 1e-7,
+                worst < bound,
                 "{} {name}: spatial and planar differ by {worst:e}",
                 method.name()
             );
         }
         let violation = run.column("constraint_violation").unwrap();
-        assert!(violation.iter().all(|v| *v < 1e-12), "{}", method.name());
+        let worst = violation.iter().fold(0.0f64, |m, v| m.max(*v));
+        assert!(
+            worst <= closure_tolerance(method),
+            "{}: the loop opens by {worst:e}",
+            method.name()
+        );
     }
 }
 
@@ -365,4 +381,82 @@ fn bricard_finds_its_redundant_row_keeps_its_loop_closed_and_its_energy() {
         let drift = largest_drift(&energies(&model, &run));
         assert!(drift < BRICARD_ENERGY, "{name}: energy drifts by {drift:e} J");
     }
+}
+
+/// A distance cut is a massless link with ball ends: the four-bar with its
+/// coupler replaced by one (`|B_1 − B_0| = 1 m`) moves as the
+/// parallelogram of two cranks, `(2/3) θ̈ = −g cos θ`, through its flat
+/// positions (where the row's Jacobian vanishes) on the physical branch,
+/// in every method.
+#[test]
+fn a_distance_cut_moves_as_a_massless_coupler_in_every_method() {
+    use vehsim::model::{ConstraintKind, ModelDescription};
+    let mut d = ModelDescription::from_toml(&vehsim::models::four_bar_chain_toml(1)).unwrap();
+    d.name = "two-cranks-and-a-link".into();
+    d.bodies.retain(|b| b.name != "coupler_1");
+    d.joints.retain(|j| j.name != "tip_0");
+    let link = &mut d.constraints[0];
+    link.kind = ConstraintKind::Distance;
+    (link.body_a, link.point_a) = ("crank_0".into(), vec![0.0, 1.0]);
+    (link.body_b, link.point_b) = ("crank_1".into(), Some(vec![1.0, 1.0]));
+    let model = Arc::new(Model::new(d, Path::new(".")).unwrap());
+    let mut options = RunOptions::from_model(&model);
+    options.end_time = 5.0;
+    for method in LOOP_METHODS {
+        let run = simulate(&model, method, &options).unwrap();
+        let (c0, c1) = (run.column("c0").unwrap(), run.column("c1").unwrap());
+        let reduced = reduced_parallelogram(1, 0.0, options.step, c0.len());
+        let (mut branch, mut tip) = (0.0f64, 0.0f64);
+        for ((a, b), (x, y)) in c0.iter().zip(&c1).zip(&reduced) {
+            let theta = std::f64::consts::FRAC_PI_2 + a;
+            branch = branch.max((a - b).abs());
+            tip = tip.max((theta.cos() - x).abs().max((theta.sin() - y).abs()));
+        }
+        assert!(branch < 1e-8, "{}: crank 1 leaves crank 0 by {branch:e} rad", method.name());
+        assert!(tip < 1e-6, "{}: B_0 leaves the reduced motion by {tip:e} m", method.name());
+    }
+}
+
+/// The spatial cuts' fields, wrong: each a one-line error naming the
+/// constraint and what is wrong.
+#[test]
+fn spatial_cut_axes_given_wrong_are_named() {
+    let bricard = vehsim::models::BRICARD_TOML;
+    let axis = "body_b = \"bar_5\"\naxis = [1.0, 0.0, 0.0]";
+    assert!(bricard.contains(axis));
+    for (to, says) in [
+        (
+            "body_b = \"bar_5\"",
+            "constraint 'J6': a revolute constraint in a spatial model needs axis",
+        ),
+        ("body_b = \"bar_5\"\naxis = [0.0, 0.0, 0.0]", "a finite non-zero direction"),
+        ("body_b = \"bar_5\"\naxis = [1.0, 0.0]", "a vector of 3 numbers"),
+        (
+            "body_b = \"bar_5\"\naxis = [1.0, 0.0, 0.0]\nlength = 1.0",
+            "length is for a distance constraint only",
+        ),
+    ] {
+        let e = Model::from_toml(&bricard.replace(axis, to), Path::new(".")).unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains(says) && !e.contains('\n'), "{to} -> {e}");
+    }
+    let universal = bricard.replace(
+        "kind = \"revolute\"\nbody_a = \"ground\"",
+        "kind = \"universal\"\nbody_a = \"ground\"",
+    );
+    let e = Model::from_toml(&universal, Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("a universal constraint in a spatial model needs axis_b"), "{e}");
+    let spherical = bricard.replace(
+        "kind = \"revolute\"\nbody_a = \"ground\"",
+        "kind = \"spherical\"\nbody_a = \"ground\"",
+    );
+    let e = Model::from_toml(&spherical, Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("axis and axis_b are for a revolute or universal constraint"), "{e}");
+    let planar = vehsim::models::ANDREWS_TOML.replacen(
+        "kind = \"revolute\"\nbody_a",
+        "kind = \"universal\"\nbody_a",
+        1,
+    );
+    let e = Model::from_toml(&planar, Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("a universal constraint needs a spatial model"), "{e}");
 }

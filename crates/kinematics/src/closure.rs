@@ -16,7 +16,7 @@
 //! velocity-product acceleration, from the same outward recursion (Eq. 30)
 //! as the bodies'.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::{BodyAcceleration, JointKind, KinematicState, KinematicTree};
 
@@ -72,6 +72,24 @@ impl CutKind {
         Self::Revolute { normals: [first, a.cross(&first)], axis: axis_b.normalize() }
     }
 
+    /// The same cut with its directions on A and on B given in other axes
+    /// (`on_a` and `on_b` turn them: rotations).
+    pub fn turned(
+        &self,
+        on_a: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+        on_b: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+    ) -> Self {
+        match self {
+            Self::Revolute { normals, axis } => {
+                Self::Revolute { normals: normals.map(|n| on_a(&n)), axis: on_b(axis) }
+            }
+            Self::Universal { axis_a, axis_b } => {
+                Self::Universal { axis_a: on_a(axis_a), axis_b: on_b(axis_b) }
+            }
+            other => *other,
+        }
+    }
+
     /// The directions on A that must stay normal to the direction on B,
     /// and that direction: none for a coincidence or a distance.
     fn normals(&self) -> (&[Vector3<f64>], Vector3<f64>) {
@@ -92,6 +110,122 @@ pub struct CutConstraint {
     pub a: Attachment,
     /// The second point.
     pub b: Attachment,
+}
+
+/// One side of a cut at a state, global components: its point and the
+/// motion of the body it is fixed on (the ground's at rest). Every
+/// formulation reads its sides from its own coordinates; the rows
+/// ([`CutConstraint::rows`]) are the same for all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Side {
+    /// The point.
+    pub point: Vector3<f64>,
+    /// Its velocity.
+    pub velocity: Vector3<f64>,
+    /// The body's orientation (its frame's or another fixed on it: the
+    /// cut's directions are given in the same one).
+    pub rotation: Matrix3<f64>,
+    /// The body's angular velocity.
+    pub angular: Vector3<f64>,
+    /// The point's acceleration with the coordinates' second derivatives
+    /// zero (the velocity products).
+    pub acceleration: Vector3<f64>,
+    /// The body's angular acceleration likewise.
+    pub angular_acceleration: Vector3<f64>,
+}
+
+impl Side {
+    /// A point of the ground.
+    pub fn ground(point: Vector3<f64>) -> Self {
+        let z = Vector3::zeros();
+        Self {
+            point,
+            velocity: z,
+            rotation: Matrix3::identity(),
+            angular: z,
+            acceleration: z,
+            angular_acceleration: z,
+        }
+    }
+}
+
+/// What a cut row's rate is made of: `Φ̇_r = D · (ṗ_B, ω_B) − D · (ṗ_A,
+/// ω_A)`, the same `D` on both sides. A formulation's Jacobian row on a
+/// body's velocities is `D` through the map from them to the point's
+/// velocity and the body's angular velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowDirection {
+    /// On the point's velocity.
+    pub linear: Vector3<f64>,
+    /// On the body's angular velocity.
+    pub angular: Vector3<f64>,
+}
+
+/// The most rows one cut has (a revolute joint in 3-D).
+pub const MAX_CUT_ROWS: usize = 5;
+
+/// The rows of one cut at a state ([`CutConstraint::rows`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CutRows {
+    /// The number of rows.
+    pub len: usize,
+    /// `Φ`.
+    pub phi: [f64; MAX_CUT_ROWS],
+    /// `D` of each row.
+    pub direction: [RowDirection; MAX_CUT_ROWS],
+    /// `Φ̈` with the coordinates' second derivatives zero: `D` on the
+    /// sides' accelerations plus the terms of `D`'s own rate.
+    pub bias: [f64; MAX_CUT_ROWS],
+}
+
+impl CutConstraint {
+    /// The cut's rows between sides `a` and `b` (`point_rows` of a
+    /// coincidence: 2 in the plane, 3 in space).
+    ///
+    /// A coincidence is `e = p_B − p_A`, `D = (e_k, 0)`. A distance is
+    /// `(|e|² − L²) / (2L)`, `D = (e / L, 0)`, the bias `D · (a_B − a_A) +
+    /// |ė|² / L`. A normal row is `(R_A d_A) · (R_B d_B)`, whose rate is
+    /// `(ω_A − ω_B) · c` with `c = d_A × d_B` (global): `D = (0, −c)`, the
+    /// bias `(α_A − α_B) · c + (ω_A − ω_B) · ċ`.
+    pub fn rows(&self, point_rows: usize, a: &Side, b: &Side) -> CutRows {
+        let zero = RowDirection { linear: Vector3::zeros(), angular: Vector3::zeros() };
+        let mut out = CutRows {
+            len: 0,
+            phi: [0.0; MAX_CUT_ROWS],
+            direction: [zero; MAX_CUT_ROWS],
+            bias: [0.0; MAX_CUT_ROWS],
+        };
+        let e = b.point - a.point;
+        let relative = b.acceleration - a.acceleration;
+        if let CutKind::Distance { length } = self.kind {
+            let rate = b.velocity - a.velocity;
+            out.phi[0] = (e.norm_squared() - length * length) / (2.0 * length);
+            out.direction[0].linear = e / length;
+            out.bias[0] = (rate.norm_squared() + e.dot(&relative)) / length;
+            out.len = 1;
+            return out;
+        }
+        for k in 0..point_rows {
+            out.phi[k] = e[k];
+            out.direction[k].linear = Vector3::ith(k, 1.0);
+            out.bias[k] = relative[k];
+        }
+        let (on_a, on_b) = self.kind.normals();
+        let d_b = b.rotation * on_b;
+        let w_b = b.angular.cross(&d_b);
+        for (k, d) in on_a.iter().enumerate() {
+            let r = point_rows + k;
+            let d_a = a.rotation * d;
+            let c = d_a.cross(&d_b);
+            let c_rate = a.angular.cross(&d_a).cross(&d_b) + d_a.cross(&w_b);
+            out.phi[r] = d_a.dot(&d_b);
+            out.direction[r].angular = -c;
+            out.bias[r] = (a.angular_acceleration - b.angular_acceleration).dot(&c)
+                + (a.angular - b.angular).dot(&c_rate);
+        }
+        out.len = point_rows + on_a.len();
+        out
+    }
 }
 
 /// Every cut of a tree and, for a mechanism or a test rig, the basebody held
@@ -189,32 +323,18 @@ impl Closure {
         }
         let mut row = 0;
         for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
-            let e = point(state, &cut.b) - point(state, &cut.a);
-            let r = &mut cuts[row..row + n];
-            match cut.kind {
-                CutKind::Distance { length } => {
-                    r[0] = (e.norm_squared() - length * length) / (2.0 * length);
-                }
-                _ => {
-                    let (r, normal) = r.split_at_mut(self.point_rows);
-                    r.copy_from_slice(&e.as_slice()[..self.point_rows]);
-                    let (on_a, on_b) = cut.kind.normals();
-                    let d_b = direction(state, cut.b.body, &on_b);
-                    for (x, d) in normal.iter_mut().zip(on_a) {
-                        *x = direction(state, cut.a.body, d).dot(&d_b);
-                    }
-                }
-            }
+            let rows = cut.rows(self.point_rows, &side(state, &cut.a), &side(state, &cut.b));
+            cuts[row..row + n].copy_from_slice(&rows.phi[..n]);
             row += n;
         }
     }
 
     /// `G = Φ_q` per unit of the generalized velocities into `out`
     /// ([`rows`](Self::rows) × [`KinematicTree::nv`]), after
-    /// [`KinematicTree::update_positions`]: each point's column of joint
-    /// `j` on its path is `U_j × (p − r_j)` (revolute) or `U_j`
-    /// (translational), as in `T` (Eq. 23) with the point for the mass
-    /// centre.
+    /// [`KinematicTree::update_positions`]: each row's `D`
+    /// ([`CutConstraint::rows`]) on the columns of `T` (Eq. 23) of its
+    /// points, `U_j × (p − r_j)` and `U_j` (revolute) or `U_j` and 0
+    /// (translational) for joint `j` on a point's path.
     ///
     /// # Panics
     /// If `out` has the wrong shape.
@@ -228,31 +348,14 @@ impl Closure {
         }
         let mut row = self.held;
         for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
-            let e = point(state, &cut.b) - point(state, &cut.a);
-            let along = match cut.kind {
-                CutKind::Distance { length } => Some(e / length),
-                _ => None,
-            };
-            // Each normal row's rate is `(ω_A − ω_B) · (d_A × d_B)`.
-            let (on_a, on_b) = cut.kind.normals();
-            let d_b = direction(state, cut.b.body, &on_b);
-            let mut turns = [Vector3::zeros(); 2];
-            for (t, d) in turns.iter_mut().zip(on_a) {
-                *t = direction(state, cut.a.body, d).cross(&d_b);
-            }
-            let turns = &turns[..on_a.len()];
-            for (attachment, sign) in [(&cut.b, 1.0), (&cut.a, -1.0)] {
+            let (a, b) = (side(state, &cut.a), side(state, &cut.b));
+            let rows = cut.rows(self.point_rows, &a, &b);
+            for (attachment, p, sign) in [(&cut.b, b.point, 1.0), (&cut.a, a.point, -1.0)] {
                 let Some(body) = attachment.body else { continue };
-                let p = point(state, attachment);
-                each_column(tree, state, body, &p, |c, velocity, angular| match along {
-                    Some(d) => out[(row, c)] += sign * d.dot(&velocity),
-                    None => {
-                        for (r, x) in velocity.iter().take(self.point_rows).enumerate() {
-                            out[(row + r, c)] += sign * x;
-                        }
-                        for (r, t) in turns.iter().enumerate() {
-                            out[(row + self.point_rows + r, c)] -= sign * angular.dot(t);
-                        }
+                each_column(tree, state, body, &p, |c, linear, angular| {
+                    for (r, d) in rows.direction[..n].iter().enumerate() {
+                        out[(row + r, c)] +=
+                            sign * (d.linear.dot(&linear) + d.angular.dot(&angular));
                     }
                 });
             }
@@ -278,39 +381,18 @@ impl Closure {
         // A held basebody's rows are its velocities themselves.
         out[..self.held].fill(0.0);
         let mut row = self.held;
-        for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
-            let acceleration = |a: &Attachment| match a.body {
-                Some(i) => {
-                    scratch[i].of_point(state.body(i), &(point(state, a) - state.body(i).origin))
-                }
-                None => Vector3::zeros(),
-            };
-            let relative = acceleration(&cut.b) - acceleration(&cut.a);
-            let r = &mut out[row..row + n];
-            match cut.kind {
-                CutKind::Distance { length } => {
-                    let e = point(state, &cut.b) - point(state, &cut.a);
-                    let rate = point_velocity(state, &cut.b) - point_velocity(state, &cut.a);
-                    r[0] = (rate.norm_squared() + e.dot(&relative)) / length;
-                }
-                _ => {
-                    let (r, normal) = r.split_at_mut(self.point_rows);
-                    r.copy_from_slice(&relative.as_slice()[..self.point_rows]);
-                    // `d/dt [(ω_A − ω_B) · (d_A × d_B)]` with `v̇ = 0`.
-                    let spin = |a: &Attachment| match a.body {
-                        Some(i) => (state.body(i).angular_velocity, scratch[i].angular),
-                        None => (Vector3::zeros(), Vector3::zeros()),
-                    };
-                    let ((w_a, dw_a), (w_b, dw_b)) = (spin(&cut.a), spin(&cut.b));
-                    let (on_a, on_b) = cut.kind.normals();
-                    let d_b = direction(state, cut.b.body, &on_b);
-                    for (x, d) in normal.iter_mut().zip(on_a) {
-                        let d_a = direction(state, cut.a.body, d);
-                        let turn_rate = w_a.cross(&d_a).cross(&d_b) + d_a.cross(&w_b.cross(&d_b));
-                        *x = (dw_a - dw_b).dot(&d_a.cross(&d_b)) + (w_a - w_b).dot(&turn_rate);
-                    }
-                }
+        let accelerated = |a: &Attachment| {
+            let mut s = side(state, a);
+            if let Some(i) = a.body {
+                s.acceleration =
+                    scratch[i].of_point(state.body(i), &(s.point - state.body(i).origin));
+                s.angular_acceleration = scratch[i].angular;
             }
+            s
+        };
+        for (cut, &n) in self.cuts.iter().zip(&self.cut_rows) {
+            let rows = cut.rows(self.point_rows, &accelerated(&cut.a), &accelerated(&cut.b));
+            out[row..row + n].copy_from_slice(&rows.bias[..n]);
             row += n;
         }
     }
@@ -345,32 +427,23 @@ impl Closure {
     }
 }
 
-/// The global position of an attachment, after
-/// [`KinematicTree::update_positions`].
-pub fn point(state: &KinematicState, a: &Attachment) -> Vector3<f64> {
+/// An attachment's side of a cut at a tree's state (after
+/// [`KinematicTree::update_positions`] for its point and orientation,
+/// [`KinematicTree::update`] for its motion), accelerations zero.
+fn side(state: &KinematicState, a: &Attachment) -> Side {
     match a.body {
         Some(i) => {
             let b = state.body(i);
-            b.origin + b.rotation * a.point
+            let point = b.origin + b.rotation * a.point;
+            Side {
+                point,
+                velocity: b.point_velocity(&point),
+                rotation: b.rotation,
+                angular: b.angular_velocity,
+                ..Side::ground(point)
+            }
         }
-        None => a.point,
-    }
-}
-
-/// A direction fixed on a body (its frame's components), or on the ground,
-/// in global components, after [`KinematicTree::update_positions`].
-fn direction(state: &KinematicState, body: Option<usize>, d: &Vector3<f64>) -> Vector3<f64> {
-    match body {
-        Some(i) => state.body(i).rotation * d,
-        None => *d,
-    }
-}
-
-/// The global velocity of an attachment, after [`KinematicTree::update`].
-pub fn point_velocity(state: &KinematicState, a: &Attachment) -> Vector3<f64> {
-    match a.body {
-        Some(i) => state.body(i).point_velocity(&point(state, a)),
-        None => Vector3::zeros(),
+        None => Side::ground(a.point),
     }
 }
 

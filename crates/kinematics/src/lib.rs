@@ -79,7 +79,9 @@ mod transform;
 mod tree;
 
 pub use basebody::Basebody;
-pub use closure::{Attachment, Closure, CutConstraint, CutKind};
+pub use closure::{
+    Attachment, Closure, CutConstraint, CutKind, CutRows, MAX_CUT_ROWS, RowDirection, Side,
+};
 pub use error::KinematicsError;
 pub use frame::BasebodyFrame;
 pub use joint::{Joint, JointKind, Placement, rot_x, rot_z};

@@ -347,11 +347,11 @@ fn cut_kind(
         }
         Some(v) => {
             let global = crate::model::vector(space, element, field, v)?;
-            if !(global.norm() > 0.0) {
+            if global.norm() == 0.0 || !global.norm().is_finite() {
                 return Err(ModelError::field(
                     element,
                     field,
-                    "a non-zero direction",
+                    "a finite non-zero direction",
                     crate::model::format_vector(v),
                 ));
             }

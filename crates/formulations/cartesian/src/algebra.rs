@@ -12,8 +12,8 @@
 //! engine holds everything else: the constraint sweep, Eq. (2), the
 //! stabilization, the reactions and the read-outs.
 
-use nalgebra::{SMatrix, SVector};
-use vehsim_kinematics::{JointKind, KinematicState};
+use nalgebra::{SMatrix, SVector, Vector3};
+use vehsim_kinematics::{JointKind, KinematicState, RowDirection, Side};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::formulation::JointReaction;
@@ -94,18 +94,29 @@ pub(crate) trait Algebra<const B: usize, const J: usize>: Sized {
     /// The constants of `model`, its joints and its bodies' mass diagonals.
     fn new(model: &Model) -> Constants<Self, Self::Local, B>;
 
-    /// The geometry of a cut joint that makes point `pa` of body `a` and
-    /// point `pb` of body `b` (global, at the reference configuration)
-    /// coincide, with as many rows as a tree joint; `None` where the
-    /// algebra has no such rows (a spherical cut is three rows, not a 3-D
-    /// joint's five).
-    fn coincidence(
-        model: &Model,
-        a: usize,
-        pa: &nalgebra::Vector3<f64>,
-        b: usize,
-        pb: &nalgebra::Vector3<f64>,
-    ) -> Option<Self::Local>;
+    /// A vector fixed on body `body`, global at the reference
+    /// configuration, in the axes of the body's pose (a cut's arm from the
+    /// mass centre, its directions).
+    fn local_vector(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64>;
+
+    /// Body `body`'s pose at the reference configuration, at rest (a held
+    /// basebody's).
+    fn reference_pose(&self, model: &Model, body: usize) -> Self::Pose;
+
+    /// The side of a cut ([`Side`]) whose point is `arm` from the mass
+    /// centre of the body at `pose` (pose axes), its orientation the
+    /// pose's axes, its accelerations those of `Q̈ = 0`.
+    fn side(pose: &Self::Pose, arm: &Vector3<f64>) -> Side;
+
+    /// A cut row's Jacobian block on the velocities of the body at `pose`
+    /// whose point `point` (global) the row's `d` acts at: the row's rate
+    /// is `d · (ṗ, ω)`.
+    fn row_block(pose: &Self::Pose, point: &Vector3<f64>, d: &RowDirection) -> SVector<f64, B>;
+
+    /// A held basebody's rows: its displacement from `reference` (its mass
+    /// centre's, and its rotation vector in its own axes), first-order
+    /// exact at zero, the identity's Jacobian on its velocities.
+    fn held(reference: &Self::Pose, now: &Self::Pose) -> SVector<f64, B>;
 
     /// Joint `j`'s rows at the poses of its parent `p` and child `c`; the
     /// Jacobian blocks on the parent's and the child's velocities go into

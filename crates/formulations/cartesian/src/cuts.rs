@@ -17,26 +17,35 @@
 //! Cholesky with diagonal pivoting, so redundant cut rows carry no
 //! multiplier.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector, Vector3};
+use vehsim_kinematics::{Attachment, CutConstraint, Side};
 use vehsim_linalg::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
 use vehsim_model::Model;
 
-use crate::algebra::{Algebra, Joint};
+use crate::algebra::Algebra;
 use crate::formulation::Stabilization;
 use crate::kkt::{Blocks, Kkt};
 
 /// The relative pivot below which a cut row counts as dependent.
 const RANK_TOLERANCE: f64 = 1e-10;
 
-/// The cut rows of one model, with their workspace.
+/// The cut rows of one model, with their workspace; `P` is the algebra's
+/// pose.
 #[derive(Debug, Clone)]
-pub(crate) struct Cuts<L, const B: usize, const J: usize> {
-    /// Each cut as a joint between its two bodies (`parent` = body A).
-    joints: Vec<Joint<L>>,
-    /// Rows that hold the basebody: `B`, or 0.
-    held: usize,
-    d_a: Vec<SMatrix<f64, J, B>>,
-    d_b: Vec<SMatrix<f64, J, B>>,
+pub(crate) struct Cuts<P, const B: usize, const J: usize> {
+    /// Each cut in the algebra's body axes: its points from the bodies'
+    /// mass centres, its directions in the axes of the bodies' poses.
+    cuts: Vec<CutConstraint>,
+    /// Rows of a coincidence (2 planar, 3 spatial).
+    point_rows: usize,
+    /// A held basebody's pose at the reference configuration (its rows
+    /// are its displacement from it), or `None`.
+    held: Option<P>,
+    /// Each row's two bodies (`None` for the ground) and its Jacobian
+    /// blocks on their velocities.
+    bodies: Vec<(Option<usize>, Option<usize>)>,
+    d_a: Vec<SVector<f64, B>>,
+    d_b: Vec<SVector<f64, B>>,
     /// The right-hand side `t` of the rows (γ, −Φ or 0), then `μ`.
     target: Vec<f64>,
     /// `Φ` and `Φ̇` of the rows at the last [`evaluate`](Self::evaluate).
@@ -51,14 +60,10 @@ pub(crate) struct Cuts<L, const B: usize, const J: usize> {
     joint: Vec<SVector<f64, J>>,
 }
 
-impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
-    /// The cut rows of `model`, each cut's geometry by `local(a, point_a,
-    /// b, point_b)` (bodies and points at the reference configuration,
-    /// global); `None` for a tree with a free basebody.
-    pub(crate) fn new(
-        model: &Model,
-        mut local: impl FnMut(usize, &nalgebra::Vector3<f64>, usize, &nalgebra::Vector3<f64>) -> L,
-    ) -> Option<Self> {
+impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
+    /// The cut rows of `model` in `algebra`'s coordinates; `None` for a
+    /// tree with a free basebody.
+    pub(crate) fn new<A: Algebra<B, J, Pose = P>>(model: &Model, algebra: &A) -> Option<Self> {
         let loops = model.loops();
         if loops.is_empty() {
             return None;
@@ -66,33 +71,43 @@ impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
         let tree = model.tree();
         let frames = tree.reference_frames();
         let closure = loops.closure();
-        // A ground point is a point of the held basebody, which sits at the
-        // origin unrotated.
-        let at = |a: &vehsim_kinematics::Attachment| match a.body {
-            Some(i) => (i, frames[i].transform_point(&a.point)),
-            None => (0, a.point),
+        // An attachment from its body's mass centre in the algebra's
+        // axes, and a direction fixed on the body likewise.
+        let local = |a: &Attachment| match a.body {
+            Some(i) => {
+                let centre = frames[i].transform_point(tree.mass_centre(i));
+                let p = frames[i].transform_point(&a.point);
+                Attachment { body: a.body, point: algebra.local_vector(i, &(p - centre)) }
+            }
+            None => *a,
         };
-        let joints: Vec<Joint<L>> = closure
+        let turn = |body: Option<usize>, d: &Vector3<f64>| match body {
+            Some(i) => algebra.local_vector(i, &(frames[i].rotation * d)),
+            None => *d,
+        };
+        let cuts: Vec<CutConstraint> = closure
             .cuts()
             .iter()
-            .map(|c| {
-                let ((a, pa), (b, pb)) = (at(&c.a), at(&c.b));
-                Joint {
-                    kind: vehsim_kinematics::JointKind::Revolute,
-                    parent: a,
-                    child: b,
-                    local: local(a, &pa, b, &pb),
-                }
+            .map(|c| CutConstraint {
+                kind: c.kind.turned(|d| turn(c.a.body, d), |d| turn(c.b.body, d)),
+                a: local(&c.a),
+                b: local(&c.b),
             })
             .collect();
-        let held = if closure.held_rows() > 0 { B } else { 0 };
-        let m = held + J * joints.len();
+        let held = closure.held_rows();
+        let mut bodies = vec![(Some(0), None); held];
+        for (k, c) in cuts.iter().enumerate() {
+            bodies.extend(std::iter::repeat_n((c.a.body, c.b.body), closure.cut_rows(k)));
+        }
+        let m = bodies.len();
         let n = tree.len();
         Some(Self {
-            d_a: vec![SMatrix::zeros(); joints.len()],
-            d_b: vec![SMatrix::zeros(); joints.len()],
-            joints,
-            held,
+            cuts,
+            point_rows: closure.point_rows(),
+            held: (held > 0).then(|| algebra.reference_pose(model, 0)),
+            d_a: vec![SVector::zeros(); m],
+            d_b: vec![SVector::zeros(); m],
+            bodies,
             target: vec![0.0; m],
             phi: vec![0.0; m],
             phi_dot: vec![0.0; m],
@@ -105,33 +120,47 @@ impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
         })
     }
 
-    /// The number of rows.
-    fn rows(&self) -> usize {
-        self.target.len()
+    /// The rows that hold the basebody: `B`, or 0.
+    fn held_rows(&self) -> usize {
+        if self.held.is_some() { B } else { 0 }
     }
 
-    /// The rows at the poses of `Q, Q̇` (`q0`, `qd0` the basebody's), their
-    /// acceleration right-hand side `γ` into the target (stabilized as
-    /// Eq. (2)'s tree rows are); returns the largest `|Φ|` and `|Φ̇|`.
-    pub(crate) fn evaluate<A: Algebra<B, J, Local = L>>(
+    /// The rows at `poses` (`qd0` the basebody's velocities), their
+    /// Jacobian blocks, and their acceleration right-hand side `γ` into
+    /// the target (stabilized as Eq. (2)'s tree rows are); returns the
+    /// largest `|Φ|` and `|Φ̇|`.
+    pub(crate) fn evaluate<A: Algebra<B, J, Pose = P>>(
         &mut self,
-        poses: &[A::Pose],
-        q0: &[f64],
+        poses: &[P],
         qd0: &[f64],
         stabilization: Stabilization,
     ) -> (f64, f64) {
-        let held = self.held;
-        for k in 0..held {
-            (self.phi[k], self.phi_dot[k]) = (q0[k], qd0[k]);
-            self.target[k] = 0.0;
+        let held = self.held_rows();
+        if let Some(reference) = &self.held {
+            let phi = A::held(reference, &poses[0]);
+            for k in 0..held {
+                (self.phi[k], self.phi_dot[k], self.target[k]) = (phi[k], qd0[k], 0.0);
+                self.d_a[k] = SVector::zeros();
+                self.d_a[k][k] = 1.0;
+            }
         }
-        for (k, j) in self.joints.iter().enumerate() {
-            let rows =
-                A::rows(j, &poses[j.parent], &poses[j.child], &mut self.d_a[k], &mut self.d_b[k]);
-            for r in 0..J {
-                let row = held + J * k + r;
-                (self.phi[row], self.phi_dot[row]) = (rows.phi[r], rows.phi_dot[r]);
-                self.target[row] = rows.gamma[r];
+        let mut row = held;
+        for cut in &self.cuts {
+            let (a, b) = (side::<A, B, J>(poses, &cut.a), side::<A, B, J>(poses, &cut.b));
+            let r = cut.rows(self.point_rows, &a, &b);
+            for k in 0..r.len {
+                let d = &r.direction[k];
+                self.phi[row] = r.phi[k];
+                self.phi_dot[row] = d.linear.dot(&(b.velocity - a.velocity))
+                    + d.angular.dot(&(b.angular - a.angular));
+                self.target[row] = -r.bias[k];
+                if let Some(i) = cut.a.body {
+                    self.d_a[row] = -A::row_block(&poses[i], &a.point, d);
+                }
+                if let Some(i) = cut.b.body {
+                    self.d_b[row] = A::row_block(&poses[i], &b.point, d);
+                }
+                row += 1;
             }
         }
         if let Stabilization::Baumgarte { alpha, beta } = stabilization {
@@ -142,21 +171,34 @@ impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
         (amax(&self.phi), amax(&self.phi_dot))
     }
 
-    /// The largest `|Φ|` and `|Φ̇|` of the rows at poses, without their
+    /// The largest `|Φ|` and `|Φ̇|` of the rows at `poses`, without their
     /// Jacobian (a state's diagnostics).
-    pub(crate) fn residual<A: Algebra<B, J, Local = L>>(
+    pub(crate) fn residual<A: Algebra<B, J, Pose = P>>(
         &self,
-        poses: &[A::Pose],
-        q0: &[f64],
+        poses: &[P],
         qd0: &[f64],
     ) -> (f64, f64) {
-        let (mut phi, mut phi_dot) = (amax(&q0[..self.held]), amax(&qd0[..self.held]));
-        for j in &self.joints {
-            let (r, r_dot) = A::residual(j, &poses[j.parent], &poses[j.child]);
-            phi = phi.max(r);
-            phi_dot = phi_dot.max(r_dot);
+        let (mut phi, mut phi_dot) = match &self.held {
+            Some(reference) => (A::held(reference, &poses[0]).amax(), amax(&qd0[..B])),
+            None => (0.0f64, 0.0f64),
+        };
+        for cut in &self.cuts {
+            let (a, b) = (side::<A, B, J>(poses, &cut.a), side::<A, B, J>(poses, &cut.b));
+            let r = cut.rows(self.point_rows, &a, &b);
+            for k in 0..r.len {
+                let d = &r.direction[k];
+                let rate = d.linear.dot(&(b.velocity - a.velocity))
+                    + d.angular.dot(&(b.angular - a.angular));
+                phi = phi.max(r.phi[k].abs());
+                phi_dot = phi_dot.max(rate.abs());
+            }
         }
         (phi, phi_dot)
+    }
+
+    /// The number of rows.
+    fn rows(&self) -> usize {
+        self.target.len()
     }
 
     /// The target of a projection's displacement, `−Φ`.
@@ -174,25 +216,19 @@ impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
     /// `Cᵀ e_r` into `body` (zeroed first).
     fn row_force(&mut self, r: usize) {
         self.body.iter_mut().for_each(|b| *b = SVector::zeros());
-        if r < self.held {
-            self.body[0][r] = 1.0;
-            return;
+        let (a, b) = self.bodies[r];
+        if let Some(i) = a {
+            self.body[i] += self.d_a[r];
         }
-        let (k, i) = ((r - self.held) / J, (r - self.held) % J);
-        let j = &self.joints[k];
-        self.body[j.parent] += self.d_a[k].row(i).transpose();
-        self.body[j.child] += self.d_b[k].row(i).transpose();
+        if let Some(i) = b {
+            self.body[i] += self.d_b[r];
+        }
     }
 
     /// `C_r x` for `x` given body by body (`B` numbers each).
     fn row_dot(&self, r: usize, x: impl Fn(usize) -> SVector<f64, B>) -> f64 {
-        if r < self.held {
-            return x(0)[r];
-        }
-        let (k, i) = ((r - self.held) / J, (r - self.held) % J);
-        let j = &self.joints[k];
-        self.d_a[k].row(i).transpose().dot(&x(j.parent))
-            + self.d_b[k].row(i).transpose().dot(&x(j.child))
+        let (a, b) = self.bodies[r];
+        a.map_or(0.0, |i| self.d_a[r].dot(&x(i))) + b.map_or(0.0, |i| self.d_b[r].dot(&x(i)))
     }
 
     /// Takes the tree's solution `x` (body by body) to one that meets the
@@ -246,6 +282,17 @@ impl<L: Copy, const B: usize, const J: usize> Cuts<L, B, J> {
             }
         }
         true
+    }
+}
+
+/// An attachment's side of its cut at `poses`.
+fn side<A: Algebra<B, J>, const B: usize, const J: usize>(
+    poses: &[A::Pose],
+    a: &Attachment,
+) -> Side {
+    match a.body {
+        Some(i) => A::side(&poses[i], &a.point),
+        None => Side::ground(a.point),
     }
 }
 

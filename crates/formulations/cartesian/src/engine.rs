@@ -39,7 +39,7 @@ pub(crate) struct Engine<A: Algebra<B, J>, const B: usize, const J: usize> {
     cache: Vec<A::Cache>,
     violation: (f64, f64),
     /// The cut constraints and a held basebody, for a model with loops.
-    cuts: Option<Box<Cuts<A::Local, B, J>>>,
+    cuts: Option<Box<Cuts<A::Pose, B, J>>>,
 }
 
 impl<A: Algebra<B, J>, const B: usize, const J: usize> Engine<A, B, J>
@@ -58,11 +58,7 @@ where
             d_child: vec![SMatrix::zeros(); n],
         };
         let kkt = Kkt::new(options.solver, &blocks);
-        // `Cartesian::new` refuses loops where the algebra has no cut rows.
-        let cuts = Cuts::new(&model, |a, pa, b, pb| {
-            A::coincidence(&model, a, pa, b, pb).expect("cut rows in this algebra")
-        })
-        .map(Box::new);
+        let cuts = Cuts::new(&model, &algebra).map(Box::new);
         Self {
             cuts,
             options,
@@ -136,8 +132,7 @@ where
             phi_dot = phi_dot.max(rows.phi_dot.amax());
         }
         if let Some(cuts) = &mut self.cuts {
-            let (c, c_dot) =
-                cuts.evaluate::<A>(&self.poses, &q[..B], &qd[..B], self.options.stabilization);
+            let (c, c_dot) = cuts.evaluate::<A>(&self.poses, &qd[..B], self.options.stabilization);
             phi = phi.max(c);
             phi_dot = phi_dot.max(c_dot);
         }
@@ -365,7 +360,7 @@ where
             phi_dot = phi_dot.max(r_dot);
         }
         if let Some(cuts) = &self.cuts {
-            let (c, c_dot) = cuts.residual::<A>(&self.poses, &q[..B], &qd[..B]);
+            let (c, c_dot) = cuts.residual::<A>(&self.poses, &qd[..B]);
             phi = phi.max(c);
             phi_dot = phi_dot.max(c_dot);
         }
@@ -376,8 +371,8 @@ where
 
 /// The tree's solution `x` corrected by the cut rows toward their target
 /// ([`Cuts::correct`]); true without cuts.
-fn correct_cuts<L: Copy, const B: usize, const J: usize>(
-    cuts: &mut Option<Box<Cuts<L, B, J>>>,
+fn correct_cuts<P: Copy, const B: usize, const J: usize>(
+    cuts: &mut Option<Box<Cuts<P, B, J>>>,
     kkt: &mut Kkt<B, J>,
     blocks: &Blocks<B, J>,
     x: &mut [SVector<f64, B>],

@@ -79,8 +79,6 @@ pub enum Unsupported {
     /// [`Model::from_tree`] builds such models), whose chassis coordinates
     /// `(x, y, θ)` have no Cartesian counterpart here.
     PlanarBasebody,
-    /// Closed loops in a spatial model: no cut rows in 3-D yet.
-    SpatialLoops,
 }
 
 impl std::fmt::Display for Unsupported {
@@ -89,9 +87,6 @@ impl std::fmt::Display for Unsupported {
             Self::PlanarBasebody => {
                 "the Cartesian formulation needs a planar model or a spatial basebody \
                  (a planar basebody carrying 3-D joints is not covered)"
-            }
-            Self::SpatialLoops => {
-                "closed loops in a spatial model are not supported by the Cartesian formulation yet (planar ones are)"
             }
         })
     }
@@ -129,7 +124,7 @@ impl Cartesian {
     ///
     /// # Errors
     /// [`Unsupported`] for a planar basebody carrying joints that leave the
-    /// X-Y plane, or loops in a spatial model.
+    /// X-Y plane.
     pub fn new(
         model: impl Into<Arc<Model>>,
         options: CartesianOptions,
@@ -141,9 +136,6 @@ impl Cartesian {
                 Engine::Planar(Box::new(engine::Engine::new(model, options)))
             }
             Basebody::Planar => return Err(Unsupported::PlanarBasebody),
-            Basebody::Spatial if !model.loops().is_empty() => {
-                return Err(Unsupported::SpatialLoops);
-            }
             Basebody::Spatial => Engine::Spatial(Box::new(engine::Engine::new(model, options))),
         };
         Ok(Self { options, engine })

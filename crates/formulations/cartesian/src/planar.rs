@@ -2,7 +2,7 @@
 //! `(x, y, θ)` per body, two constraints per joint ([`crate::constraints`]).
 
 use nalgebra::{Matrix2x3, Matrix3, SVector, Vector2, Vector3};
-use vehsim_kinematics::{JointKind, KinematicState, planar};
+use vehsim_kinematics::{JointKind, KinematicState, RowDirection, Side, planar};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::algebra::{Algebra, Constants, Joint, Rows};
@@ -84,25 +84,42 @@ impl Algebra<3, 2> for PlanarAlgebra {
         Constants { algebra, joints, mass }
     }
 
-    fn coincidence(
-        model: &Model,
-        a: usize,
-        pa: &Vector3<f64>,
-        b: usize,
-        pb: &Vector3<f64>,
-    ) -> Option<Local> {
+    fn local_vector(&self, _body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        // The plane's poses turn reference coordinates by `A(θ)`.
+        *v
+    }
+
+    fn reference_pose(&self, model: &Model, body: usize) -> Pose {
         let tree = model.tree();
-        let frames = tree.reference_frames();
-        let from_centre = |i: usize, p: &Vector3<f64>| {
-            let v = p - frames[i].transform_point(tree.mass_centre(i));
-            Vector2::new(v.x, v.y)
-        };
-        // A revolute joint's rows: the two points coincide.
-        Some(Local {
-            on_parent: from_centre(a, pa),
-            on_child: from_centre(b, pb),
-            axis: Vector2::zeros(),
-        })
+        let c = tree.reference_frames()[body].transform_point(tree.mass_centre(body));
+        Pose { r: Vector2::new(c.x, c.y), cos: 1.0, ..Pose::default() }
+    }
+
+    fn side(pose: &Pose, arm: &Vector3<f64>) -> Side {
+        let (c, s) = (pose.cos, pose.sin);
+        let rotation = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+        let arm = rotation * arm;
+        let spin = Vector3::new(0.0, 0.0, pose.omega);
+        Side {
+            point: Vector3::new(pose.r.x, pose.r.y, 0.0) + arm,
+            velocity: Vector3::new(pose.v.x, pose.v.y, 0.0) + spin.cross(&arm),
+            rotation,
+            angular: spin,
+            acceleration: -arm * (pose.omega * pose.omega),
+            angular_acceleration: Vector3::zeros(),
+        }
+    }
+
+    fn row_block(pose: &Pose, point: &Vector3<f64>, d: &RowDirection) -> Vector3<f64> {
+        // ṗ = ṙ + θ̇ e_z × arm: d · ṗ has θ̇ (arm × d)_z.
+        let arm = Vector2::new(point.x - pose.r.x, point.y - pose.r.y);
+        let l = Vector2::new(d.linear.x, d.linear.y);
+        Vector3::new(l.x, l.y, planar::cross(&arm, &l) + d.angular.z)
+    }
+
+    fn held(reference: &Pose, now: &Pose) -> Vector3<f64> {
+        let r = now.r - reference.r;
+        Vector3::new(r.x, r.y, now.theta - reference.theta)
     }
 
     #[inline]

@@ -17,7 +17,7 @@
 //! `p ← p ⊗ exp(½ (0, δπ'))`. `docs/spatial.md` derives the rows.
 
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion, Vector3};
-use vehsim_kinematics::{JointKind, KinematicState, euler};
+use vehsim_kinematics::{JointKind, KinematicState, RowDirection, Side, euler};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::algebra::{Algebra, BodyPose, Constants, Joint, Rows};
@@ -368,16 +368,43 @@ impl Algebra<6, 5> for SpatialAlgebra {
     type Local = Local;
     type Cache = Levers;
 
-    /// No cut rows in 3-D yet: a spherical cut is three rows, a spatial
-    /// joint's block five.
-    fn coincidence(
-        _model: &Model,
-        _a: usize,
-        _pa: &Vector3<f64>,
-        _b: usize,
-        _pb: &Vector3<f64>,
-    ) -> Option<Local> {
-        None
+    fn local_vector(&self, body: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        // At the reference configuration the principal axes are `P_i`.
+        self.principal[body].tr_mul(v)
+    }
+
+    fn reference_pose(&self, model: &Model, body: usize) -> Pose {
+        let tree = model.tree();
+        let c = tree.reference_frames()[body].transform_point(tree.mass_centre(body));
+        Pose { r: c, a: self.principal[body], ..Pose::rest() }
+    }
+
+    fn side(pose: &Pose, arm: &Vector3<f64>) -> Side {
+        let arm = pose.a * arm;
+        Side {
+            point: pose.r + arm,
+            velocity: pose.v + pose.w.cross(&arm),
+            rotation: pose.a,
+            angular: pose.w,
+            // ω̇ = A ω̇' (ω × A ω' = 0): no angular velocity product.
+            acceleration: pose.w.cross(&pose.w.cross(&arm)),
+            angular_acceleration: Vector3::zeros(),
+        }
+    }
+
+    fn row_block(pose: &Pose, point: &Vector3<f64>, d: &RowDirection) -> SVector<f64, 6> {
+        // d · (ṙ + ω × arm, ω) with ω = A ω': ω' · Aᵀ (arm × d_lin + d_ang).
+        let turn = pose.a.tr_mul(&((point - pose.r).cross(&d.linear) + d.angular));
+        SVector::<f64, 6>::new(d.linear.x, d.linear.y, d.linear.z, turn.x, turn.y, turn.z)
+    }
+
+    fn held(reference: &Pose, now: &Pose) -> SVector<f64, 6> {
+        let r = now.r - reference.r;
+        // The rotation vector in the body's axes, to first order.
+        let w = reference.a.tr_mul(&now.a);
+        let turn =
+            Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]) * 0.5;
+        SVector::<f64, 6>::new(r.x, r.y, r.z, turn.x, turn.y, turn.z)
     }
 
     fn new(model: &Model) -> Constants<Self, Local, 6> {
