@@ -13,7 +13,9 @@ const SPATIAL_LOOP_METHODS: [Method; 3] =
     [Method::VelocityTransform, Method::Recursive, Method::Cartesian];
 
 /// Bricard's energy drift over the 10 s at the file's 1 ms RK4 step, J
-/// (measured: 3.9e-10 J with the velocity transformation).
+/// (of 24.525 J; measured 3.9e-10 J with the velocity transformation and
+/// the recursive formula, 4.6e-9 J with the Cartesian method, whose
+/// projection holds the loop to 1e-10 m).
 const BRICARD_ENERGY: f64 = 1e-8;
 
 fn shipped(name: &str) -> Model {
@@ -459,4 +461,60 @@ fn spatial_cut_axes_given_wrong_are_named() {
     );
     let e = Model::from_toml(&planar, Path::new(".")).unwrap_err().to_string();
     assert!(e.contains("a universal constraint needs a spatial model"), "{e}");
+}
+
+/// A cut to the ground under a free basebody: a cart hanging from the
+/// ground by a rod (hinged to the cart, its tip pinned to the world),
+/// swinging under gravity. Every method gives one motion.
+#[test]
+fn a_free_basebody_pinned_to_the_ground_moves_alike_in_every_method() {
+    let text = r#"
+        name = "cart-on-a-pinned-rod"
+        gravity = 9.81
+        [[bodies]]
+        name = "cart"
+        basebody = true
+        mass = 10.0
+        inertia = 1.0
+        [[bodies]]
+        name = "rod"
+        mass = 2.0
+        inertia = 0.2
+        mass_centre = [0.5, 0.0]
+        [[joints]]
+        name = "hinge"
+        kind = "revolute"
+        parent = "cart"
+        child = "rod"
+        point = [0.0, 0.0]
+        coordinate = "phi"
+        [[constraints]]
+        name = "pin"
+        kind = "revolute"
+        body_a = "ground"
+        point_a = [1.0, 0.0]
+        body_b = "rod"
+        [initial.positions]
+        phi = 0.0
+        [run]
+        speed = 0.0
+        step = 0.001
+        end_time = 2.0
+    "#;
+    let model = Arc::new(Model::from_toml(text, Path::new(".")).unwrap());
+    assert_eq!(model.mobility(&model.loops().initial().unwrap().q).dof, 2);
+    let options = RunOptions::from_model(&model);
+    let reference = simulate(&model, Method::Recursive, &options).unwrap();
+    // The rod swings about the pin (the cart, hinged at its mass centre,
+    // does not turn).
+    let swing = reference.column("phi").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(swing > 0.5, "the rod swings by {swing} rad only");
+    for method in [Method::VelocityTransform, Method::Cartesian] {
+        let run = simulate(&model, method, &options).unwrap();
+        for name in ["x_B", "y_B", "theta_B", "phi"] {
+            let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
+            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+            assert!(worst < 1e-8, "{} {name}: {worst:e} from the recursive formula", method.name());
+        }
+    }
 }

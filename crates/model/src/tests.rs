@@ -213,7 +213,7 @@ fn topology_errors_name_the_body_or_joint() {
         .unwrap_err();
     assert_eq!(
         e.to_string(),
-        "basebody 'chassis' is the child of joint 'pivot': the basebody has no parent (closed kinematic loops are not supported)"
+        "basebody 'chassis' is the child of joint 'pivot': the basebody has no parent (a loop is closed by a [[constraints]] cut; a basebody held to the ground is `fixed = true`)"
     );
     let detached = BASE.replace(
         "[[joints]]\nname = \"pivot\"\nkind = \"revolute\"\nparent = \"chassis\"\nchild = \"arm\"\npoint = [-1.0, -0.3]\n",

@@ -40,8 +40,8 @@ pub enum TopologyError {
     },
     /// A body is the child of two joints: the joints close a loop.
     #[error(
-        "body '{}' has two parents (joints '{}' and '{}'): \
-         closed kinematic loops are not supported",
+        "body '{}' has two parents (joints '{}' and '{}'): the joints make a tree, \
+         a loop is closed by a [[constraints]] cut",
         escape(.body), escape(.first), escape(.second)
     )]
     TwoParents {
@@ -55,7 +55,7 @@ pub enum TopologyError {
     /// The basebody is the child of a joint; it must move freely.
     #[error(
         "basebody '{}' is the child of joint '{}': the basebody has no parent \
-         (closed kinematic loops are not supported)",
+         (a loop is closed by a [[constraints]] cut; a basebody held to the ground is `fixed = true`)",
         escape(.body), escape(.joint)
     )]
     BasebodyHasParent {

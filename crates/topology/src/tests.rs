@@ -79,7 +79,7 @@ fn two_parents_is_a_loop() {
             second: "extra".into()
         }
     );
-    assert!(e.to_string().contains("closed kinematic loops"));
+    assert!(e.to_string().contains("a loop is closed by a [[constraints]] cut"));
 }
 
 #[test]

@@ -231,10 +231,10 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
         a.map_or(0.0, |i| self.d_a[r].dot(&x(i))) + b.map_or(0.0, |i| self.d_b[r].dot(&x(i)))
     }
 
-    /// Takes the tree's solution `x` (body by body) to one that meets the
-    /// rows' target too: `Y = K⁻¹ Cᵀ` by `m` more solves of Eq. (2) with
-    /// `kkt`, `(C Y) μ = C x − t`, `x ← x − Y μ`. False when a solve of
-    /// Eq. (2) is singular.
+    /// Takes the tree's solution `x` (body by body, just solved by `kkt`
+    /// with `blocks`) to one that meets the rows' target too: `Y = K⁻¹ Cᵀ`
+    /// by `m` more solves of Eq. (2) with its factor, `(C Y) μ = C x − t`,
+    /// `x ← x − Y μ`. False when a solve of Eq. (2) is singular.
     pub(crate) fn correct(
         &mut self,
         kkt: &mut Kkt<B, J>,
@@ -249,7 +249,7 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
         for r in 0..m {
             self.row_force(r);
             self.joint.iter_mut().for_each(|j| *j = SVector::zeros());
-            if !kkt.solve(blocks, &mut self.body, &mut self.joint) {
+            if !kkt.solve_again(blocks, &mut self.body, &mut self.joint) {
                 return false;
             }
             for (i, b) in self.body.iter().enumerate() {

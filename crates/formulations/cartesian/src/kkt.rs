@@ -121,6 +121,24 @@ where
             Self::Dense(d) => d.solve(b, body, joint),
         }
     }
+
+    /// As [`solve`](Self::solve) for another right-hand side of the system
+    /// the last successful `solve` factored (the same `b`): the tree
+    /// solver reuses its factor, the dense one factors again.
+    pub(crate) fn solve_again(
+        &mut self,
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
+    ) -> bool {
+        match self {
+            Self::Tree(t) => {
+                t.solve(b, body, joint);
+                true
+            }
+            Self::Dense(d) => d.solve(b, body, joint),
+        }
+    }
 }
 
 /// The block LDLᵀ over the tree of bodies and joints.
