@@ -111,15 +111,12 @@ where
         body: &mut [SVector<f64, B>],
         joint: &mut [SVector<f64, J>],
     ) -> bool {
-        match self {
-            Self::Tree(t) => {
-                t.factor(b) && {
-                    t.solve(b, body, joint);
-                    true
-                }
-            }
-            Self::Dense(d) => d.solve(b, body, joint),
+        if let Self::Tree(t) = self
+            && !t.factor(b)
+        {
+            return false;
         }
+        self.solve_again(b, body, joint)
     }
 
     /// As [`solve`](Self::solve) for another right-hand side of the system
