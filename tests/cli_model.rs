@@ -143,3 +143,22 @@ fn missing_files_and_usage_errors() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("<FILE>"));
 }
+
+/// Bricard's mechanism: the tree's velocities and coordinates counted
+/// apart (a spatial basebody), the cut, and the redundant row named.
+#[test]
+fn model_check_of_bricard_counts_its_mobility_and_names_the_redundant_row() {
+    let dir = TempDir::new("cli-model-bricard");
+    let file = dir.write("bricard.toml", vehsim::models::BRICARD_TOML);
+    let checked = run_vehsim(&["model", "check", file.to_str().unwrap()], dir.path(), b"");
+    assert!(checked.status.success(), "{}", stderr(&checked));
+    assert_eq!(
+        stdout(&checked),
+        "bricard: 6 bodies, 5 joints, 11 tree velocities, 12 coordinates (x_B, y_B, z_B, e0_B, \
+         e1_B, e2_B, e3_B, theta_1, theta_2, theta_3, theta_4, theta_5)\n\
+         loops: 1 cut constraint, the basebody fixed to the ground: J6 (ground-bar_5)\n\
+         mobility at the initial state: 11 tree velocities - rank 10 of 11 constraint rows = 1 \
+         degree of freedom\n\
+         redundant rows: J6 axis 2\n"
+    );
+}

@@ -18,8 +18,8 @@ fn model_check_and_equilibrium_of_the_full_car() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(
         stdout(&out).trim(),
-        "full-car: 5 bodies, 4 joints, 10 degrees of freedom (x_B, y_B, z_B, e0_B, e1_B, e2_B, \
-         e3_B, d_fl, d_fr, d_rl, d_rr)"
+        "full-car: 5 bodies, 4 joints, 10 degrees of freedom, 11 coordinates (x_B, y_B, z_B, \
+         e0_B, e1_B, e2_B, e3_B, d_fl, d_fr, d_rl, d_rr)"
     );
     let out =
         run_vehsim(&["model", "check", "--path-matrix", car.to_str().unwrap()], dir.path(), b"");

@@ -35,14 +35,25 @@ pub(super) fn check(file: &Path, path_matrix: bool, out: &mut dyn Write) -> Resu
 }
 
 /// `NAME: B bodies, J joints, N degrees of freedom (q...)` (`N tree
-/// coordinates` for a model with loops).
+/// coordinates` for a model with loops); where the positions outnumber the
+/// velocities (a spatial basebody's Euler parameters), `N degrees of
+/// freedom, M coordinates (q...)`.
 pub(crate) fn summary(model: &Model) -> String {
     let n = model.bodies().len();
     // With loops the tree's coordinates are not all free: the degrees of
     // freedom follow on the mobility line.
-    let what = if model.loops().is_empty() { "degrees of freedom" } else { "tree coordinates" };
+    let what = match (model.loops().is_empty(), model.nq() == model.dof()) {
+        (true, _) => "degrees of freedom",
+        (false, true) => "tree coordinates",
+        (false, false) => "tree velocities",
+    };
+    let positions = if model.nq() == model.dof() {
+        String::new()
+    } else {
+        format!(", {} coordinates", model.nq())
+    };
     format!(
-        "{}: {n} bodies, {} joints, {} {what} ({})",
+        "{}: {n} bodies, {} joints, {} {what}{positions} ({})",
         vehsim_topology::escape(model.name()),
         n - 1,
         model.dof(),
@@ -86,9 +97,10 @@ fn write_loops(model: &Model, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(
         out,
-        "mobility at the {}: {} tree coordinates - rank {} of {} constraint rows = {} degree{} of freedom",
+        "mobility at the {}: {} tree {} - rank {} of {} constraint rows = {} degree{} of freedom",
         if loops.initial().is_some() { "initial state" } else { "reference configuration" },
         mobility.tree,
+        if model.nq() == model.dof() { "coordinates" } else { "velocities" },
         mobility.rank,
         closure.rows(),
         mobility.dof,
