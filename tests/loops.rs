@@ -518,3 +518,33 @@ fn a_free_basebody_pinned_to_the_ground_moves_alike_in_every_method() {
         }
     }
 }
+
+/// The Cartesian method's joint reactions carry the cuts' share: in one
+/// four-bar the coupler hangs from crank 0's tip by a tree joint and from
+/// crank 1's by the cut; the two cranks move alike, so their pivots carry
+/// the same reaction, `13.715 N` up at the start (without the cut's share
+/// crank 1's pivot would carry its own weight only).
+#[test]
+fn cartesian_reactions_carry_the_cuts_share() {
+    use vehsim::cartesian::{Cartesian, CartesianOptions};
+    use vehsim::model::Formulation;
+    let model = Arc::new(
+        Model::from_toml(&vehsim::models::four_bar_chain_toml(1), Path::new(".")).unwrap(),
+    );
+    let initial = model.loops().initial().unwrap();
+    let mut cartesian = Cartesian::new(model.clone(), CartesianOptions::default()).unwrap();
+    // The plane's state: (x, y, θ) of every body, then their rates.
+    let nb = 3 * model.bodies().len();
+    let mut state = vec![0.0; 2 * nb];
+    cartesian.initial_state(&initial.q, &initial.v, &mut state).unwrap();
+    let mut qdd = vec![0.0; nb];
+    cartesian.accelerations(&state[..nb], &state[nb..], &mut qdd).unwrap();
+    let reactions = cartesian.reactions();
+    // Bodies: ground, crank_0, crank_1, coupler_1.
+    let (pivot_0, pivot_1) = (reactions[0].force, reactions[1].force);
+    // Upright, turning at 1 rad/s: the crank's weight less its mass
+    // centre's centripetal 0.5 m/s², and half the coupler's, less its 1
+    // m/s²: 9.81 − 0.5 + (9.81 − 1) / 2 = 13.715 N up.
+    assert!((pivot_0.y - 13.715).abs() < 1e-9, "crank 0's pivot carries {pivot_0:?}");
+    assert!((pivot_0 - pivot_1).norm() < 1e-9 * pivot_0.norm(), "{pivot_0:?} against {pivot_1:?}");
+}

@@ -51,8 +51,10 @@ pub(crate) struct Cuts<P, const B: usize, const J: usize> {
     /// `Φ` and `Φ̇` of the rows at the last [`evaluate`](Self::evaluate).
     phi: Vec<f64>,
     phi_dot: Vec<f64>,
-    /// `Y`, a column of `B n` per row.
+    /// `Y`, a column of `B n` per row, and its part on the tree joints'
+    /// multipliers, `J n` per row.
     y: DMatrix<f64>,
+    y_joint: DMatrix<f64>,
     schur: DMatrix<f64>,
     perm: Vec<usize>,
     work: Vec<f64>,
@@ -112,6 +114,7 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
             phi: vec![0.0; m],
             phi_dot: vec![0.0; m],
             y: DMatrix::zeros(B * n, m),
+            y_joint: DMatrix::zeros(J * n, m),
             schur: DMatrix::zeros(m, m),
             perm: vec![0; m],
             work: vec![0.0; m],
@@ -231,15 +234,18 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
         a.map_or(0.0, |i| self.d_a[r].dot(&x(i))) + b.map_or(0.0, |i| self.d_b[r].dot(&x(i)))
     }
 
-    /// Takes the tree's solution `x` (body by body, just solved by `kkt`
-    /// with `blocks`) to one that meets the rows' target too: `Y = K⁻¹ Cᵀ`
-    /// by `m` more solves of Eq. (2) with its factor, `(C Y) μ = C x − t`,
-    /// `x ← x − Y μ`. False when a solve of Eq. (2) is singular.
+    /// Takes the tree's solution `(x, λ)` (body by body and joint by
+    /// joint, just solved by `kkt` with `blocks`) to one that meets the
+    /// rows' target too: `Y = K⁻¹ Cᵀ` by `m` more solves of Eq. (2) with
+    /// its factor, `(C Y) μ = C x − t`, `(x, λ) ← (x, λ) − Y μ`, so the
+    /// tree joints' multipliers carry the cuts' share. False when a solve
+    /// of Eq. (2) is singular.
     pub(crate) fn correct(
         &mut self,
         kkt: &mut Kkt<B, J>,
         blocks: &Blocks<B, J>,
         x: &mut [SVector<f64, B>],
+        lambda: &mut [SVector<f64, J>],
     ) -> bool
     where
         SMatrix<f64, B, B>: crate::kkt::Invert,
@@ -254,6 +260,9 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
             }
             for (i, b) in self.body.iter().enumerate() {
                 self.y.view_mut((B * i, r), (B, 1)).copy_from(b);
+            }
+            for (i, j) in self.joint.iter().enumerate() {
+                self.y_joint.view_mut((J * i, r), (J, 1)).copy_from(j);
             }
         }
         for s in 0..m {
@@ -279,6 +288,11 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
         for (i, xi) in x.iter_mut().enumerate() {
             for (r, mu) in self.target.iter().enumerate() {
                 *xi -= self.y.fixed_view::<B, 1>(B * i, r) * *mu;
+            }
+        }
+        for (i, li) in lambda.iter_mut().enumerate() {
+            for (r, mu) in self.target.iter().enumerate() {
+                *li -= self.y_joint.fixed_view::<J, 1>(J * i, r) * *mu;
             }
         }
         true

@@ -165,7 +165,13 @@ where
             self.body_rhs[j.child] += on_child;
         }
         if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-            || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+            || !correct_cuts(
+                &mut self.cuts,
+                &mut self.kkt,
+                &self.blocks,
+                &mut self.body_rhs,
+                &mut self.joint_rhs,
+            )
         {
             std::hint::cold_path();
             return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
@@ -240,7 +246,13 @@ where
                 cuts.target_positions();
             }
             if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-                || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+                || !correct_cuts(
+                    &mut self.cuts,
+                    &mut self.kkt,
+                    &self.blocks,
+                    &mut self.body_rhs,
+                    &mut self.joint_rhs,
+                )
             {
                 return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
             }
@@ -267,7 +279,13 @@ where
             cuts.target_velocities();
         }
         if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-            || !correct_cuts(&mut self.cuts, &mut self.kkt, &self.blocks, &mut self.body_rhs)
+            || !correct_cuts(
+                &mut self.cuts,
+                &mut self.kkt,
+                &self.blocks,
+                &mut self.body_rhs,
+                &mut self.joint_rhs,
+            )
         {
             return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
         }
@@ -369,20 +387,21 @@ where
     }
 }
 
-/// The tree's solution `x` corrected by the cut rows toward their target
-/// ([`Cuts::correct`]); true without cuts.
+/// The tree's solution `(x, λ)` corrected by the cut rows toward their
+/// target ([`Cuts::correct`]); true without cuts.
 fn correct_cuts<P: Copy, const B: usize, const J: usize>(
     cuts: &mut Option<Box<Cuts<P, B, J>>>,
     kkt: &mut Kkt<B, J>,
     blocks: &Blocks<B, J>,
     x: &mut [SVector<f64, B>],
+    lambda: &mut [SVector<f64, J>],
 ) -> bool
 where
     SMatrix<f64, B, B>: Invert,
     SMatrix<f64, J, J>: Invert,
 {
     match cuts {
-        Some(cuts) => cuts.correct(kkt, blocks, x),
+        Some(cuts) => cuts.correct(kkt, blocks, x, lambda),
         None => true,
     }
 }
