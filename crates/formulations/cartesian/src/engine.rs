@@ -152,8 +152,10 @@ where
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
         self.violation = self.constraints(q, qd);
-        let motions = self.algebra.motions(&self.poses);
-        self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
+        {
+            let motions = self.algebra.motions(&self.poses);
+            self.model.applied_forces(&motions, &self.joint_q, &self.joint_qd, &mut self.applied);
+        }
         for (i, w) in self.applied.bodies.iter().enumerate() {
             self.body_rhs[i] = self.algebra.body_force(i, &self.poses[i], w);
         }
@@ -164,15 +166,7 @@ where
             self.body_rhs[j.parent] += on_parent;
             self.body_rhs[j.child] += on_child;
         }
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-            || !correct_cuts(
-                &mut self.cuts,
-                &mut self.kkt,
-                &self.blocks,
-                &mut self.body_rhs,
-                &mut self.joint_rhs,
-            )
-        {
+        if !self.solve() {
             std::hint::cold_path();
             return Err(DynamicsError::Singular { matrix: "augmented matrix of Eq. (2)" });
         }
@@ -199,6 +193,22 @@ where
     /// The reaction of every joint on its child body at the last
     /// evaluation (index `i - 1` for body `i`): `Φ_Qᵀ λ` restricted to the
     /// child, with `λ = -μ` of Eq. (2).
+    /// Eq. (2) solved in place of `body_rhs` and `joint_rhs`, and the
+    /// solution corrected by the cut rows toward their target
+    /// ([`Cuts::correct`]); false when singular.
+    #[inline]
+    fn solve(&mut self) -> bool {
+        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs) {
+            return false;
+        }
+        match &mut self.cuts {
+            Some(cuts) => {
+                cuts.correct(&mut self.kkt, &self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
+            }
+            None => true,
+        }
+    }
+
     pub(crate) fn reactions(&self) -> Vec<JointReaction> {
         self.joints
             .iter()
@@ -245,15 +255,7 @@ where
             if let Some(cuts) = &mut self.cuts {
                 cuts.target_positions();
             }
-            if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-                || !correct_cuts(
-                    &mut self.cuts,
-                    &mut self.kkt,
-                    &self.blocks,
-                    &mut self.body_rhs,
-                    &mut self.joint_rhs,
-                )
-            {
+            if !self.solve() {
                 return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
             }
             for (q, d) in x[..np].chunks_exact_mut(A::POSITIONS).zip(&self.body_rhs) {
@@ -278,15 +280,7 @@ where
         if let Some(cuts) = &mut self.cuts {
             cuts.target_velocities();
         }
-        if !self.kkt.solve(&self.blocks, &mut self.body_rhs, &mut self.joint_rhs)
-            || !correct_cuts(
-                &mut self.cuts,
-                &mut self.kkt,
-                &self.blocks,
-                &mut self.body_rhs,
-                &mut self.joint_rhs,
-            )
-        {
+        if !self.solve() {
             return Err(DynamicsError::Singular { matrix: "constraint Jacobian (projection)" });
         }
         for (i, v) in self.body_rhs.iter().enumerate() {
@@ -384,24 +378,5 @@ where
         }
         out[0] = phi;
         out[1] = phi_dot;
-    }
-}
-
-/// The tree's solution `(x, λ)` corrected by the cut rows toward their
-/// target ([`Cuts::correct`]); true without cuts.
-fn correct_cuts<P: Copy, const B: usize, const J: usize>(
-    cuts: &mut Option<Box<Cuts<P, B, J>>>,
-    kkt: &mut Kkt<B, J>,
-    blocks: &Blocks<B, J>,
-    x: &mut [SVector<f64, B>],
-    lambda: &mut [SVector<f64, J>],
-) -> bool
-where
-    SMatrix<f64, B, B>: Invert,
-    SMatrix<f64, J, J>: Invert,
-{
-    match cuts {
-        Some(cuts) => cuts.correct(kkt, blocks, x, lambda),
-        None => true,
     }
 }
