@@ -161,6 +161,13 @@ pub struct RowDirection {
     pub angular: Vector3<f64>,
 }
 
+impl RowDirection {
+    /// The row's rate `Φ̇_r` between sides `a` and `b`.
+    pub fn rate(&self, a: &Side, b: &Side) -> f64 {
+        self.linear.dot(&(b.velocity - a.velocity)) + self.angular.dot(&(b.angular - a.angular))
+    }
+}
+
 /// The most rows one cut has (a revolute joint in 3-D).
 pub const MAX_CUT_ROWS: usize = 5;
 

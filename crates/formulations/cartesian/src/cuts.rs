@@ -103,11 +103,16 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
         }
         let m = bodies.len();
         let n = tree.len();
+        // A held basebody's rows are the identity on its velocities.
+        let mut d_a = vec![SVector::zeros(); m];
+        for (k, d) in d_a.iter_mut().take(held).enumerate() {
+            d[k] = 1.0;
+        }
         Some(Self {
             cuts,
             point_rows: closure.point_rows(),
             held: (held > 0).then(|| algebra.reference_pose(model, 0)),
-            d_a: vec![SVector::zeros(); m],
+            d_a,
             d_b: vec![SVector::zeros(); m],
             bodies,
             target: vec![0.0; m],
@@ -143,8 +148,6 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
             let phi = A::held(reference, &poses[0]);
             for k in 0..held {
                 (self.phi[k], self.phi_dot[k], self.target[k]) = (phi[k], qd0[k], 0.0);
-                self.d_a[k] = SVector::zeros();
-                self.d_a[k][k] = 1.0;
             }
         }
         let mut row = held;
@@ -154,8 +157,7 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
             for k in 0..r.len {
                 let d = &r.direction[k];
                 self.phi[row] = r.phi[k];
-                self.phi_dot[row] = d.linear.dot(&(b.velocity - a.velocity))
-                    + d.angular.dot(&(b.angular - a.angular));
+                self.phi_dot[row] = d.rate(&a, &b);
                 self.target[row] = -r.bias[k];
                 if let Some(i) = cut.a.body {
                     self.d_a[row] = -A::row_block(&poses[i], &a.point, d);
@@ -190,10 +192,8 @@ impl<P: Copy, const B: usize, const J: usize> Cuts<P, B, J> {
             let r = cut.rows(self.point_rows, &a, &b);
             for k in 0..r.len {
                 let d = &r.direction[k];
-                let rate = d.linear.dot(&(b.velocity - a.velocity))
-                    + d.angular.dot(&(b.angular - a.angular));
                 phi = phi.max(r.phi[k].abs());
-                phi_dot = phi_dot.max(rate.abs());
+                phi_dot = phi_dot.max(d.rate(&a, &b).abs());
             }
         }
         (phi, phi_dot)
