@@ -134,7 +134,14 @@ impl LoopDynamics {
             solve(&mut self.column)?;
             self.y.column_mut(r).copy_from_slice(&self.column);
         }
-        self.g.mul_to(&self.y, &mut self.schur);
+        // G Y by dot products: nalgebra's `mul_to` hands dynamic sizes to
+        // matrixmultiply, whose packing buffers are allocated per call.
+        let nv = self.g.ncols();
+        for c in 0..m {
+            for r in 0..m {
+                self.schur[(r, c)] = (0..nv).map(|k| self.g[(r, k)] * self.y[(k, c)]).sum();
+            }
+        }
         self.rank =
             pivoted_cholesky_in_place(self.schur.as_mut_slice(), m, &mut self.perm, RANK_TOLERANCE);
         Ok(())
