@@ -138,9 +138,9 @@ fn compare_usage_and_output_errors() {
     assert!(out.stdout.is_empty(), "nothing printed when the command fails");
 }
 
-/// `compare` on a mechanism with loops: the methods that take it compared
-/// over every joint coordinate, the one that does not listed with its
-/// reason, and each method's constraint violation.
+/// `compare` on a mechanism with loops: the four methods compared over
+/// every joint coordinate (the superelement method with its kinematic
+/// superelement), and each method's constraint violation.
 #[test]
 fn compare_on_a_loop_model_reports_the_joints_agreement_and_the_constraint_violation() {
     let dir = TempDir::new("cli-compare-loops");
@@ -152,11 +152,11 @@ fn compare_on_a_loop_model_reports_the_joints_agreement_and_the_constraint_viola
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
-    assert!(text.contains("superelement         not run: closed loops"), "{text}");
+    assert!(!text.contains("not run"), "{text}");
     assert!(text.contains("q (m|rad)"), "{text}");
     let table =
         text.split("Constraint violation (largest over the run)").nth(1).expect("the table");
-    for method in ["cartesian", "velocity-transform", "recursive"] {
+    for method in ["cartesian", "velocity-transform", "superelement", "recursive"] {
         let line = table.lines().find(|l| l.starts_with(method)).expect(method);
         let values: Vec<f64> =
             line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();

@@ -6,11 +6,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 use vehsim::model::Model;
-use vehsim::{Method, RunOptions, SimulationError, simulate};
+use vehsim::{Method, RunOptions, simulate};
 
-/// The methods that take spatial models with loops.
-const SPATIAL_LOOP_METHODS: [Method; 3] =
-    [Method::VelocityTransform, Method::Recursive, Method::Cartesian];
+/// The methods that take spatial models with loops: all four.
+const SPATIAL_LOOP_METHODS: [Method; 4] = Method::ALL;
 
 /// Bricard's energy drift over the 10 s at the file's 1 ms RK4 step, J
 /// (of 24.525 J; measured 3.9e-10 J with the velocity transformation and
@@ -45,11 +44,12 @@ const ANDREWS_AT_0_03: [(&str, f64); 7] = [
     ("epsilon", 1.048080741042263),
 ];
 
-/// The methods that run closed loops so far.
-const LOOP_METHODS: [Method; 3] = [Method::VelocityTransform, Method::Recursive, Method::Cartesian];
+/// The methods that run closed loops: all four.
+const LOOP_METHODS: [Method; 4] = Method::ALL;
 
 /// The largest constraint violation a method's projection leaves, m: the
-/// relative-coordinate methods' 1e-12 of the model's size, the Cartesian
+/// relative-coordinate methods' 1e-12 of the model's size (the
+/// superelement method's closure solves go on to round-off), the Cartesian
 /// method's projection tolerance.
 fn closure_tolerance(method: Method) -> f64 {
     if method == Method::Cartesian { 1e-10 } else { 1e-12 }
@@ -94,17 +94,58 @@ fn andrews_mechanism_matches_the_test_set_at_0_03_s() {
     }
 }
 
+/// The superelement method takes loops that close inside a subsystem
+/// hanging from the basebody, one degree of freedom each: a cut to the
+/// ground under a moving basebody, and a subsystem of two degrees of
+/// freedom, are refused with the reason.
 #[test]
-fn methods_without_loops_refuse_a_loop_model_by_name() {
+fn the_superelement_method_refuses_loops_it_does_not_cover_with_the_reason() {
+    let pinned = Arc::new(Model::from_toml(PINNED_ROD, Path::new(".")).unwrap());
+    let e = simulate(&pinned, Method::Superelement, &RunOptions::from_model(&pinned))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(
+            "does not cover constraint 'pin': it ties a body to the ground while the basebody moves"
+        ),
+        "{e}"
+    );
+    // One four-bar whose cut is a distance from the coupler's tip to
+    // crank 1's middle: one row where the revolute had two, so the
+    // subsystem of the two cranks and the coupler moves in two.
+    use vehsim::model::{ConstraintKind, ModelDescription};
+    let mut d = ModelDescription::from_toml(&vehsim::models::four_bar_chain_toml(1)).unwrap();
+    let link = &mut d.constraints[0];
+    link.kind = ConstraintKind::Distance;
+    (link.body_a, link.point_a) = ("coupler_1".into(), vec![1.0, 1.0]);
+    (link.body_b, link.point_b) = ("crank_1".into(), Some(vec![1.0, 0.5]));
+    let model = Arc::new(Model::new(d, Path::new(".")).unwrap());
+    assert_eq!(model.mobility(&model.loops().initial().unwrap().q).dof, 2);
+    let e = simulate(&model, Method::Superelement, &RunOptions::from_model(&model))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("has 2 degrees of freedom; a kinematic superelement has one"), "{e}");
+    assert!(!e.contains('\n'), "{e}");
+}
+
+/// The superelement method makes Andrews' mechanism one kinematic
+/// superelement: the six links in one subsystem (the fixed ground its
+/// chassis), the crank's angle `beta` independent.
+#[test]
+fn andrews_mechanism_is_one_kinematic_superelement_in_the_crank_angle() {
+    use vehsim::superelement::Superelement;
     let model = Arc::new(shipped("andrews.toml"));
-    for method in Method::ALL.into_iter().filter(|m| !LOOP_METHODS.contains(m)) {
-        match simulate(&model, method, &RunOptions::from_model(&model)) {
-            Err(SimulationError::Unsupported { reason, .. }) => {
-                assert!(reason.contains("closed loops"), "{}: {reason}", method.name())
-            }
-            other => panic!("{}: {:?}", method.name(), other.map(|_| ())),
-        }
-    }
+    let se = Superelement::new(model.clone()).unwrap();
+    let subsystems = se.subsystems();
+    assert_eq!(subsystems.len(), 1);
+    let names: Vec<&str> =
+        subsystems[0].bodies.iter().map(|&i| model.tree().topology().body_name(i)).collect();
+    assert_eq!(names.len(), model.bodies().len() - 1, "{names:?}");
+    let independent = subsystems[0].independent;
+    assert_eq!(model.coordinates()[model.tree().q_index(independent)], "beta");
+    assert!(se.kinds().is_empty());
 }
 
 /// The mechanical energy of every row of a run (kinetic, gravity, springs,
@@ -463,12 +504,9 @@ fn spatial_cut_axes_given_wrong_are_named() {
     assert!(e.contains("a universal constraint needs a spatial model"), "{e}");
 }
 
-/// A cut to the ground under a free basebody: a cart hanging from the
-/// ground by a rod (hinged to the cart, its tip pinned to the world),
-/// swinging under gravity. Every method gives one motion.
-#[test]
-fn a_free_basebody_pinned_to_the_ground_moves_alike_in_every_method() {
-    let text = r#"
+/// A cart hanging from the ground by a rod (hinged to the cart, its tip
+/// pinned to the world).
+const PINNED_ROD: &str = r#"
         name = "cart-on-a-pinned-rod"
         gravity = 9.81
         [[bodies]]
@@ -501,7 +539,14 @@ fn a_free_basebody_pinned_to_the_ground_moves_alike_in_every_method() {
         step = 0.001
         end_time = 2.0
     "#;
-    let model = Arc::new(Model::from_toml(text, Path::new(".")).unwrap());
+
+/// A cut to the ground under a free basebody ([`PINNED_ROD`]), swinging
+/// under gravity. Every method that takes it gives one motion (the
+/// superelement method refuses it:
+/// `the_superelement_method_refuses_loops_it_does_not_cover_with_the_reason`).
+#[test]
+fn a_free_basebody_pinned_to_the_ground_moves_alike_in_every_method() {
+    let model = Arc::new(Model::from_toml(PINNED_ROD, Path::new(".")).unwrap());
     assert_eq!(model.mobility(&model.loops().initial().unwrap().q).dof, 2);
     let options = RunOptions::from_model(&model);
     let reference = simulate(&model, Method::Recursive, &options).unwrap();

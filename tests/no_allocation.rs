@@ -46,18 +46,53 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 /// Steps a formulation over the bump and counts allocations in the steps.
-fn allocations_in_steps<F: Formulation>(mut f: F) -> usize {
+fn allocations_in_steps<F: Formulation>(f: F) -> usize {
+    allocations_in_steps_of(f, 1e-3)
+}
+
+/// Steps a formulation from its model's initial state at `dt` and counts
+/// allocations in the steps.
+fn allocations_in_steps_of<F: Formulation>(mut f: F, dt: f64) -> usize {
     let model = f.model().clone();
     let (eq, v) = vehsim::initial_state(&model).unwrap();
     let mut x = vec![0.0; f.dimension()];
     f.initial_state(&eq.q, &v, &mut x).unwrap();
     let mut rk4 = Rk4::new(x.len());
-    rk4.step(&mut f, 0.0, &mut x, 1e-3).unwrap(); // warm up
+    rk4.step(&mut f, 0.0, &mut x, dt).unwrap(); // warm up
     let before = count();
     for k in 1..1500 {
-        rk4.step(&mut f, k as f64 * 1e-3, &mut x, 1e-3).unwrap();
+        rk4.step(&mut f, k as f64 * dt, &mut x, dt).unwrap();
     }
     count() - before
+}
+
+/// Closed loops, planar (Andrews' mechanism) and spatial (Bricard's), every
+/// method: the cut rows, the Schur complements, the projections and the
+/// kinematic superelements' closure solves allocate nothing either.
+#[test]
+fn loop_evaluations_allocate_nothing() {
+    for name in ["andrews.toml", "bricard.toml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+        let model = Arc::new(vehsim::load_model(&path).unwrap());
+        let options = vehsim::RunOptions::from_model(&model);
+        let dt = options.step;
+        let counts = [
+            allocations_in_steps_of(vehsim::recursive::Recursive::new(Arc::clone(&model)), dt),
+            allocations_in_steps_of(
+                vehsim::velocity_transform::VelocityTransform::new(Arc::clone(&model)),
+                dt,
+            ),
+            allocations_in_steps_of(
+                vehsim::superelement::Superelement::new(Arc::clone(&model)).unwrap(),
+                dt,
+            ),
+            allocations_in_steps_of(
+                vehsim::cartesian::Cartesian::new(Arc::clone(&model), options.cartesian()).unwrap(),
+                dt,
+            ),
+        ];
+        assert_eq!(counts, [0; 4], "{name}: allocations in 1499 RK4 steps, by method");
+    }
 }
 
 #[test]

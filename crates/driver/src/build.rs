@@ -80,7 +80,6 @@ impl Build for BuildVelocityTransform {
 impl Build for BuildSuperelement {
     type Formulation = Superelement;
     fn build(&self, model: Arc<Model>) -> Result<Superelement, Unsupported> {
-        tree_only(Method::Superelement, &model)?;
         Superelement::new(model).map_err(|e| unsupported(Method::Superelement, e))
     }
 }
@@ -89,20 +88,6 @@ impl Build for BuildRecursive {
     type Formulation = Recursive;
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
         Ok(Recursive::new(model))
-    }
-}
-
-/// Refuses a model with closed loops or a fixed basebody for a method that
-/// does not take them yet (the superelement method: its kinematic
-/// superelements are not written).
-fn tree_only(method: Method, model: &Model) -> Result<(), Unsupported> {
-    if model.loops().is_empty() {
-        Ok(())
-    } else {
-        Err(unsupported(
-            method,
-            "closed loops and a fixed basebody are not supported by this method yet (the Cartesian method, the velocity transformation and the recursive formula run them)",
-        ))
     }
 }
 

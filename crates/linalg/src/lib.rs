@@ -10,7 +10,12 @@
 //! - [`SpdSolver`]: symmetric positive definite systems (`Tᵀ M T q̈ = b`,
 //!   the Schur complement `Φ_Q M⁻¹ Φ_Qᵀ λ = c`) by Cholesky `L Lᵀ`;
 //! - [`LuSolver`]: general square systems (the augmented matrix of the
-//!   paper's Eq. 2) by LU with partial pivoting.
+//!   paper's Eq. 2) by LU with partial pivoting;
+//! - [`qr_in_place`] and [`qr_solve`]: tall consistent systems (a
+//!   kinematic superelement's closure in its dependent coordinates) by
+//!   Householder QR;
+//! - [`pivoted_cholesky_in_place`]: semidefinite systems, to their rank
+//!   (the loop closures' Schur complement).
 //!
 //! ```
 //! use vehsim_linalg::SpdSolver;
@@ -23,7 +28,9 @@
 //! # Ok::<(), vehsim_linalg::SingularMatrix>(())
 //! ```
 
+mod least_squares;
 mod semidefinite;
+pub use least_squares::{qr_in_place, qr_solve};
 pub use semidefinite::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
 
 use faer::dyn_stack::{MemBuffer, MemStack};

@@ -85,6 +85,11 @@ pub fn tolerance(
     let y = match (method, stabilization) {
         (Method::Cartesian, Stabilization::Projection { .. }) => 1e-8,
         (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
+        // With loops the superelement method integrates its independent
+        // coordinates alone, a different discretization from the projected
+        // tree's (on Andrews' mechanism both are 1.5e-9 rad from the
+        // published reference and 6e-10 rad apart).
+        (Method::Superelement, _) if compared == Compared::Mechanism => 1e-8,
         _ => 1e-9,
     };
     let values = match compared {

@@ -1,6 +1,8 @@
 //! The catalogue of suspension superelement types: one body on one joint
 //! at the chassis, each with the closed-form path of its points in the
-//! chassis frame as the joint variable `s` moves.
+//! chassis frame as the joint variable `s` moves. A kinematic
+//! superelement (`crate::kinematic`) gives its bodies' paths in the same
+//! form, found numerically.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -17,8 +19,12 @@ pub struct PathPoint {
     /// The body's rotation relative to the chassis, `R(s)`.
     pub rotation: Matrix3<f64>,
     /// The body's angular velocity relative to the chassis per unit `ṡ`,
-    /// `k` (constant along the path for both types).
+    /// `k` (constant along the path for both types of the catalogue).
     pub turn: Vector3<f64>,
+    /// `k'(s)`: the body's angular acceleration relative to the chassis
+    /// per `ṡ²` at `s̈ = 0` (zero for both types of the catalogue; a body of
+    /// a kinematic superelement turns about an axis that moves).
+    pub dturn: Vector3<f64>,
 }
 
 /// A suspension superelement type, its geometry in the chassis frame
@@ -73,12 +79,20 @@ impl SuperelementKind {
                 ddp: Vector3::zeros(),
                 rotation: Matrix3::identity(),
                 turn: Vector3::zeros(),
+                dturn: Vector3::zeros(),
             },
             Self::TrailingArm { pivot, axis } => {
                 let rotation = Rotation3::from_scaled_axis(axis * s).into_inner();
                 let r = rotation * rho;
                 let dp = axis.cross(&r);
-                PathPoint { p: pivot + r, dp, ddp: axis.cross(&dp), rotation, turn: axis }
+                PathPoint {
+                    p: pivot + r,
+                    dp,
+                    ddp: axis.cross(&dp),
+                    rotation,
+                    turn: axis,
+                    dturn: Vector3::zeros(),
+                }
             }
         }
     }

@@ -1,29 +1,30 @@
 //! The superelement engine, written once for planar and spatial chassis
-//! over an [`Algebra`]: each superelement placed on its path, the applied
-//! forces, each element's closed-form terms, and every `s̈` eliminated
-//! onto the chassis' `N × N` system (`docs/superelement.md`).
+//! over an [`Algebra`]: each superelement's bodies placed on their paths
+//! (the catalogue's in closed form, a kinematic superelement's by its
+//! loops' solve), the applied forces, each body's terms, and every `s̈`
+//! eliminated onto the chassis' `N × N` system (`docs/superelement.md`).
 
 use std::sync::Arc;
 
 use nalgebra::{SMatrix, SVector, Vector3};
 use vehsim_kinematics::Placement;
-use vehsim_model::{AppliedForces, Body, BodyMotions, DynamicsError, Model, Wrench};
+use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench};
 
 use crate::SuperelementKind;
+use crate::catalogue::PathPoint;
+use crate::kinematic::{KinematicElement, KinematicElements, Subsystem};
 
-/// Each superelement's type with its body (body `e + 1` for `kinds[e]`):
-/// the body's reference frame (`frames`, the tree's), its mass centre from
-/// the joint origin in chassis axes at `s = 0`, and the body itself.
+/// Each catalogue superelement's type with its body: the body's index, and
+/// its mass centre from the joint origin in chassis axes at `s = 0`.
 pub(crate) fn element_bodies<'a>(
     model: &'a Model,
-    kinds: &'a [SuperelementKind],
+    catalogue: &'a [(SuperelementKind, usize)],
     frames: &'a [Placement],
-) -> impl Iterator<Item = (&'a SuperelementKind, &'a Placement, Vector3<f64>, &'a Body)> + 'a {
+) -> impl Iterator<Item = (&'a SuperelementKind, usize, Vector3<f64>)> + 'a {
     let tree = model.tree();
-    kinds.iter().enumerate().map(move |(e, kind)| {
-        let (i, frame) = (e + 1, &frames[e + 1]);
-        let centre = frame.transform_point(tree.mass_centre(i)) - frame.origin;
-        (kind, frame, centre, &model.bodies()[i])
+    catalogue.iter().map(move |(kind, i)| {
+        let frame = &frames[*i];
+        (kind, *i, frame.transform_point(tree.mass_centre(*i)) - frame.origin)
     })
 }
 
@@ -38,37 +39,63 @@ pub(crate) struct Terms<const N: usize> {
     pub(crate) rhs: f64,
 }
 
+impl<const N: usize> Terms<N> {
+    /// No terms.
+    fn zero() -> Self {
+        Self { coupling: SVector::zeros(), mass: 0.0, rhs: 0.0 }
+    }
+
+    /// Another body's terms on the same `s` added (the kinetic energy is a
+    /// sum over the bodies).
+    fn add(&mut self, other: &Self) {
+        self.coupling += other.coupling;
+        self.mass += other.mass;
+        self.rhs += other.rhs;
+    }
+}
+
 /// What differs between a planar chassis (`N = 3`: `x_B, y_B, θ_B`) and a
 /// spatial one (`N = 6`: `r_B` and the Euler parameters, `ṙ_B` global,
-/// `ω` in chassis axes): the chassis' pose, where each element's body is
-/// and how it moves, and the chassis' and the elements' shares of the
-/// mass matrix and the right-hand side.
+/// `ω` in chassis axes): the chassis' pose, where each body is and how it
+/// moves on its path, and the chassis' and each body's shares of the mass
+/// matrix and the right-hand side.
 pub(crate) trait Algebra<const N: usize>: Sized {
     /// The chassis' position coordinates (`q` holds them before the
-    /// elements' `s`).
+    /// joints').
     const CHASSIS_POSITIONS: usize;
 
     /// The chassis' pose and motion at a state.
     type Chassis;
-    /// A superelement's body on its path at a state.
+    /// A body on its path at a state.
     type Path: Copy;
+    /// A body's mass and inertia.
+    type Inertia: Copy;
     /// The chassis' mass matrix and right-hand side being summed, before
     /// the elimination.
     type Sums;
 
-    /// The algebra of `model`, whose bodies are the superelements `kinds`
-    /// (body `e + 1` for `kinds[e]`), with its body-motion buffers.
-    fn new(model: &Model, kinds: &[SuperelementKind]) -> Self;
+    /// The algebra of `model`, whose catalogue superelements are
+    /// `catalogue` (each type with its body), with its body-motion buffers.
+    fn new(model: &Model, catalogue: &[(SuperelementKind, usize)]) -> Self;
+
+    /// Body `i`'s mass and inertia, chassis axes at the reference.
+    fn inertia(model: &Model, i: usize) -> Self::Inertia;
 
     /// A path no state has set yet.
     fn rest() -> Self::Path;
 
+    /// A kinematic superelement's body path in this algebra's form.
+    fn path_of(point: &PathPoint) -> Self::Path;
+
     /// The chassis at `(q, v)`, its motion written for the force elements.
     fn chassis(&mut self, q: &[f64], v: &[f64]) -> Self::Chassis;
 
-    /// Element `e` at joint variable `s` and rate `sd`: its path, and its
-    /// body's motion written for the force elements.
-    fn place(&mut self, chassis: &Self::Chassis, e: usize, s: f64, sd: f64) -> Self::Path;
+    /// Catalogue superelement `e` at joint variable `s`: its body and path.
+    fn catalogue_path(&self, e: usize, s: f64) -> (usize, Self::Path);
+
+    /// Body `i` on `path` at rate `sd`: its motion written for the force
+    /// elements.
+    fn place(&mut self, chassis: &Self::Chassis, i: usize, path: &Self::Path, sd: f64);
 
     /// The bodies' motions last written, as the force elements see them.
     fn motions(&self) -> impl BodyMotions + '_;
@@ -76,13 +103,12 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// The chassis' own mass matrix and right-hand side under `wrench`.
     fn chassis_sums(&self, model: &Model, chassis: &Self::Chassis, wrench: &Wrench) -> Self::Sums;
 
-    /// Element `e`'s shares added to `sums`, and its own terms, under the
-    /// wrench `wrench` on its body and the force `tau` on its variable.
+    /// A body's shares added to `sums`, and its terms on `s`, under the
+    /// wrench `wrench` on it and the force `tau` on `s`.
     #[allow(clippy::too_many_arguments)]
-    fn element(
-        &self,
+    fn body(
         chassis: &Self::Chassis,
-        e: usize,
+        inertia: &Self::Inertia,
         path: &Self::Path,
         sd: f64,
         wrench: &Wrench,
@@ -97,6 +123,14 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     fn chassis_acceleration(chassis: &Self::Chassis, a_b: &SVector<f64, N>, qdd: &mut [f64]);
 }
 
+/// The kinematic superelements with their bodies' paths.
+#[derive(Debug, Clone)]
+struct Kinematic<P> {
+    elements: KinematicElements,
+    /// Each body's path (entries of the elements' bodies used).
+    paths: Vec<P>,
+}
+
 /// The superelement formulation of a model in one dimension, with its
 /// workspace.
 #[derive(Debug, Clone)]
@@ -104,19 +138,42 @@ pub(crate) struct Engine<A: Algebra<N>, const N: usize> {
     model: Arc<Model>,
     algebra: A,
     applied: AppliedForces,
+    /// Each body's mass and inertia.
+    inertia: Vec<A::Inertia>,
+    /// The catalogue superelements' bodies (body `i` on joint `i − 1`).
+    catalogue: Vec<usize>,
     paths: Vec<A::Path>,
+    kinematic: Option<Box<Kinematic<A::Path>>>,
+    /// The catalogue superelements' terms, then the kinematic ones'.
     terms: Vec<Terms<N>>,
+    /// The chassis held to the ground (a mechanism, a test rig).
+    held: bool,
 }
 
 impl<A: Algebra<N>, const N: usize> Engine<A, N> {
-    /// The engine of `model`, whose bodies are the superelements `kinds`.
-    pub(crate) fn new(model: Arc<Model>, kinds: &[SuperelementKind]) -> Self {
-        let n = kinds.len();
+    /// The engine of `model`, whose bodies are the catalogue superelements
+    /// `catalogue` and the kinematic superelements `kinematic`.
+    pub(crate) fn new(
+        model: Arc<Model>,
+        catalogue: &[(SuperelementKind, usize)],
+        kinematic: Vec<KinematicElement>,
+    ) -> Self {
+        let n = catalogue.len() + kinematic.len();
+        let kinematic = (!kinematic.is_empty()).then(|| {
+            Box::new(Kinematic {
+                elements: KinematicElements::new(&model, kinematic),
+                paths: vec![A::rest(); model.tree().len()],
+            })
+        });
         Self {
-            algebra: A::new(&model, kinds),
+            algebra: A::new(&model, catalogue),
             applied: model.new_applied_forces(),
-            paths: vec![A::rest(); n],
-            terms: vec![Terms { coupling: SVector::zeros(), mass: 0.0, rhs: 0.0 }; n],
+            inertia: (0..model.tree().len()).map(|i| A::inertia(&model, i)).collect(),
+            catalogue: catalogue.iter().map(|(_, i)| *i).collect(),
+            paths: vec![A::rest(); catalogue.len()],
+            kinematic,
+            terms: vec![Terms::zero(); n],
+            held: model.loops().closure().held_rows() > 0,
             model,
         }
     }
@@ -126,37 +183,79 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         &self.applied
     }
 
-    /// Forward dynamics: `q̈` at `(q, q̇)` from the closed-form equations.
+    /// Forward dynamics: `q̈` at `(q, q̇)` from the closed-form equations,
+    /// each kinematic superelement's loops solved first.
     ///
     /// # Errors
     /// When the chassis' condensed system or a superelement's mass is not
-    /// positive definite.
+    /// positive definite, or a kinematic superelement's loops do not
+    /// close.
     pub(crate) fn forward_dynamics(
         &mut self,
         q: &[f64],
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        let Self { model, algebra, applied, inertia, catalogue, paths, kinematic, terms, held } =
+            self;
         let (joint_q, joint_v) = (&q[A::CHASSIS_POSITIONS..], &v[N..]);
         // Positions and velocities of every body, for the force elements.
-        let chassis = self.algebra.chassis(q, v);
-        for (e, path) in self.paths.iter_mut().enumerate() {
-            *path = self.algebra.place(&chassis, e, joint_q[e], joint_v[e]);
+        let chassis = algebra.chassis(q, v);
+        for (e, (path, &body)) in paths.iter_mut().zip(catalogue.iter()).enumerate() {
+            let j = body - 1;
+            let (i, p) = algebra.catalogue_path(e, joint_q[j]);
+            algebra.place(&chassis, i, &p, joint_v[j]);
+            *path = p;
         }
-        self.model.applied_forces(&self.algebra.motions(), joint_q, joint_v, &mut self.applied);
+        if let Some(k) = kinematic.as_deref_mut() {
+            k.elements.solve(model, joint_q, joint_v)?;
+            for el in k.elements.elements() {
+                let sd = joint_v[el.independent()];
+                for &i in el.bodies() {
+                    let path = A::path_of(&k.elements.path(i));
+                    algebra.place(&chassis, i, &path, sd);
+                    k.paths[i] = path;
+                }
+            }
+        }
+        let kinematic = kinematic.as_deref();
+        let (joint_q, joint_v) = match kinematic {
+            None => (joint_q, joint_v),
+            Some(k) => (k.elements.joint_positions(), k.elements.joint_rates()),
+        };
+        model.applied_forces(&algebra.motions(), joint_q, joint_v, applied);
 
         // The chassis' own terms, then each superelement's closed-form
         // terms (Lagrange's equations of a body on the path p(s), Eq. 7).
-        let mut sums = self.algebra.chassis_sums(&self.model, &chassis, &self.applied.bodies[0]);
-        for (e, path) in self.paths.iter().enumerate() {
-            let (wrench, tau) = (&self.applied.bodies[e + 1], self.applied.joints[e]);
-            self.terms[e] =
-                self.algebra.element(&chassis, e, path, joint_v[e], wrench, tau, &mut sums);
+        let mut sums = algebra.chassis_sums(model, &chassis, &applied.bodies[0]);
+        for ((path, &i), t) in paths.iter().zip(catalogue.iter()).zip(terms.iter_mut()) {
+            let (wrench, tau) = (&applied.bodies[i], applied.joints[i - 1]);
+            *t = A::body(&chassis, &inertia[i], path, joint_v[i - 1], wrench, tau, &mut sums);
+        }
+        if let Some(k) = kinematic {
+            // A kinematic superelement's terms: its bodies' sum.
+            for (el, t) in k.elements.elements().iter().zip(&mut terms[catalogue.len()..]) {
+                let sd = joint_v[el.independent()];
+                *t = Terms::zero();
+                for &i in el.bodies() {
+                    let body = A::body(
+                        &chassis,
+                        &inertia[i],
+                        &k.paths[i],
+                        sd,
+                        &applied.bodies[i],
+                        0.0,
+                        &mut sums,
+                    );
+                    t.add(&body);
+                }
+                t.rhs += el.joint_force(&applied.joints);
+            }
         }
         // Eliminate every s̈ (each couples to the chassis only):
         // (M_BB - Σ M_Bs M_Bsᵀ / M_ss) a_B = Q_B - Σ M_Bs Q_s / M_ss.
         let (mut condensed, mut rhs) = A::system(sums);
-        for t in &self.terms {
+        for t in terms.iter() {
             if t.mass.is_nan() || t.mass <= 0.0 {
                 std::hint::cold_path();
                 return Err(DynamicsError::Singular { matrix: "superelement mass" });
@@ -164,14 +263,57 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
             condensed -= t.coupling * t.coupling.transpose() / t.mass;
             rhs -= t.coupling * (t.rhs / t.mass);
         }
-        let a_b = condensed
-            .cholesky()
-            .ok_or(DynamicsError::Singular { matrix: "condensed chassis mass matrix" })?
-            .solve(&rhs);
+        // A held chassis does not move: its reactions take the rest.
+        let a_b = if *held {
+            SVector::zeros()
+        } else {
+            condensed
+                .cholesky()
+                .ok_or(DynamicsError::Singular { matrix: "condensed chassis mass matrix" })?
+                .solve(&rhs)
+        };
         A::chassis_acceleration(&chassis, &a_b, qdd);
-        for (e, t) in self.terms.iter().enumerate() {
-            qdd[N + e] = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
+        let joint_qdd = &mut qdd[N..];
+        for (t, &i) in terms.iter().zip(catalogue.iter()) {
+            joint_qdd[i - 1] = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
+        }
+        if let Some(k) = kinematic {
+            for (el, t) in k.elements.elements().iter().zip(&terms[catalogue.len()..]) {
+                let sdd = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
+                el.accelerations(joint_v[el.independent()], sdd, joint_qdd);
+            }
         }
         Ok(())
+    }
+
+    /// The kinematic superelements' dependent coordinates solved at the
+    /// end of a step from the independent ones, their rates made
+    /// consistent (`ż_d = Z ṡ`): the state is a function of `(s, ṡ)`.
+    ///
+    /// # Errors
+    /// When a loop does not close.
+    pub(crate) fn project(&mut self, q: &mut [f64], v: &mut [f64]) -> Result<(), DynamicsError> {
+        if let Some(k) = self.kinematic.as_deref_mut() {
+            let (joint_q, joint_v) = (&mut q[A::CHASSIS_POSITIONS..], &mut v[N..]);
+            k.elements.solve(&self.model, joint_q, joint_v)?;
+            k.elements.anchor();
+            joint_q.copy_from_slice(k.elements.joint_positions());
+            joint_v.copy_from_slice(k.elements.joint_rates());
+        }
+        Ok(())
+    }
+
+    /// Forgets the last step's configuration (a new run starts).
+    pub(crate) fn restart(&mut self) {
+        if let Some(k) = self.kinematic.as_deref_mut() {
+            k.elements.forget();
+        }
+    }
+
+    /// The kinematic superelements' public view.
+    pub(crate) fn subsystems(&self) -> Vec<Subsystem> {
+        self.kinematic.as_deref().map_or_else(Vec::new, |k| {
+            k.elements.elements().iter().map(|el| el.subsystem().clone()).collect()
+        })
     }
 }

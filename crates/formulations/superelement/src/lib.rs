@@ -52,8 +52,10 @@
 mod catalogue;
 mod engine;
 mod formulation;
+mod kinematic;
 mod planar;
 mod spatial;
 
 pub use catalogue::{PathPoint, SuperelementKind};
 pub use formulation::{Superelement, SuperelementError};
+pub use kinematic::Subsystem;

@@ -7,7 +7,7 @@ use vehsim_kinematics::angle::sin_cos;
 use vehsim_kinematics::planar::{self, perp, rotate};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
-use crate::SuperelementKind;
+use crate::catalogue::{PathPoint, SuperelementKind};
 use crate::engine::{Algebra, Terms, element_bodies};
 
 /// A point of a planar superelement's body on its path, in chassis coordinates:
@@ -24,6 +24,25 @@ pub(crate) struct PlanarPath {
     pub(crate) angle: f64,
     /// `φ'(s)`.
     pub(crate) dangle: f64,
+    /// `φ''(s)` (zero for both types of the catalogue).
+    pub(crate) ddangle: f64,
+}
+
+impl PlanarPath {
+    /// The planar form of a path in 3-D whose motion lies in the X-Y
+    /// plane (a kinematic superelement's body).
+    pub(crate) fn of(point: &PathPoint) -> Self {
+        let planar = |v: &Vector3<f64>| Vector2::new(v.x, v.y);
+        let r = &point.rotation;
+        Self {
+            p: planar(&point.p),
+            dp: planar(&point.dp),
+            ddp: planar(&point.ddp),
+            angle: r[(1, 0)].atan2(r[(0, 0)]),
+            dangle: point.turn.z,
+            ddangle: point.dturn.z,
+        }
+    }
 }
 
 /// A suspension superelement type in the plane (the planar special case of
@@ -77,6 +96,7 @@ impl PlanarKind {
                 ddp: Vector2::zeros(),
                 angle: 0.0,
                 dangle: 0.0,
+                ddangle: 0.0,
             },
             Self::TrailingArm { pivot, sign } => {
                 let (sin, cos) = sin_cos(sign * s);
@@ -87,18 +107,26 @@ impl PlanarKind {
                     ddp: -r,
                     angle: sign * s,
                     dangle: sign,
+                    ddangle: 0.0,
                 }
             }
         }
     }
 }
 
-/// One superelement of the model: its type and its body.
+/// One superelement of the catalogue: its type and its body.
 #[derive(Debug, Clone, PartialEq)]
 struct Element {
     kind: PlanarKind,
+    /// The body (its joint is the superelement's).
+    body: usize,
     /// The mass centre from the joint origin (chassis frame at `s = 0`).
     centre: Vector2<f64>,
+}
+
+/// A body's mass and its moment of inertia about its mass centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlanarInertia {
     mass: f64,
     inertia: f64,
 }
@@ -169,18 +197,18 @@ impl Algebra<3> for PlanarAlgebra {
 
     type Chassis = Chassis;
     type Path = PlanarPath;
+    type Inertia = PlanarInertia;
     type Sums = (Matrix3<f64>, Vector3<f64>);
 
-    fn new(model: &Model, kinds: &[SuperelementKind]) -> Self {
+    fn new(model: &Model, catalogue: &[(SuperelementKind, usize)]) -> Self {
         let tree = model.tree();
         let frames = tree.reference_frames();
         let planar = |v: Vector3<f64>| Vector2::new(v.x, v.y);
-        let elements = element_bodies(model, kinds, &frames)
-            .map(|(kind, frame, centre, b)| Element {
+        let elements = element_bodies(model, catalogue, &frames)
+            .map(|(kind, body, centre)| Element {
                 kind: PlanarKind::of(kind),
+                body,
                 centre: planar(centre),
-                mass: b.mass,
-                inertia: b.moment_about_z(&frame.rotation),
             })
             .collect();
         let n = tree.len();
@@ -195,9 +223,19 @@ impl Algebra<3> for PlanarAlgebra {
         }
     }
 
+    fn inertia(model: &Model, i: usize) -> PlanarInertia {
+        let frame = &model.tree().reference_frames()[i];
+        let body = &model.bodies()[i];
+        PlanarInertia { mass: body.mass, inertia: body.moment_about_z(&frame.rotation) }
+    }
+
     fn rest() -> PlanarPath {
         let zero = Vector2::zeros();
-        PlanarPath { p: zero, dp: zero, ddp: zero, angle: 0.0, dangle: 0.0 }
+        PlanarPath { p: zero, dp: zero, ddp: zero, angle: 0.0, dangle: 0.0, ddangle: 0.0 }
+    }
+
+    fn path_of(point: &PathPoint) -> PlanarPath {
+        PlanarPath::of(point)
     }
 
     #[inline]
@@ -213,13 +251,16 @@ impl Algebra<3> for PlanarAlgebra {
     }
 
     #[inline]
-    fn place(&mut self, chassis: &Chassis, e: usize, s: f64, sd: f64) -> PlanarPath {
+    fn catalogue_path(&self, e: usize, s: f64) -> (usize, PlanarPath) {
         let el = &self.elements[e];
-        let path = el.kind.path(s, &el.centre);
+        (el.body, el.kind.path(s, &el.centre))
+    }
+
+    #[inline]
+    fn place(&mut self, chassis: &Chassis, i: usize, path: &PlanarPath, sd: f64) {
         let (ap, adp) = (chassis.rotate(&path.p), chassis.rotate(&path.dp));
         let c = chassis.rb + ap;
         let cv = chassis.vb + perp(&ap) * chassis.omega + adp * sd;
-        let i = e + 1;
         self.orientation[i] = if path.angle == 0.0 {
             (chassis.cos, chassis.sin)
         } else {
@@ -229,7 +270,6 @@ impl Algebra<3> for PlanarAlgebra {
         self.centre[i] = Vector3::new(c.x, c.y, self.heights[i]);
         self.velocity[i] = Vector3::new(cv.x, cv.y, 0.0);
         self.omega[i] = chassis.omega + path.dangle * sd;
-        path
     }
 
     #[inline]
@@ -256,22 +296,20 @@ impl Algebra<3> for PlanarAlgebra {
     }
 
     #[inline]
-    fn element(
-        &self,
+    fn body(
         chassis: &Chassis,
-        e: usize,
+        inertia: &PlanarInertia,
         path: &PlanarPath,
         sd: f64,
         w: &Wrench,
         tau: f64,
         (m_bb, rhs_b): &mut Self::Sums,
     ) -> Terms<3> {
-        let el = &self.elements[e];
         let omega = chassis.omega;
         let (ap, adp, addp) =
             (chassis.rotate(&path.p), chassis.rotate(&path.dp), chassis.rotate(&path.ddp));
         let eap = perp(&ap);
-        let (m, j, k) = (el.mass, el.inertia, path.dangle);
+        let (m, j, k) = (inertia.mass, inertia.inertia, path.dangle);
         // M_BB += m [1 0 (EAp)x; 0 1 (EAp)y; . . |p|²] + J e₃e₃ᵀ
         m_bb[(0, 0)] += m;
         m_bb[(1, 1)] += m;
@@ -283,14 +321,16 @@ impl Algebra<3> for PlanarAlgebra {
         // M_Bs = m [A p'; (EAp)·(A p')] + J [0; 0; φ'],  M_ss = m |p'|² + J φ'²
         let coupling = Vector3::new(m * adp.x, m * adp.y, m * eap.dot(&adp) + j * k);
         let mass = m * path.dp.norm_squared() + j * k * k;
-        // Velocity products: m times the mass centre's acceleration at q̈ = 0.
+        // Velocity products: m times the mass centre's acceleration at q̈ = 0,
+        // J times the angular one (φ'' ṡ², zero in the catalogue).
         let bias = (-ap * (omega * omega) + perp(&adp) * (2.0 * omega * sd) + addp * (sd * sd)) * m;
+        let spin = j * path.ddangle * (sd * sd);
         // Applied: Q = J_cᵀ F + (angular Jacobian)ᵀ N, and τ on s.
         let f = Vector2::new(w.force.x, w.force.y);
-        let qb = Vector3::new(f.x, f.y, eap.dot(&f) + w.moment.z)
+        let qb = Vector3::new(f.x, f.y, eap.dot(&f) + w.moment.z - spin)
             - Vector3::new(bias.x, bias.y, eap.dot(&bias));
         *rhs_b += qb;
-        let rhs = adp.dot(&f) + k * w.moment.z + tau - adp.dot(&bias);
+        let rhs = adp.dot(&f) + k * (w.moment.z - spin) + tau - adp.dot(&bias);
         Terms { coupling, mass, rhs }
     }
 

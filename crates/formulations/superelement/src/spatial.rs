@@ -10,7 +10,7 @@
 //! ```text
 //! v' = W_Bᵀ ṙ_B + ω × p + p' ṡ,        ω_e = ω + k ṡ
 //! a_e = a' + ω̇ × p + p' s̈ + b,        b = ω × (ω × p) + 2 ω × p' ṡ + p'' ṡ²
-//! α_e = ω̇ + k s̈ + β,                  β = ω × k ṡ
+//! α_e = ω̇ + k s̈ + β,                  β = ω × k ṡ + k' ṡ²
 //! ```
 //!
 //! and its Newton-Euler equations projected on the partial velocities
@@ -37,14 +37,21 @@ use vehsim_model::{BodyMotions, Model, Wrench};
 use crate::catalogue::{PathPoint, SuperelementKind};
 use crate::engine::{Algebra, Terms, element_bodies};
 
-/// One superelement: its type, mass centre, mass and inertia.
+/// One superelement of the catalogue: its type and its body.
 #[derive(Debug, Clone, PartialEq)]
 struct Element {
     kind: SuperelementKind,
+    /// The body (its joint is the superelement's).
+    body: usize,
     /// The mass centre from the joint origin (chassis frame at `s = 0`).
     centre: Vector3<f64>,
+}
+
+/// A body's mass and its inertia about its mass centre, chassis axes at
+/// the reference configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SpatialInertia {
     mass: f64,
-    /// About the mass centre, chassis axes at `s = 0`.
     inertia: Matrix3<f64>,
 }
 
@@ -112,21 +119,14 @@ impl Algebra<6> for SpatialAlgebra {
 
     type Chassis = Chassis;
     type Path = PathPoint;
+    type Inertia = SpatialInertia;
     type Sums = Sums;
 
-    fn new(model: &Model, kinds: &[SuperelementKind]) -> Self {
+    fn new(model: &Model, catalogue: &[(SuperelementKind, usize)]) -> Self {
         let tree = model.tree();
         let frames = tree.reference_frames();
-        let elements = element_bodies(model, kinds, &frames)
-            .map(|(kind, frame, centre, b)| {
-                let w = frame.rotation;
-                Element {
-                    kind: *kind,
-                    centre,
-                    mass: b.mass,
-                    inertia: w * b.inertia * w.transpose(),
-                }
-            })
+        let elements = element_bodies(model, catalogue, &frames)
+            .map(|(kind, body, centre)| Element { kind: *kind, body, centre })
             .collect();
         let n = tree.len();
         let zero = Vector3::zeros();
@@ -140,9 +140,26 @@ impl Algebra<6> for SpatialAlgebra {
         }
     }
 
+    fn inertia(model: &Model, i: usize) -> SpatialInertia {
+        let w = model.tree().reference_frames()[i].rotation;
+        let body = &model.bodies()[i];
+        SpatialInertia { mass: body.mass, inertia: w * body.inertia * w.transpose() }
+    }
+
     fn rest() -> PathPoint {
         let zero = Vector3::zeros();
-        PathPoint { p: zero, dp: zero, ddp: zero, rotation: Matrix3::identity(), turn: zero }
+        PathPoint {
+            p: zero,
+            dp: zero,
+            ddp: zero,
+            rotation: Matrix3::identity(),
+            turn: zero,
+            dturn: zero,
+        }
+    }
+
+    fn path_of(point: &PathPoint) -> PathPoint {
+        *point
     }
 
     #[inline]
@@ -159,15 +176,17 @@ impl Algebra<6> for SpatialAlgebra {
     }
 
     #[inline]
-    fn place(&mut self, c: &Chassis, e: usize, s: f64, sd: f64) -> PathPoint {
+    fn catalogue_path(&self, e: usize, s: f64) -> (usize, PathPoint) {
         let el = &self.elements[e];
-        let path = el.kind.path(s, &el.centre);
-        let i = e + 1;
+        (el.body, el.kind.path(s, &el.centre))
+    }
+
+    #[inline]
+    fn place(&mut self, c: &Chassis, i: usize, path: &PathPoint, sd: f64) {
         self.frames[i] = c.w_b * path.rotation * self.reference[i];
         self.centre[i] = c.rb + c.w_b * path.p;
         self.velocity[i] = c.vb + c.w_b * (c.omega.cross(&path.p) + path.dp * sd);
         self.omega[i] = c.w_b * (c.omega + path.turn * sd);
-        path
     }
 
     #[inline]
@@ -195,21 +214,19 @@ impl Algebra<6> for SpatialAlgebra {
     }
 
     #[inline]
-    fn element(
-        &self,
+    fn body(
         c: &Chassis,
-        e: usize,
+        inertia: &SpatialInertia,
         path: &PathPoint,
         sd: f64,
         w: &Wrench,
         tau: f64,
         sums: &mut Sums,
     ) -> Terms<6> {
-        let el = &self.elements[e];
         let omega = c.omega;
         let (p, dp, k) = (path.p, path.dp, path.turn);
-        let m = el.mass;
-        let j = path.rotation * el.inertia * path.rotation.transpose();
+        let m = inertia.mass;
+        let j = path.rotation * inertia.inertia * path.rotation.transpose();
         let px = p.cross_matrix();
         // Mass matrix shares.
         sums.m_rr += m;
@@ -223,7 +240,7 @@ impl Algebra<6> for SpatialAlgebra {
         let bias =
             omega.cross(&omega.cross(&p)) + omega.cross(&dp) * (2.0 * sd) + path.ddp * (sd * sd);
         let w_e = omega + k * sd;
-        let beta = omega.cross(&k) * sd;
+        let beta = omega.cross(&k) * sd + path.dturn * (sd * sd);
         let f = c.w_b.tr_mul(&w.force) - bias * m;
         let n = c.w_b.tr_mul(&w.moment) - j * beta - w_e.cross(&(j * w_e));
         sums.rhs_r += f;

@@ -91,6 +91,6 @@ fn the_message_names_the_body_and_what_is_not_covered() {
     assert_eq!(
         e.to_string(),
         "the superelement method does not cover body 'arm': it carries body 'hub' (a chain of more than one link); \
-         its catalogue (translational strut, trailing arm) has one body on one joint at the basebody"
+         its catalogue (translational strut, trailing arm) has one body on one joint at the basebody, its kinematic superelements a subsystem closed by its own loops with one degree of freedom"
     );
 }
