@@ -90,8 +90,8 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// The chassis at `(q, v)`, its motion written for the force elements.
     fn chassis(&mut self, q: &[f64], v: &[f64]) -> Self::Chassis;
 
-    /// Catalogue superelement `e` at joint variable `s`: its body and path.
-    fn catalogue_path(&self, e: usize, s: f64) -> (usize, Self::Path);
+    /// Catalogue superelement `e`'s path at joint variable `s`.
+    fn catalogue_path(&self, e: usize, s: f64) -> Self::Path;
 
     /// Body `i` on `path` at rate `sd`: its motion written for the force
     /// elements.
@@ -123,12 +123,25 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     fn chassis_acceleration(chassis: &Self::Chassis, a_b: &SVector<f64, N>, qdd: &mut [f64]);
 }
 
-/// The kinematic superelements with their bodies' paths.
+/// A catalogue superelement's body, its inertia, and its path and terms at
+/// the last evaluation.
 #[derive(Debug, Clone)]
-struct Kinematic<P> {
+struct Catalogued<P, I, const N: usize> {
+    /// The body (on joint `body − 1`).
+    body: usize,
+    inertia: I,
+    path: P,
+    terms: Terms<N>,
+}
+
+/// The kinematic superelements with their bodies' inertias and paths.
+#[derive(Debug, Clone)]
+struct Kinematic<P, I, const N: usize> {
     elements: KinematicElements,
-    /// Each body's path (entries of the elements' bodies used).
-    paths: Vec<P>,
+    /// Each body's inertia and path (entries of the elements' bodies used).
+    bodies: Vec<(I, P)>,
+    /// Each element's terms.
+    terms: Vec<Terms<N>>,
 }
 
 /// The superelement formulation of a model in one dimension, with its
@@ -138,16 +151,31 @@ pub(crate) struct Engine<A: Algebra<N>, const N: usize> {
     model: Arc<Model>,
     algebra: A,
     applied: AppliedForces,
-    /// Each body's mass and inertia.
-    inertia: Vec<A::Inertia>,
-    /// The catalogue superelements' bodies (body `i` on joint `i − 1`).
-    catalogue: Vec<usize>,
-    paths: Vec<A::Path>,
-    kinematic: Option<Box<Kinematic<A::Path>>>,
-    /// The catalogue superelements' terms, then the kinematic ones'.
-    terms: Vec<Terms<N>>,
+    /// The catalogue superelements, in body order.
+    catalogue: Vec<Catalogued<A::Path, A::Inertia, N>>,
+    kinematic: Option<Box<Kinematic<A::Path, A::Inertia, N>>>,
     /// The chassis held to the ground (a mechanism, a test rig).
     held: bool,
+}
+
+/// `M_BB − M_Bs M_Bsᵀ / M_ss` and `Q_B − M_Bs Q_s / M_ss`: one element's `s̈`
+/// eliminated onto the chassis' system.
+///
+/// # Errors
+/// When its `M_ss` is not positive.
+#[inline]
+fn eliminate<const N: usize>(
+    t: &Terms<N>,
+    condensed: &mut SMatrix<f64, N, N>,
+    rhs: &mut SVector<f64, N>,
+) -> Result<(), DynamicsError> {
+    if t.mass.is_nan() || t.mass <= 0.0 {
+        std::hint::cold_path();
+        return Err(DynamicsError::Singular { matrix: "superelement mass" });
+    }
+    *condensed -= t.coupling * t.coupling.transpose() / t.mass;
+    *rhs -= t.coupling * (t.rhs / t.mass);
+    Ok(())
 }
 
 impl<A: Algebra<N>, const N: usize> Engine<A, N> {
@@ -158,21 +186,29 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         catalogue: &[(SuperelementKind, usize)],
         kinematic: Vec<KinematicElement>,
     ) -> Self {
-        let n = catalogue.len() + kinematic.len();
         let kinematic = (!kinematic.is_empty()).then(|| {
+            let n = kinematic.len();
             Box::new(Kinematic {
                 elements: KinematicElements::new(&model, kinematic),
-                paths: vec![A::rest(); model.tree().len()],
+                bodies: (0..model.tree().len())
+                    .map(|i| (A::inertia(&model, i), A::rest()))
+                    .collect(),
+                terms: vec![Terms::zero(); n],
             })
         });
         Self {
             algebra: A::new(&model, catalogue),
             applied: model.new_applied_forces(),
-            inertia: (0..model.tree().len()).map(|i| A::inertia(&model, i)).collect(),
-            catalogue: catalogue.iter().map(|(_, i)| *i).collect(),
-            paths: vec![A::rest(); catalogue.len()],
+            catalogue: catalogue
+                .iter()
+                .map(|&(_, body)| Catalogued {
+                    body,
+                    inertia: A::inertia(&model, body),
+                    path: A::rest(),
+                    terms: Terms::zero(),
+                })
+                .collect(),
             kinematic,
-            terms: vec![Terms::zero(); n],
             held: model.loops().closure().held_rows() > 0,
             model,
         }
@@ -196,16 +232,14 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         v: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let Self { model, algebra, applied, inertia, catalogue, paths, kinematic, terms, held } =
-            self;
+        let Self { model, algebra, applied, catalogue, kinematic, held } = self;
         let (joint_q, joint_v) = (&q[A::CHASSIS_POSITIONS..], &v[N..]);
         // Positions and velocities of every body, for the force elements.
         let chassis = algebra.chassis(q, v);
-        for (e, (path, &body)) in paths.iter_mut().zip(catalogue.iter()).enumerate() {
-            let j = body - 1;
-            let (i, p) = algebra.catalogue_path(e, joint_q[j]);
-            algebra.place(&chassis, i, &p, joint_v[j]);
-            *path = p;
+        for (e, c) in catalogue.iter_mut().enumerate() {
+            let j = c.body - 1;
+            c.path = algebra.catalogue_path(e, joint_q[j]);
+            algebra.place(&chassis, c.body, &c.path, joint_v[j]);
         }
         if let Some(k) = kinematic.as_deref_mut() {
             k.elements.solve(model, joint_q, joint_v)?;
@@ -214,40 +248,42 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
                 for &i in el.bodies() {
                     let path = A::path_of(&k.elements.path(i));
                     algebra.place(&chassis, i, &path, sd);
-                    k.paths[i] = path;
+                    k.bodies[i].1 = path;
                 }
             }
         }
-        let kinematic = kinematic.as_deref();
-        let (joint_q, joint_v) = match kinematic {
-            None => (joint_q, joint_v),
-            Some(k) => (k.elements.joint_positions(), k.elements.joint_rates()),
+        // The loops' consistent joint positions and rates, and the
+        // kinematic superelements' fields apart.
+        let (joint_q, joint_v, mut kinematic) = match kinematic.as_deref_mut() {
+            None => (joint_q, joint_v, None),
+            Some(Kinematic { elements, bodies, terms }) => {
+                let elements = &*elements;
+                (
+                    elements.joint_positions(),
+                    elements.joint_rates(),
+                    Some((elements, &*bodies, terms)),
+                )
+            }
         };
         model.applied_forces(&algebra.motions(), joint_q, joint_v, applied);
 
         // The chassis' own terms, then each superelement's closed-form
         // terms (Lagrange's equations of a body on the path p(s), Eq. 7).
         let mut sums = algebra.chassis_sums(model, &chassis, &applied.bodies[0]);
-        for ((path, &i), t) in paths.iter().zip(catalogue.iter()).zip(terms.iter_mut()) {
-            let (wrench, tau) = (&applied.bodies[i], applied.joints[i - 1]);
-            *t = A::body(&chassis, &inertia[i], path, joint_v[i - 1], wrench, tau, &mut sums);
+        for c in catalogue.iter_mut() {
+            let (j, w) = (c.body - 1, &applied.bodies[c.body]);
+            c.terms =
+                A::body(&chassis, &c.inertia, &c.path, joint_v[j], w, applied.joints[j], &mut sums);
         }
-        if let Some(k) = kinematic {
+        if let Some((elements, bodies, terms)) = kinematic.as_mut() {
             // A kinematic superelement's terms: its bodies' sum.
-            for (el, t) in k.elements.elements().iter().zip(&mut terms[catalogue.len()..]) {
+            for (el, t) in elements.elements().iter().zip(terms.iter_mut()) {
                 let sd = joint_v[el.independent()];
                 *t = Terms::zero();
                 for &i in el.bodies() {
-                    let body = A::body(
-                        &chassis,
-                        &inertia[i],
-                        &k.paths[i],
-                        sd,
-                        &applied.bodies[i],
-                        0.0,
-                        &mut sums,
-                    );
-                    t.add(&body);
+                    let (inertia, path) = &bodies[i];
+                    let w = &applied.bodies[i];
+                    t.add(&A::body(&chassis, inertia, path, sd, w, 0.0, &mut sums));
                 }
                 t.rhs += el.joint_force(&applied.joints);
             }
@@ -255,13 +291,12 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         // Eliminate every s̈ (each couples to the chassis only):
         // (M_BB - Σ M_Bs M_Bsᵀ / M_ss) a_B = Q_B - Σ M_Bs Q_s / M_ss.
         let (mut condensed, mut rhs) = A::system(sums);
-        for t in terms.iter() {
-            if t.mass.is_nan() || t.mass <= 0.0 {
-                std::hint::cold_path();
-                return Err(DynamicsError::Singular { matrix: "superelement mass" });
-            }
-            condensed -= t.coupling * t.coupling.transpose() / t.mass;
-            rhs -= t.coupling * (t.rhs / t.mass);
+        for c in catalogue.iter() {
+            eliminate(&c.terms, &mut condensed, &mut rhs)?;
+        }
+        let kinematic = kinematic.map(|(elements, _, terms)| (elements, &*terms));
+        for t in kinematic.iter().flat_map(|(_, terms)| terms.iter()) {
+            eliminate(t, &mut condensed, &mut rhs)?;
         }
         // A held chassis does not move: its reactions take the rest.
         let a_b = if *held {
@@ -274,11 +309,12 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         };
         A::chassis_acceleration(&chassis, &a_b, qdd);
         let joint_qdd = &mut qdd[N..];
-        for (t, &i) in terms.iter().zip(catalogue.iter()) {
-            joint_qdd[i - 1] = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
+        for c in catalogue.iter() {
+            let t = &c.terms;
+            joint_qdd[c.body - 1] = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
         }
-        if let Some(k) = kinematic {
-            for (el, t) in k.elements.elements().iter().zip(&terms[catalogue.len()..]) {
+        if let Some((elements, terms)) = kinematic {
+            for (el, t) in elements.elements().iter().zip(terms) {
                 let sdd = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
                 el.accelerations(joint_v[el.independent()], sdd, joint_qdd);
             }

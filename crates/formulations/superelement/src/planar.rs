@@ -251,12 +251,12 @@ impl Algebra<3> for PlanarAlgebra {
     }
 
     #[inline]
-    fn catalogue_path(&self, e: usize, s: f64) -> (usize, PlanarPath) {
+    fn catalogue_path(&self, e: usize, s: f64) -> PlanarPath {
         let el = &self.elements[e];
-        (el.body, el.kind.path(s, &el.centre))
+        el.kind.path(s, &el.centre)
     }
 
-    #[inline]
+    #[inline(always)]
     fn place(&mut self, chassis: &Chassis, i: usize, path: &PlanarPath, sd: f64) {
         let (ap, adp) = (chassis.rotate(&path.p), chassis.rotate(&path.dp));
         let c = chassis.rb + ap;

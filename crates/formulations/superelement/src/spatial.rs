@@ -176,12 +176,12 @@ impl Algebra<6> for SpatialAlgebra {
     }
 
     #[inline]
-    fn catalogue_path(&self, e: usize, s: f64) -> (usize, PathPoint) {
+    fn catalogue_path(&self, e: usize, s: f64) -> PathPoint {
         let el = &self.elements[e];
-        (el.body, el.kind.path(s, &el.centre))
+        el.kind.path(s, &el.centre)
     }
 
-    #[inline]
+    #[inline(always)]
     fn place(&mut self, c: &Chassis, i: usize, path: &PathPoint, sd: f64) {
         self.frames[i] = c.w_b * path.rotation * self.reference[i];
         self.centre[i] = c.rb + c.w_b * path.p;
