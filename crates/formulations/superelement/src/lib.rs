@@ -11,8 +11,15 @@
 //! mass matrix (`M_BB`, `M_Bs`, `M_ss`), its velocity products and its
 //! generalized forces. Every superelement couples to the chassis only, so
 //! its `s̈` is eliminated by a Schur complement onto the chassis' 3 × 3
-//! system: O(k) for k suspensions. A model with any other structure is
-//! rejected with a [`SuperelementError`] naming the body it cannot cover.
+//! system: O(k) for k suspensions.
+//!
+//! A subsystem closed by its own loops (a suspension corner, a mechanism
+//! on a fixed base) is a kinematic superelement ([`Subsystem`]): one
+//! independent coordinate, its dependent ones solved by Newton's method on
+//! its closure at every evaluation, its bodies' paths from the outward
+//! recursion, and the same elimination (`docs/loops.md`). A model with any
+//! other structure is rejected with a [`SuperelementError`] naming the
+//! body or the constraint it cannot cover.
 //!
 //! ```
 //! use vehsim_superelement::{Superelement, SuperelementKind};
