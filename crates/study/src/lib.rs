@@ -87,8 +87,9 @@ pub fn tolerance(
         (Method::Cartesian, Stabilization::Baumgarte { .. }) => 1e-6,
         // With loops the superelement method integrates its independent
         // coordinates alone, a different discretization from the projected
-        // tree's (on Andrews' mechanism both are 1.5e-9 rad from the
-        // published reference and 6e-10 rad apart).
+        // tree's (on Andrews' mechanism the recursive formula ends 1.1e-9
+        // rad from the published reference, this one 1.7e-9 rad, the two
+        // 6.3e-10 rad apart).
         (Method::Superelement, _) if compared == Compared::Mechanism => 1e-8,
         _ => 1e-9,
     };

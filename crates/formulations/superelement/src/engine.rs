@@ -78,8 +78,9 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// `catalogue` (each type with its body), with its body-motion buffers.
     fn new(model: &Model, catalogue: &[(SuperelementKind, usize)]) -> Self;
 
-    /// Body `i`'s mass and inertia, chassis axes at the reference.
-    fn inertia(model: &Model, i: usize) -> Self::Inertia;
+    /// Body `i`'s mass and inertia, chassis axes at the reference, its
+    /// reference frame `frame`.
+    fn inertia(model: &Model, i: usize, frame: &Placement) -> Self::Inertia;
 
     /// A path no state has set yet.
     fn rest() -> Self::Path;
@@ -186,12 +187,15 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         catalogue: &[(SuperelementKind, usize)],
         kinematic: Vec<KinematicElement>,
     ) -> Self {
+        let frames = model.tree().reference_frames();
         let kinematic = (!kinematic.is_empty()).then(|| {
             let n = kinematic.len();
             Box::new(Kinematic {
                 elements: KinematicElements::new(&model, kinematic),
-                bodies: (0..model.tree().len())
-                    .map(|i| (A::inertia(&model, i), A::rest()))
+                bodies: frames
+                    .iter()
+                    .enumerate()
+                    .map(|(i, frame)| (A::inertia(&model, i, frame), A::rest()))
                     .collect(),
                 terms: vec![Terms::zero(); n],
             })
@@ -203,7 +207,7 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
                 .iter()
                 .map(|&(_, body)| Catalogued {
                     body,
-                    inertia: A::inertia(&model, body),
+                    inertia: A::inertia(&model, body, &frames[body]),
                     path: A::rest(),
                     terms: Terms::zero(),
                 })

@@ -66,9 +66,7 @@ pub struct Subsystem {
 #[derive(Debug, Clone)]
 pub(crate) struct KinematicElement {
     subsystem: Subsystem,
-    /// The joint of `s` (joint `j` moves body `j + 1`).
-    independent: usize,
-    /// The joints of `z_d`.
+    /// The joints of `z_d` (joint `j` moves body `j + 1`).
     dependent: Vec<usize>,
     /// Its rows of the model's closure `Φ`.
     rows: Vec<usize>,
@@ -112,9 +110,10 @@ impl KinematicElement {
         &self.subsystem.bodies
     }
 
-    /// The joint of its independent coordinate.
+    /// The joint of its independent coordinate (joint `j` moves body
+    /// `j + 1`).
     pub(crate) fn independent(&self) -> usize {
-        self.independent
+        self.subsystem.independent - 1
     }
 
     /// `max |Φ|` over its rows.
@@ -157,13 +156,13 @@ impl KinematicElement {
         self.dependent
             .iter()
             .zip(&self.rate)
-            .fold(tau[self.independent], |f, (&d, z)| f + z * tau[d])
+            .fold(tau[self.independent()], |f, (&d, z)| f + z * tau[d])
     }
 
     /// The joint accelerations for `s̈ = sdd` at rate `sd` into `qdd`
     /// (one per joint): `s̈`, and `Z s̈ + c ṡ²` on the dependent joints.
     pub(crate) fn accelerations(&self, sd: f64, sdd: f64, qdd: &mut [f64]) {
-        qdd[self.independent] = sdd;
+        qdd[self.independent()] = sdd;
         for ((&d, z), c) in self.dependent.iter().zip(&self.rate).zip(&self.curvature) {
             qdd[d] = z * sdd + c * (sd * sd);
         }
@@ -260,7 +259,7 @@ impl KinematicElements {
             // can lie nearer the other branch; this one is off by O(Δs³).
             let a = &el.anchor;
             if a.set {
-                let ds = joint_q[el.independent] - a.s;
+                let ds = joint_q[el.independent()] - a.s;
                 for (((&d, z), zs), c) in
                     el.dependent.iter().zip(&a.z).zip(&a.rate).zip(&a.curvature)
                 {
@@ -311,11 +310,11 @@ impl KinematicElements {
         let nvb = tree.basebody().nv();
         self.joint_v.copy_from_slice(joint_v);
         for el in &mut self.elements {
-            let (g, s) = (&self.g, nvb + el.independent);
+            let (g, s) = (&self.g, nvb + el.independent());
             el.solve(|r| -g[(r, s)]);
             el.rate.copy_from_slice(&el.x);
             self.v[s] = 1.0;
-            let sd = joint_v[el.independent];
+            let sd = joint_v[el.independent()];
             for (&d, z) in el.dependent.iter().zip(&el.rate) {
                 self.v[nvb + d] = *z;
                 self.joint_v[d] = z * sd;
@@ -339,8 +338,9 @@ impl KinematicElements {
     pub(crate) fn anchor(&mut self) {
         let nqb = self.q.len() - self.joint_v.len();
         for el in &mut self.elements {
+            let s = self.q[nqb + el.independent()];
             let a = &mut el.anchor;
-            a.s = self.q[nqb + el.independent];
+            a.s = s;
             for (z, &d) in a.z.iter_mut().zip(&el.dependent) {
                 *z = self.q[nqb + d];
             }
@@ -464,17 +464,9 @@ pub(crate) fn cover(
             covered[i] = true;
         }
     }
-    let q = match loops.initial() {
-        Some(initial) => initial.q.clone(),
-        None => {
-            let mut q = vec![0.0; tree.nq()];
-            q[..tree.basebody().nq()].copy_from_slice(tree.basebody().origin_coordinates());
-            q
-        }
-    };
-    // The Jacobian at the initial configuration, with the chassis at its
-    // reference pose.
-    let mut qz = q;
+    // The Jacobian at the initial configuration (the tree's reference
+    // without one), with the chassis at its reference pose.
+    let mut qz = loops.initial().map_or_else(|| vec![0.0; tree.nq()], |i| i.q.clone());
     qz[..tree.basebody().nq()].copy_from_slice(tree.basebody().origin_coordinates());
     let mut state = tree.new_state();
     tree.update_positions(&mut state, &qz);
@@ -529,7 +521,6 @@ pub(crate) fn cover(
             let (m, n) = (rows.len(), dependent.len());
             Ok(KinematicElement {
                 subsystem: Subsystem { bodies, independent: independent + 1, cuts },
-                independent,
                 rows,
                 qr: vec![0.0; m * n],
                 tau: vec![0.0; n],

@@ -3,6 +3,7 @@
 //! closed form of `docs/superelement.md`.
 
 use nalgebra::{Matrix3, Vector2, Vector3};
+use vehsim_kinematics::Placement;
 use vehsim_kinematics::angle::sin_cos;
 use vehsim_kinematics::planar::{self, perp, rotate};
 use vehsim_model::{BodyMotions, Model, Wrench};
@@ -223,8 +224,7 @@ impl Algebra<3> for PlanarAlgebra {
         }
     }
 
-    fn inertia(model: &Model, i: usize) -> PlanarInertia {
-        let frame = &model.tree().reference_frames()[i];
+    fn inertia(model: &Model, i: usize, frame: &Placement) -> PlanarInertia {
         let body = &model.bodies()[i];
         PlanarInertia { mass: body.mass, inertia: body.moment_about_z(&frame.rotation) }
     }

@@ -31,7 +31,7 @@
 //! Every `s̈` is eliminated onto the chassis' 6 × 6 system, as in the plane.
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use vehsim_kinematics::euler;
+use vehsim_kinematics::{Placement, euler};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::catalogue::{PathPoint, SuperelementKind};
@@ -140,8 +140,8 @@ impl Algebra<6> for SpatialAlgebra {
         }
     }
 
-    fn inertia(model: &Model, i: usize) -> SpatialInertia {
-        let w = model.tree().reference_frames()[i].rotation;
+    fn inertia(model: &Model, i: usize, frame: &Placement) -> SpatialInertia {
+        let w = frame.rotation;
         let body = &model.bodies()[i];
         SpatialInertia { mass: body.mass, inertia: w * body.inertia * w.transpose() }
     }
