@@ -1,19 +1,26 @@
-//! Property tests of the four methods on random loops: a free planar
-//! chassis carrying one or two four-bar corners of random geometry and
-//! mass (two links on the chassis, a coupler on the first, a cut revolute
-//! from the coupler to the second), at random consistent states. Every
-//! method's accelerations agree, and the superelement method makes each
-//! corner one kinematic superelement.
+//! Property tests of the four methods on random loops, in the plane and in
+//! space, at random consistent states: every method's accelerations agree,
+//! the superelement method makes each corner one kinematic superelement,
+//! and a run of every method keeps `Φ = 0` and `Φ_q q̇ = 0` after its
+//! projections and, with nothing dissipating, conserves the mechanical
+//! energy to RK4 accuracy.
+//!
+//! In the plane, a free chassis carries one or two four-bar corners of
+//! random geometry and mass (two links on the chassis, a coupler on the
+//! first, a cut revolute from the coupler to the second); the spatial
+//! corners are in [`spatial`].
 
 use std::path::Path;
 use std::sync::Arc;
 
+use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use vehsim::cartesian::{Cartesian, CartesianOptions};
 use vehsim::model::{Formulation, Model};
 use vehsim::recursive::Recursive;
 use vehsim::superelement::Superelement;
 use vehsim::velocity_transform::VelocityTransform;
+use vehsim::{Method, RunOptions, simulate};
 
 /// One corner's geometry at the reference configuration (chassis frame):
 /// the two pivots, the first link's tip, the coupler's far point (the
@@ -123,17 +130,7 @@ proptest! {
         corners in prop::collection::vec(corner(0.0), 1..=2),
         chassis in [-2.0..2.0f64, -1.0..1.0f64, -1.0..1.0f64],
     ) {
-        // The second corner behind the first.
-        let corners: Vec<Corner> = corners
-            .into_iter()
-            .enumerate()
-            .map(|(k, mut c)| {
-                for p in [&mut c.pivot_a, &mut c.pivot_b, &mut c.tip, &mut c.cut] {
-                    p[0] -= 1.5 * k as f64;
-                }
-                c
-            })
-            .collect();
+        let corners = one_behind_another(corners);
         let text = model_text(&corners, chassis);
         // A corner whose loop the first angle cannot close, or that locks,
         // is not a case.
@@ -163,6 +160,346 @@ proptest! {
                     name, model.names().accelerations()[k], x, y
                 );
             }
+        }
+    }
+}
+
+/// `max |Φ|` and `max |Φ_q v|` at `(q, v)`, computed from the model.
+fn violations(model: &Model, q: &[f64], v: &[f64]) -> (f64, f64) {
+    let tree = model.tree();
+    let closure = model.loops().closure();
+    let mut state = tree.new_state();
+    tree.update_positions(&mut state, q);
+    let mut phi = vec![0.0; closure.rows()];
+    closure.residual(tree, &state, &mut phi);
+    let mut g = DMatrix::zeros(closure.rows(), tree.nv());
+    closure.jacobian(tree, &state, &mut g);
+    let rate = &g * DVector::from_column_slice(v);
+    (phi.iter().fold(0.0, |m: f64, x| m.max(x.abs())), rate.amax())
+}
+
+/// Runs `model` by every method for 0.2 s in steps of `step` and checks,
+/// at every row, the loops closed in position and velocity (computed from
+/// the row's coordinates, not the run's own diagnostic); returns each
+/// method's largest energy change from the start, J, and the start's
+/// energy.
+fn runs_keep_the_loops(model: &Arc<Model>, step: f64) -> Result<(Vec<f64>, f64), TestCaseError> {
+    let tree = model.tree();
+    let names = model.names();
+    let (nq, nv) = (model.nq(), model.dof());
+    let mut drifts = Vec::new();
+    let mut start = 0.0;
+    for method in Method::ALL {
+        let mut options = RunOptions::from_model(model);
+        (options.step, options.end_time) = (step, 0.2);
+        let run = simulate(model, method, &options)
+            .map_err(|e| TestCaseError::fail(format!("{}: {e}", method.name())))?;
+        let columns: Vec<usize> = names
+            .positions()
+            .iter()
+            .chain(names.velocities())
+            .map(|n| run.columns().iter().position(|c| c == n).unwrap())
+            .collect();
+        let mut state = tree.new_state();
+        let mut first = None;
+        let mut drift = 0.0f64;
+        // The Cartesian method projects its own coordinates to 1e-10 m
+        // (the tree's read from them close to a few 1e-10 m).
+        let bound = if method == Method::Cartesian { 1e-9 } else { 1e-11 };
+        for row in run.rows() {
+            let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
+            let (q, v) = (&x[..nq], &x[nq..nq + nv]);
+            let (phi, rate) = violations(model, q, v);
+            prop_assert!(phi <= bound, "{}: |Φ| = {phi:e}", method.name());
+            prop_assert!(rate <= 10.0 * bound, "{}: |Φ_q q̇| = {rate:e}", method.name());
+            tree.update(&mut state, q, v);
+            let e = model.energy(&state, &q[tree.basebody().nq()..]).total();
+            start = *first.get_or_insert(e);
+            drift = drift.max((e - start).abs());
+        }
+        drifts.push(drift);
+    }
+    Ok((drifts, start))
+}
+
+/// With nothing dissipating (no damper, no tire), every method keeps the
+/// loops closed and conserves the energy to RK4 accuracy: its drift over
+/// 0.2 s falls as the step's fourth power (measured 14.7 to 16 times less
+/// at half the 1 ms step; drifts from round-off to 2e-6 J of 1.8e3 J at
+/// 1 ms on the spatial corners, and 0.3 J, 46 times less at half the step,
+/// on a distance corner whipping round fast), so halving the step must
+/// cut it at least 8 times, down to round-off (1e-12 of the energy). A
+/// force a method got wrong, or a projection that takes energy, drifts
+/// at a rate the step does not change.
+fn runs_keep_the_loops_and_the_energy(model: &Arc<Model>) -> Result<(), TestCaseError> {
+    let (coarse, energy) = runs_keep_the_loops(model, 1e-3)?;
+    let (fine, _) = runs_keep_the_loops(model, 5e-4)?;
+    for ((method, c), f) in Method::ALL.iter().zip(&coarse).zip(&fine) {
+        prop_assert!(
+            *f <= c / 8.0 + 1e-12 * energy,
+            "{}: energy drift {c:e} J at 1 ms, {f:e} J at 0.5 ms (of {energy} J; every method's: {coarse:?} and {fine:?})",
+            method.name()
+        );
+    }
+    Ok(())
+}
+
+/// The second corner behind the first.
+fn one_behind_another(corners: Vec<Corner>) -> Vec<Corner> {
+    corners
+        .into_iter()
+        .enumerate()
+        .map(|(k, mut c)| {
+            for p in [&mut c.pivot_a, &mut c.pivot_b, &mut c.tip, &mut c.cut] {
+                p[0] -= 1.5 * k as f64;
+            }
+            c
+        })
+        .collect()
+}
+
+proptest! {
+    // Four methods' runs of 200 and 400 steps a case.
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// Every method's run keeps the loops closed and the energy
+    /// ([`runs_keep_the_loops_and_the_energy`]).
+    #[test]
+    fn every_method_keeps_random_four_bar_corners_closed_and_their_energy(
+        corners in prop::collection::vec(corner(0.0), 1..=2),
+        chassis in [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
+    ) {
+        let corners = one_behind_another(corners);
+        let Ok(model) = Model::from_toml(&model_text(&corners, chassis), Path::new(".")) else {
+            return Err(TestCaseError::reject("the loop does not close"));
+        };
+        let initial = model.loops().initial().unwrap();
+        prop_assume!(model.mobility(&initial.q).dof == 3 + corners.len());
+        runs_keep_the_loops_and_the_energy(&Arc::new(model))?;
+    }
+}
+
+/// Spatial loops: a free spatial chassis carrying one or two corners of
+/// random geometry, axes and masses, each a loop of one degree of freedom
+/// closed by a random cut:
+///
+/// - a *distance* corner: two links on revolutes of random axes, their
+///   tips held at their reference distance (a massless coupler with ball
+///   ends: the RSSR linkage);
+/// - a *spherical* corner: a chain of three links on revolutes of random
+///   axes and a fourth link on the chassis, the chain's end and the fourth
+///   link's joined by a spherical cut (four revolutes, three rows).
+mod spatial {
+    use super::*;
+
+    type V3 = [f64; 3];
+
+    /// One corner at the reference configuration (chassis frame): revolute
+    /// pivots and axes of its links, the cut's points, masses, and the first
+    /// link's initial angle and rate.
+    #[derive(Debug, Clone)]
+    struct Corner {
+        spherical: bool,
+        /// `(pivot, axis)` of the links: a distance corner's `a, b`, a
+        /// spherical corner's `a, c, d` (a chain) and `b`.
+        joints: Vec<(V3, V3)>,
+        /// A distance corner: the tips of `a` and `b`; a spherical corner: the
+        /// cut's point, twice.
+        tips: [V3; 2],
+        masses: [f64; 4],
+        angle: f64,
+        rate: f64,
+    }
+
+    fn axis(main: usize) -> impl Strategy<Value = V3> {
+        [-0.5..0.5f64, -0.5..0.5f64, -0.5..0.5f64].prop_map(move |mut a| {
+            a[main] = 1.0;
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            [a[0] / n, a[1] / n, a[2] / n]
+        })
+    }
+
+    fn offset(x: V3, r: f64) -> impl Strategy<Value = V3> {
+        [x[0] - r..x[0] + r, x[1] - r..x[1] + r, x[2] - r..x[2] + r]
+    }
+
+    /// A corner about `(x, y)` on the chassis.
+    fn corner(x: f64, y: f64) -> impl Strategy<Value = Corner> {
+        (
+            any::<bool>(),
+            (offset([x, y, -0.2], 0.05), axis(0), offset([x + 0.4, y, -0.25], 0.05), axis(0)),
+            (offset([x + 0.1, y, -0.45], 0.05), axis(1), offset([x + 0.3, y, -0.5], 0.05), axis(2)),
+            (offset([x + 0.35, y, -0.55], 0.05), offset([x + 0.45, y, -0.55], 0.05)),
+            ([1.0..20.0f64, 1.0..20.0f64, 1.0..20.0f64, 1.0..20.0f64], -0.2..0.2f64, -3.0..3.0f64),
+        )
+            .prop_map(
+                |(
+                    spherical,
+                    (pa, ua, pb, ub),
+                    (pc, uc, pd, ud),
+                    (ta, tb),
+                    (masses, angle, rate),
+                )| {
+                    let (joints, tips) = if spherical {
+                        (vec![(pa, ua), (pc, uc), (pd, ud), (pb, ub)], [ta, ta])
+                    } else {
+                        (vec![(pa, ua), (pb, ub)], [ta, tb])
+                    };
+                    Corner { spherical, joints, tips, masses, angle, rate }
+                },
+            )
+    }
+
+    fn point(p: V3) -> String {
+        format!("[{}, {}, {}]", p[0], p[1], p[2])
+    }
+
+    fn mid(a: V3, b: V3) -> V3 {
+        [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0]
+    }
+
+    fn body(name: &str, mass: f64, centre: V3) -> String {
+        let i = 0.02 * mass;
+        format!(
+            "\n[[bodies]]\nname = \"{name}\"\nmass = {mass}\ninertia = {{ xx = {i}, yy = {i}, zz = {i} }}\nmass_centre = {}\n",
+            point(centre)
+        )
+    }
+
+    fn joint(name: &str, parent: &str, child: &str, (at, axis): (V3, V3)) -> String {
+        format!(
+            "\n[[joints]]\nname = \"{name}\"\nkind = \"revolute\"\nparent = \"{parent}\"\nchild = \"{child}\"\npoint = {}\naxis = {}\ncoordinate = \"{name}\"\n",
+            point(at),
+            point(axis)
+        )
+    }
+
+    /// The model file of a spatial chassis carrying `corners`, its initial
+    /// state: the chassis' rates and each corner's first angle and rate
+    /// given, the rest assembled on the loops.
+    fn model_text(corners: &[Corner], chassis: [f64; 6]) -> String {
+        let mut t = String::from(
+            "name = \"random-spatial-corners\"\nspace = \"spatial\"\ngravity = 9.81\n",
+        );
+        t += "\n[[bodies]]\nname = \"chassis\"\nbasebody = true\nmass = 300.0\n\
+              inertia = { xx = 60.0, yy = 120.0, zz = 150.0 }\n";
+        for (k, c) in corners.iter().enumerate() {
+            let j = &c.joints;
+            if c.spherical {
+                // a -> c -> d, and b, each link from its pivot to the next
+                // (the last to the cut).
+                let ends = [j[1].0, j[2].0, c.tips[0], c.tips[0]];
+                for (n, (name, parent)) in
+                    [("a", "chassis"), ("c", "a"), ("d", "c"), ("b", "chassis")].iter().enumerate()
+                {
+                    t += &body(&format!("{name}_{k}"), c.masses[n], mid(j[n].0, ends[n]));
+                    let parent = if *parent == "chassis" {
+                        "chassis".into()
+                    } else {
+                        format!("{parent}_{k}")
+                    };
+                    t += &joint(&format!("{name}{k}"), &parent, &format!("{name}_{k}"), j[n]);
+                }
+                t += &format!(
+                    "\n[[constraints]]\nname = \"cut{k}\"\nkind = \"spherical\"\nbody_a = \"d_{k}\"\npoint_a = {}\nbody_b = \"b_{k}\"\n",
+                    point(c.tips[0])
+                );
+            } else {
+                for (n, name) in ["a", "b"].iter().enumerate() {
+                    t += &body(&format!("{name}_{k}"), c.masses[n], mid(j[n].0, c.tips[n]));
+                    t += &joint(&format!("{name}{k}"), "chassis", &format!("{name}_{k}"), j[n]);
+                }
+                t += &format!(
+                    "\n[[constraints]]\nname = \"cut{k}\"\nkind = \"distance\"\nbody_a = \"a_{k}\"\npoint_a = {}\nbody_b = \"b_{k}\"\npoint_b = {}\n",
+                    point(c.tips[0]),
+                    point(c.tips[1])
+                );
+            }
+        }
+        t += "\n[initial.positions]\nz_B = 0.5\n";
+        for (k, c) in corners.iter().enumerate() {
+            t += &format!("a{k} = {}\n", c.angle);
+        }
+        t += "\n[initial.rates]\n";
+        for (name, w) in ["x_B", "y_B", "z_B", "wx_B", "wy_B", "wz_B"].iter().zip(chassis) {
+            t += &format!("{name} = {w}\n");
+        }
+        for (k, c) in corners.iter().enumerate() {
+            t += &format!("a{k} = {}\n", c.rate);
+        }
+        t + "\n[run]\nspeed = 0.0\nstep = 0.001\nend_time = 0.2\n"
+    }
+
+    /// The model of `corners` when its loops close with one degree of
+    /// freedom each (else the case is rejected).
+    fn build(
+        corners: &[Corner],
+        chassis: [f64; 6],
+        basebody: usize,
+    ) -> Result<Arc<Model>, TestCaseError> {
+        let text = model_text(corners, chassis);
+        let Ok(model) = Model::from_toml(&text, Path::new(".")) else {
+            return Err(TestCaseError::reject("the loop does not close"));
+        };
+        let initial = model.loops().initial().unwrap();
+        prop_assume!(model.mobility(&initial.q).dof == basebody + corners.len());
+        Ok(Arc::new(model))
+    }
+
+    /// Corners side by side: the first on the left, the second on the right.
+    fn corners() -> impl Strategy<Value = Vec<Corner>> {
+        prop_oneof![
+            corner(0.0, 0.7).prop_map(|c| vec![c]),
+            (corner(0.0, 0.7), corner(-1.5, -0.7)).prop_map(|(a, b)| vec![a, b]),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        #[test]
+        fn the_four_methods_agree_on_random_spatial_loops(
+            corners in corners(),
+            chassis in [-2.0..2.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
+        ) {
+            let model = build(&corners, chassis, 6)?;
+            let reference = accelerations(Recursive::new(model.clone()), &model);
+            let se = Superelement::new(model.clone()).unwrap();
+            prop_assert_eq!(se.subsystems().len(), corners.len());
+            let others = [
+                ("velocity transformation", accelerations(VelocityTransform::new(model.clone()), &model)),
+                ("superelement", accelerations(se, &model)),
+                (
+                    "cartesian",
+                    accelerations(Cartesian::new(model.clone(), CartesianOptions::default()).unwrap(), &model),
+                ),
+            ];
+            let scale = reference.iter().fold(1.0f64, |m, a| m.max(a.abs()));
+            for (name, a) in others {
+                for (k, (x, y)) in a.iter().zip(&reference).enumerate() {
+                    prop_assert!(
+                        (x - y).abs() <= 1e-8 * scale,
+                        "{} {}: {} against the recursive formula's {}",
+                        name, model.names().accelerations()[k], x, y
+                    );
+                }
+            }
+        }
+    }
+
+    proptest! {
+        // Four methods' runs of 200 and 400 steps a case.
+        #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+        /// Every method's run keeps the loops closed and the energy
+        /// ([`runs_keep_the_loops_and_the_energy`]).
+        #[test]
+        fn every_method_keeps_random_spatial_loops_closed_and_their_energy(
+            corners in corners(),
+            chassis in [-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
+        ) {
+            let model = build(&corners, chassis, 6)?;
+            runs_keep_the_loops_and_the_energy(&model)?;
         }
     }
 }

@@ -593,3 +593,99 @@ fn cartesian_reactions_carry_the_cuts_share() {
     assert!((pivot_0.y - 13.715).abs() < 1e-9, "crank 0's pivot carries {pivot_0:?}");
     assert!((pivot_0 - pivot_1).norm() < 1e-9 * pivot_0.norm(), "{pivot_0:?} against {pivot_1:?}");
 }
+
+/// A four-bar corner on a free chassis whose first link (the kinematic
+/// superelement's first independent coordinate) is a rocker: at
+/// t = 0.088 s it reaches its limit and turns back while the coupler goes
+/// on, where `G_d` of the first partition is singular (found by
+/// `tests/loop_properties.rs`: the superelement method stopped there).
+const ROCKER_CORNER: &str = r#"
+name = "random-four-bar-corners"
+gravity = 9.81
+
+[[bodies]]
+name = "chassis"
+basebody = true
+mass = 300.0
+inertia = 120.0
+
+[[bodies]]
+name = "link_a_0"
+mass = 1.0
+inertia = 0.02
+mass_centre = [0.04904446084388839, -0.2854657581816752]
+
+[[bodies]]
+name = "coupler_0"
+mass = 1.0
+inertia = 0.02
+mass_centre = [0.12404446084388839, -0.4744707399825344]
+
+[[bodies]]
+name = "link_b_0"
+mass = 1.0
+inertia = 0.02
+mass_centre = [0.22499999999999998, -0.37043112883430995]
+
+[[joints]]
+name = "a0"
+kind = "revolute"
+parent = "chassis"
+child = "link_a_0"
+point = [0.0, -0.1]
+coordinate = "a0"
+
+[[joints]]
+name = "t0"
+kind = "revolute"
+parent = "link_a_0"
+child = "coupler_0"
+point = [0.09808892168777678, -0.4709315163633504]
+coordinate = "t0"
+
+[[joints]]
+name = "b0"
+kind = "revolute"
+parent = "chassis"
+child = "link_b_0"
+point = [0.3, -0.2628522940669015]
+coordinate = "b0"
+
+[[constraints]]
+name = "cut0"
+kind = "revolute"
+body_a = "coupler_0"
+point_a = [0.15, -0.4780099636017184]
+body_b = "link_b_0"
+
+[initial.positions]
+y_B = 0.5
+a0 = 0.0
+
+[initial.rates]
+x_B = 0.0
+y_B = 0.0
+theta_B = 0.0
+a0 = -1.5267502272703637
+
+[run]
+speed = 0.0
+step = 0.001
+end_time = 0.2
+"#;
+
+#[test]
+fn a_kinematic_superelement_changes_its_independent_coordinate_through_a_rockers_limit() {
+    let model = Arc::new(Model::from_toml(ROCKER_CORNER, Path::new(".")).unwrap());
+    let options = RunOptions::from_model(&model);
+    let reference = simulate(&model, Method::Recursive, &options).unwrap();
+    let run = simulate(&model, Method::Superelement, &options).unwrap();
+    // The rocker turns back within the run.
+    let rate = reference.column("a0_dot").unwrap();
+    assert!(rate[0] < 0.0 && *rate.last().unwrap() > 0.0);
+    for name in ["a0", "t0", "b0", "y_B", "theta_B"] {
+        let (a, b) = (reference.column(name).unwrap(), run.column(name).unwrap());
+        let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(worst < 1e-9, "{name}: {worst:e} from the recursive formula");
+    }
+}

@@ -44,6 +44,13 @@ pub enum AnalysisError {
     /// A ride would leave its tabulated road.
     #[error("{0}")]
     OffTheRoad(String),
+    /// The model's loops have no chart at the state (a loop closed to the
+    /// ground under a moving basebody), or do not close there.
+    #[error(transparent)]
+    Model(#[from] vehsim_model::ModelError),
+    /// An analysis not written for models with closed loops yet.
+    #[error("{0} of a model with closed loops is not written yet")]
+    Loops(&'static str),
 }
 
 /// Which coefficient stands for an asymmetric damper in the linear model.
@@ -93,8 +100,10 @@ pub fn linear_model(model: &Model, damping: Damping) -> Model {
 /// eigenvalues exact to 1e-9 relative).
 pub const STEP: f64 = 1e-6;
 
-/// `ẋ = A x` about `(q0, v0)`: `x = (δq, δv)` in tangent coordinates (one
-/// per degree of freedom), `A = [0, 1; ∂q̈/∂q, ∂q̈/∂q̇]`.
+/// `ẋ = A x` about `(q0, v0)`: `x = (δz, δż)` in tangent coordinates of
+/// the model's independent coordinates `z` (one per degree of freedom:
+/// every tree coordinate for a tree, the [`Chart`](vehsim_model::Chart)'s with loops),
+/// `A = [0, 1; ∂z̈/∂z, ∂z̈/∂ż]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
     /// `A`, `2n × 2n`.
@@ -105,12 +114,19 @@ pub struct Linearization {
     pub v: Vec<f64>,
     /// The method.
     pub method: &'static str,
+    /// The tree velocities (as [`Model::dof_names`]) the rows and columns
+    /// of `A` are written in: every one for a tree, the independent ones of
+    /// a model with loops.
+    pub coordinates: Vec<usize>,
+    /// `R` at `q` (`n_v × n`): the tree velocities of a unit rate of each
+    /// coordinate (the identity for a tree).
+    pub tangent: DMatrix<f64>,
 }
 
 impl Linearization {
     /// The number of degrees of freedom.
     pub fn dof(&self) -> usize {
-        self.v.len()
+        self.coordinates.len()
     }
 
     /// `∂q̈/∂q`.
@@ -146,8 +162,16 @@ pub fn accelerations<F: Formulation>(
 /// spatial one), velocities by `h e_k`. The kinematic rows are `δq̇ = δv`,
 /// exactly at a state without rotation.
 ///
+/// With loops, `k` runs over the independent coordinates of the model's
+/// [`Chart`](vehsim_model::Chart) at `q0`: each perturbed state is placed back on the
+/// constraint manifold (the dependent positions by Newton's method on `Φ`,
+/// the dependent rates from `Φ_q v = 0`), so `A` is the linearization on
+/// the manifold, in the independent coordinates.
+///
 /// # Errors
-/// [`AnalysisError::Dynamics`] when an evaluation fails.
+/// [`AnalysisError::Dynamics`] when an evaluation fails;
+/// [`AnalysisError::Model`] when the loops have no chart at `q0` or do
+/// not close at a perturbed state.
 pub fn linearize<F: Formulation>(
     f: &mut F,
     q0: &[f64],
@@ -156,32 +180,38 @@ pub fn linearize<F: Formulation>(
 ) -> Result<Linearization, AnalysisError> {
     let method = f.name();
     let fail = |source| AnalysisError::Dynamics { method, source };
-    let tree = f.model().tree().clone();
-    let n = tree.nv();
+    let model = f.model().clone();
+    let tree = model.tree();
+    let chart = model.chart(q0)?;
+    let coordinates = chart.independent().to_vec();
+    let n = coordinates.len();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     for k in 0..n {
         a[(k, n + k)] = 1.0;
     }
     let mut q = vec![0.0; q0.len()];
-    let mut direction = vec![0.0; n];
+    let mut direction = vec![0.0; tree.nv()];
     for k in 0..2 * n {
-        let column = |sign: f64, f: &mut F, q: &mut Vec<f64>, direction: &mut Vec<f64>| {
+        let mut column = |sign: f64| -> Result<Vec<f64>, AnalysisError> {
             direction.fill(0.0);
             let mut v = v0.to_vec();
             if k < n {
-                direction[k] = 1.0;
-                tree.integrate_configuration(q0, direction, sign * step, q);
+                direction[coordinates[k]] = 1.0;
+                tree.integrate_configuration(q0, &direction, sign * step, &mut q);
+                chart.place(&model, &mut q)?;
             } else {
                 q.copy_from_slice(q0);
-                v[k - n] += sign * step;
+                v[coordinates[k - n]] += sign * step;
             }
-            accelerations(f, q, &v)
+            chart.complete(&model, &q, &mut v);
+            accelerations(f, &q, &v).map_err(fail)
         };
-        let plus = column(1.0, f, &mut q, &mut direction).map_err(fail)?;
-        let minus = column(-1.0, f, &mut q, &mut direction).map_err(fail)?;
-        for r in 0..n {
-            a[(n + r, k)] = (plus[r] - minus[r]) / (2.0 * step);
+        let plus = column(1.0)?;
+        let minus = column(-1.0)?;
+        for (r, &c) in coordinates.iter().enumerate() {
+            a[(n + r, k)] = (plus[c] - minus[c]) / (2.0 * step);
         }
     }
-    Ok(Linearization { a, q: q0.to_vec(), v: v0.to_vec(), method })
+    let tangent = chart.tangent(&model, q0);
+    Ok(Linearization { a, q: q0.to_vec(), v: v0.to_vec(), method, coordinates, tangent })
 }

@@ -19,7 +19,9 @@ pub struct Mode {
     pub name: String,
     /// The natural frequency `|λ| / 2π`, Hz (0 for a rigid mode).
     pub frequency_hz: f64,
-    /// `ζ = -Re λ / |λ|` (1 for a real eigenvalue, 0 for a rigid mode).
+    /// `ζ = -Re λ / |λ|`: 1 for a real negative eigenvalue (an overdamped
+    /// motion), −1 for a real positive one (a divergence: the equilibrium
+    /// is unstable, as a four-bar chain's upright one), 0 for a rigid mode.
     pub damping_ratio: f64,
     /// A rigid-body mode: a coordinate nothing restores (the forward
     /// motion; in 3-D also lateral and yaw).
@@ -46,17 +48,17 @@ fn labels(model: &Model) -> Vec<String> {
     names
 }
 
-/// The kinetic energy weights `M_kk = 2 T(e_k)` of each degree of freedom
-/// at `q` (the generalized mass matrix's diagonal).
-fn weights(model: &Model, q: &[f64]) -> Vec<f64> {
+/// The kinetic energy weights `2 T(r_k)` of each coordinate of `linear`
+/// (the generalized mass matrix's diagonal; `r_k` its tangent: the tree
+/// velocities of a unit rate of coordinate `k`).
+fn weights(model: &Model, linear: &Linearization) -> Vec<f64> {
     let tree = model.tree();
     let mut state = tree.new_state();
-    let n = model.dof();
     let joints = tree.basebody().nq();
-    (0..n)
+    let q = &linear.q;
+    (0..linear.dof())
         .map(|k| {
-            let mut v = vec![0.0; n];
-            v[k] = 1.0;
+            let v: Vec<f64> = linear.tangent.column(k).iter().copied().collect();
             tree.update(&mut state, q, &v);
             2.0 * model.energy(&state, &q[joints..]).kinetic
         })
@@ -136,16 +138,21 @@ const NULL: f64 = 1e-8;
 /// coordinates 0 (yaw about the vertical: mostly `wz_B`, a little `wx_B`
 /// on a chassis pitched at equilibrium); their two zero eigenvalues each
 /// are set aside. The other eigenvalues in the upper half plane are the
-/// oscillating modes; real ones are reported with a damping ratio of 1.
+/// oscillating modes; real ones are reported with a damping ratio of 1
+/// (decaying) or −1 (growing).
 ///
 /// # Errors
 /// [`AnalysisError::Eigen`] when the eigenvalue solver fails.
 pub fn modes(linear: &Linearization, model: &Model) -> Result<Vec<Mode>, AnalysisError> {
     let n = linear.dof();
     let a = &linear.a;
-    let labels = labels(model);
-    let names = model.dof_names();
-    let weight = weights(model, &linear.q);
+    let labels: Vec<String> = {
+        let all = labels(model);
+        linear.coordinates.iter().map(|&c| all[c].clone()).collect()
+    };
+    let names: Vec<String> =
+        linear.coordinates.iter().map(|&c| model.dof_names()[c].clone()).collect();
+    let weight = weights(model, linear);
     let rigid = rigid_directions(a, n);
     let cyclic: Vec<usize> = rigid.iter().map(|(p, _)| *p).collect();
     let mut out: Vec<Mode> = rigid
@@ -218,12 +225,24 @@ pub fn modes(linear: &Linearization, model: &Model) -> Result<Vec<Mode>, Analysi
         oscillating.push(Mode {
             name,
             frequency_hz: modulus / (2.0 * PI),
-            damping_ratio: if real { 1.0 } else { -re / modulus },
+            damping_ratio: if real { -re.signum() } else { -re / modulus },
             rigid: false,
             shape,
         });
     }
     oscillating.sort_by(|x, y| x.frequency_hz.total_cmp(&y.frequency_hz));
+    // Modes of one frequency (to 1e-6: a real pair ±λ of an unstable
+    // equilibrium, a repeated mode) in one order whatever the round-off:
+    // the most damped first.
+    let mut start = 0;
+    while start < oscillating.len() {
+        let f = oscillating[start].frequency_hz;
+        let end = (start..oscillating.len())
+            .find(|&k| oscillating[k].frequency_hz > f * (1.0 + 1e-6))
+            .unwrap_or(oscillating.len());
+        oscillating[start..end].sort_by(|x, y| y.damping_ratio.total_cmp(&x.damping_ratio));
+        start = end;
+    }
     out.extend(oscillating);
     Ok(out)
 }

@@ -92,6 +92,9 @@ pub fn frequency_response<B: Build>(
     if model.tires().is_empty() {
         return Err(AnalysisError::NoTire);
     }
+    if !model.loops().is_empty() {
+        return Err(AnalysisError::Loops("the frequency response"));
+    }
     let linear = linear_model(model, damping);
     let eq = linear.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())?;
     let n = linear.dof();

@@ -487,6 +487,7 @@ pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), Equilibri
             q: initial.q.clone(),
             forces: Vec::new(),
             residual: initial.residual,
+            unknowns: Vec::new(),
             iterations: initial.iterations,
             tire_forces: Vec::new(),
         };

@@ -33,6 +33,11 @@ pub struct Equilibrium {
     pub forces: Vec<f64>,
     /// The largest generalized force over the solved coordinates.
     pub residual: f64,
+    /// The coordinates solved for, by name, each with the generalized
+    /// force left on it (with loops, on the constraint manifold: `Rᵀ Q`;
+    /// a spatial basebody's `z_B`, `roll_B`, `pitch_B` as the vertical
+    /// force and the moments about the global X and Y axes).
+    pub unknowns: Vec<(String, f64)>,
     /// Newton iterations used.
     pub iterations: usize,
     /// The vertical force of each tire, N.
@@ -56,12 +61,10 @@ pub enum EquilibriumError {
         /// The tolerance asked for.
         tolerance: f64,
     },
-    /// The model has closed loops or a basebody fixed to the ground, for
-    /// which no static equilibrium is solved yet.
-    #[error(
-        "static equilibrium of a model with closed loops or a fixed basebody is not solved yet (its runs start from the model file's [initial] state)"
-    )]
-    Loops,
+    /// The loops could not be charted or closed on the way (a loop that
+    /// misses, a basebody the loops tie to the ground).
+    #[error("static equilibrium not found: {0}")]
+    Loop(#[source] crate::ModelError),
     /// The stiffness matrix is singular: some coordinate has no restoring
     /// force (e.g. a body with no spring and no tire under it).
     #[error(
@@ -82,14 +85,21 @@ pub enum EquilibriumError {
 /// Y axes (`W_B Q_ω`, the generalized forces of the body-axes `ω` turned
 /// global) and the joints' forces. The forces are vertical, so the
 /// horizontal forces and the moment about Z vanish whatever the unknowns.
+/// A basebody fixed to the ground (a mechanism): held at the origin, the
+/// unknowns the joints.
 #[derive(Debug, Clone, Copy)]
 enum Held {
     Planar { x: f64 },
     Spatial { x: f64, y: f64, yaw: f64 },
+    Fixed { origin: &'static [f64], nv: usize },
 }
 
 impl Held {
     fn new(model: &Model, distance: f64) -> Self {
+        if model.loops().closure().held_rows() > 0 {
+            let basebody = model.tree().basebody();
+            return Held::Fixed { origin: basebody.origin_coordinates(), nv: basebody.nv() };
+        }
         match model.space() {
             Space::Planar => Held::Planar { x: distance },
             Space::Spatial => {
@@ -104,6 +114,33 @@ impl Held {
         match self {
             Held::Planar { .. } => 1,
             Held::Spatial { .. } => 3,
+            Held::Fixed { nv, .. } => nv,
+        }
+    }
+
+    /// The basebody's unknowns (its joints' come after them).
+    fn basebody_unknowns(self) -> usize {
+        match self {
+            Held::Planar { .. } => 2,
+            Held::Spatial { .. } => 3,
+            Held::Fixed { .. } => 0,
+        }
+    }
+
+    /// Tree velocities `w` of a unit change of the basebody's unknown `k`
+    /// at positions `q` (the directions [`equations`](Self::equations)
+    /// takes the forces on).
+    fn direction(self, q: &[f64], k: usize, w: &mut [f64]) {
+        w.fill(0.0);
+        match self {
+            Held::Planar { .. } => w[k + 1] = 1.0,
+            Held::Spatial { .. } if k == 0 => w[2] = 1.0,
+            Held::Spatial { .. } => {
+                // A turn about the global X (k = 1) or Y axis, in body axes.
+                let axis = euler::rotation(&q[3..7]).transpose().column(k - 1).into_owned();
+                w[3..6].copy_from_slice(axis.as_slice());
+            }
+            Held::Fixed { .. } => unreachable!("a fixed basebody has no unknowns"),
         }
     }
 
@@ -119,6 +156,10 @@ impl Held {
                 q[3..7].copy_from_slice(&euler::from_roll_pitch_yaw(u[1], u[2], yaw));
                 q[7..].copy_from_slice(&u[3..]);
             }
+            Held::Fixed { origin, .. } => {
+                q[..origin.len()].copy_from_slice(origin);
+                q[origin.len()..].copy_from_slice(u);
+            }
         }
     }
 
@@ -130,6 +171,7 @@ impl Held {
                 let [roll, pitch, _] = euler::roll_pitch_yaw(&q[3..7]);
                 [q[2], roll, pitch].into_iter().chain(q[7..].iter().copied()).collect()
             }
+            Held::Fixed { origin, .. } => q[origin.len()..].to_vec(),
         }
     }
 
@@ -144,6 +186,7 @@ impl Held {
                 out[..3].copy_from_slice(&[forces[2], moment.x, moment.y]);
                 out[3..].copy_from_slice(&forces[6..]);
             }
+            Held::Fixed { nv, .. } => out.copy_from_slice(&forces[nv..]),
         }
     }
 
@@ -157,6 +200,7 @@ impl Held {
                 2 => "pitch_B".into(),
                 _ => model.dof_names()[k + 3].clone(),
             },
+            Held::Fixed { nv, .. } => model.dof_names()[k + nv].clone(),
         }
     }
 }
@@ -168,10 +212,18 @@ impl Model {
     /// (finite-difference stiffness, step halving until the residual
     /// falls). A planar model holds `x_B = x_b`; a spatial one holds
     /// `x_B, y_B = x_b (cos ψ, sin ψ)` and the yaw `ψ` (the run's heading)
-    /// and finds the height, roll, pitch and joints.
+    /// and finds the height, roll, pitch and joints. A basebody fixed to
+    /// the ground stays at the origin.
     ///
-    /// The first guess sets each joint to its spring's free length, the
-    /// chassis level and low enough for every tire to touch the road.
+    /// With loops, the unknowns are the independent coordinates of the
+    /// model's [`chart`](Model::chart) and the equations their generalized
+    /// forces on the constraint manifold, `Rᵀ Q = 0` (virtual work; the
+    /// dependent joints placed on `Φ = 0` at every evaluation), so the
+    /// constraints' reactions are left in [`Equilibrium::forces`].
+    ///
+    /// The first guess is the model file's `[initial]` state when it gives
+    /// one; otherwise each joint at its spring's free length, the chassis
+    /// level and low enough for every tire to touch the road.
     ///
     /// # Errors
     /// When the residual does not fall below the tolerance, with the
@@ -181,26 +233,80 @@ impl Model {
         x_b: f64,
         options: &EquilibriumOptions,
     ) -> Result<Equilibrium, EquilibriumError> {
-        if !self.loops().is_empty() {
-            return Err(EquilibriumError::Loops);
-        }
         let n = self.dof();
         let held = Held::new(self, x_b);
         let mut forces = GeneralizedForces::new(self);
         let zero = vec![0.0; n];
-        let m = n - held.held(); // unknowns
-        let mut q = vec![0.0; self.nq()];
-        let mut u = held.unknowns(&self.first_guess(held, &mut forces));
+        let mut q = self.first_guess(held, &mut forces);
+        let chart = self.chart(&q).map_err(EquilibriumError::Loop)?;
+        chart.place(self, &mut q).map_err(EquilibriumError::Loop)?;
+        // The tree's unknowns (as `held` reads them) and which are solved
+        // for: the basebody's, then the chart's independent joints.
+        let mut tree_unknowns = held.unknowns(&q);
+        let nvb = self.tree().basebody().nv();
+        let joint = |v: usize| held.basebody_unknowns() + v - nvb;
+        let solved: Vec<usize> = (0..held.basebody_unknowns())
+            .chain(chart.independent().iter().filter(|&&v| v >= nvb).map(|&v| joint(v)))
+            .collect();
+        let dependent: Vec<usize> = chart.dependent().iter().map(|&v| joint(v)).collect();
+        let m = solved.len();
+        let mut u: Vec<f64> = solved.iter().map(|&k| tree_unknowns[k]).collect();
         let mut generalized = vec![0.0; n];
+        let mut all = vec![0.0; tree_unknowns.len()];
+        let mut directions = DMatrix::zeros(n, m);
+        // The equations at unknowns `u`, their largest magnitude (infinite
+        // where the loops do not close).
         let mut residual =
-            |u: &[f64], out: &mut [f64], q: &mut [f64], f: &mut GeneralizedForces| {
-                held.positions(u, q);
+            |u: &[f64], out: &mut [f64], q: &mut [f64], f: &mut GeneralizedForces| -> f64 {
+                for (&k, &x) in solved.iter().zip(u) {
+                    tree_unknowns[k] = x;
+                }
+                held.positions(&tree_unknowns, q);
+                if !dependent.is_empty() {
+                    if chart.place(self, q).is_err() {
+                        out.fill(f64::INFINITY);
+                        return f64::INFINITY;
+                    }
+                    // The next placement starts from this one.
+                    tree_unknowns.copy_from_slice(&held.unknowns(q));
+                }
                 f.evaluate(self, q, &zero, &mut generalized);
-                held.equations(q, &generalized, out);
+                if dependent.is_empty() {
+                    held.equations(q, &generalized, &mut all);
+                    for (o, &k) in out.iter_mut().zip(&solved) {
+                        *o = all[k];
+                    }
+                } else {
+                    // Rᵀ Q: each unknown's direction completed on the manifold.
+                    directions.fill(0.0);
+                    let base = held.basebody_unknowns();
+                    for (c, &k) in solved.iter().enumerate() {
+                        let mut w = directions.column_mut(c);
+                        if k < base {
+                            held.direction(q, k, w.as_mut_slice());
+                        } else {
+                            w[k - base + nvb] = 1.0;
+                        }
+                    }
+                    chart.complete_columns(self, q, &mut directions);
+                    for (c, o) in out.iter_mut().enumerate() {
+                        *o =
+                            directions.column(c).iter().zip(&generalized).map(|(w, g)| w * g).sum();
+                    }
+                }
                 out.iter().fold(0.0f64, |m, x| m.max(x.abs()))
             };
         let mut value = vec![0.0; m];
         let mut norm = residual(&u, &mut value, &mut q, &mut forces);
+        let name = |k: usize| held.name(self, solved[k]);
+        if !norm.is_finite() {
+            return Err(EquilibriumError::NotConverged {
+                iterations: 0,
+                residual: norm,
+                coordinate: name(self.worst(&value)),
+                tolerance: options.tolerance,
+            });
+        }
         let mut iterations = 0;
         let (mut plus, mut minus, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
         // Forces of about the total weight are summed in each residual, so
@@ -217,7 +323,7 @@ impl Model {
         // Once converged, a few more Newton steps polish the residual down to
         // the rounding floor; stop as soon as one does not improve it.
         let mut polish = 0;
-        while (norm > tolerance || polish < 4) && iterations < options.max_iterations {
+        while (norm > tolerance || polish < 4) && iterations < options.max_iterations && m > 0 {
             if norm <= tolerance {
                 polish += 1;
             }
@@ -235,8 +341,13 @@ impl Model {
                 }
             }
             let rhs = -DVector::from_column_slice(&value);
-            let Some(step) = stiffness.lu().solve(&rhs) else {
-                return Err(EquilibriumError::Singular { coordinate: self.worst(held, &value) });
+            let step = match stiffness.lu().solve(&rhs) {
+                Some(step) if step.iter().all(|x| x.is_finite()) => step,
+                _ => {
+                    return Err(EquilibriumError::Singular {
+                        coordinate: name(self.worst(&value)),
+                    });
+                }
             };
             // Halve the step until the residual falls (or accept the smallest).
             let mut alpha = 1.0;
@@ -246,7 +357,7 @@ impl Model {
                     trial[c] += alpha * step[c];
                 }
                 let t = residual(&trial, &mut plus, &mut q, &mut forces);
-                if t < norm || (alpha < 1e-6 && norm > tolerance) {
+                if t < norm || (alpha < 1e-6 && norm > tolerance && t.is_finite()) {
                     u.copy_from_slice(&trial);
                     value.copy_from_slice(&plus);
                     norm = t;
@@ -265,31 +376,33 @@ impl Model {
             return Err(EquilibriumError::NotConverged {
                 iterations,
                 residual: norm,
-                coordinate: self.worst(held, &value),
+                coordinate: name(self.worst(&value)),
                 tolerance,
             });
         }
-        held.positions(&u, &mut q);
+        residual(&u, &mut value, &mut q, &mut forces);
         forces.evaluate(self, &q, &zero, &mut generalized);
         Ok(Equilibrium {
             q,
             forces: generalized,
             residual: norm,
+            unknowns: value.iter().enumerate().map(|(k, &f)| (name(k), f)).collect(),
             iterations,
             tire_forces: forces.applied().tires.clone(),
         })
     }
 
-    fn worst(&self, held: Held, value: &[f64]) -> String {
-        let k = (0..value.len())
-            .max_by(|&a, &b| value[a].abs().total_cmp(&value[b].abs()))
-            .unwrap_or(0);
-        held.name(self, k)
+    /// The unknown of the largest `|value|`.
+    fn worst(&self, value: &[f64]) -> usize {
+        (0..value.len()).max_by(|&a, &b| value[a].abs().total_cmp(&value[b].abs())).unwrap_or(0)
     }
 
     /// Joints at their springs' free lengths, chassis level, every tire
     /// 1 cm into the road.
     fn first_guess(&self, held: Held, forces: &mut GeneralizedForces) -> Vec<f64> {
+        if let Some(initial) = self.loops().initial() {
+            return initial.q.clone();
+        }
         let tree = self.tree();
         let mut q = vec![0.0; self.nq()];
         let level = vec![0.0; self.dof() - held.held()];
@@ -313,6 +426,7 @@ impl Model {
         let vertical = match held {
             Held::Planar { .. } => 1,
             Held::Spatial { .. } => 2,
+            Held::Fixed { .. } => return q,
         };
         q[vertical] = if lowest.is_finite() { lowest } else { 0.0 };
         q

@@ -59,6 +59,7 @@
 //! ```
 
 mod applied;
+mod chart;
 mod constrained;
 mod coordinates;
 mod description;
@@ -75,6 +76,7 @@ mod stiffness;
 pub mod strategies;
 
 pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench};
+pub use chart::Chart;
 pub use constrained::LoopDynamics;
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{

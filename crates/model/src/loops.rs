@@ -209,7 +209,7 @@ impl Loops {
     /// Newton's method on `Φ(q) = 0` over the coordinates not `given`
     /// (least squares, minimum-norm steps: redundant rows are harmless);
     /// returns the iterations and `max |Φ|`.
-    fn assemble(
+    pub(crate) fn assemble(
         &self,
         tree: &KinematicTree,
         q: &mut [f64],

@@ -135,7 +135,10 @@ impl PyModel {
         toml::to_string(&self.root).map_err(error)
     }
 
-    /// The static equilibrium the runs start from.
+    /// The static equilibrium (the runs of a model without an `[initial]`
+    /// state start from it): `coordinates`, `q`, `tire_forces`, `residual`,
+    /// `iterations` and `unknowns` (each coordinate solved for and the
+    /// generalized force left on it; with loops the independent ones).
     fn equilibrium<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let model = Arc::clone(&self.model);
         let eq = py
@@ -149,6 +152,13 @@ impl PyModel {
         d.set_item("tire_forces", eq.tire_forces.into_pyarray(py))?;
         d.set_item("residual", eq.residual)?;
         d.set_item("iterations", eq.iterations)?;
+        // The coordinates solved for and the force left on each (with
+        // loops, the independent ones, on the constraint manifold).
+        let unknowns = PyDict::new(py);
+        for (name, force) in &eq.unknowns {
+            unknowns.set_item(name, *force)?;
+        }
+        d.set_item("unknowns", unknowns)?;
         Ok(d)
     }
 

@@ -73,6 +73,38 @@ def test_equilibrium_is_the_runs_start():
     assert np.allclose(run["y_B"][0], eq["q"][1], rtol=0, atol=1e-15)
 
 
+def test_models_with_closed_loops_run_compare_sweep_and_rest(root):
+    andrews = vehsim.Model.from_file(root / "models" / "andrews.toml")
+    assert andrews.dof == 10  # tree coordinates; one degree of freedom
+    # The equilibrium on the constraint manifold: one independent coordinate.
+    eq = andrews.equilibrium()
+    assert list(eq["unknowns"]) == ["beta"]
+    assert abs(eq["unknowns"]["beta"]) < 1e-10
+    # Every method runs the mechanism and agrees with the others.
+    c = andrews.compare(repeat=1)
+    assert c["agree"] is True and c["skipped"] == []
+    assert sorted(r["method"] for r in c["runs"]) == sorted(vehsim.METHODS)
+    for method in vehsim.METHODS:
+        run = andrews.simulate(method=method)
+        assert abs(run["beta"][-1] - 15.81077119629904) < 1e-6, method
+    # A sweep of the drive torque, the loops closed in every run.
+    text = f"""
+name = "andrews-drive"
+model = "{(root / "models" / "andrews.toml").as_posix()}"
+methods = ["recursive", "superelement"]
+[[parameter]]
+path = "actuators.drive.force"
+values = [0.02, 0.033]
+[[metric]]
+column = "beta"
+stats = ["max"]
+"""
+    t = vehsim.Sweep(text).run()
+    assert list(t["status"]) == ["ok"] * 4
+    assert max(t["constraint_violation.max"]) < 1e-10
+    assert t["beta.max"][1] > t["beta.max"][0]  # a stronger drive turns further
+
+
 def test_simulate_returns_named_numpy_columns():
     m = vehsim.Model.paper_vehicle()
     run = m.simulate(method="velocity-transform", dt=0.002, t_end=1.0)

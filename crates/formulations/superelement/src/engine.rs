@@ -329,6 +329,9 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
     /// The kinematic superelements' dependent coordinates solved at the
     /// end of a step from the independent ones, their rates made
     /// consistent (`ż_d = Z ṡ`): the state is a function of `(s, ṡ)`.
+    /// An element whose dependent joints move much faster than `s` takes
+    /// the fastest as its new `s` for the next step (a rocker at its
+    /// limit cannot be the independent coordinate through it).
     ///
     /// # Errors
     /// When a loop does not close.
@@ -336,6 +339,10 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         if let Some(k) = self.kinematic.as_deref_mut() {
             let (joint_q, joint_v) = (&mut q[A::CHASSIS_POSITIONS..], &mut v[N..]);
             k.elements.solve(&self.model, joint_q, joint_v)?;
+            if k.elements.repartition() {
+                std::hint::cold_path();
+                k.elements.solve(&self.model, joint_q, joint_v)?;
+            }
             k.elements.anchor();
             joint_q.copy_from_slice(k.elements.joint_positions());
             joint_v.copy_from_slice(k.elements.joint_rates());

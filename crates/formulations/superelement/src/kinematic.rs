@@ -49,6 +49,14 @@ const POLISH: f64 = 1e-3;
 /// is taken as singular (its condition number above about 1e12).
 const RANK_TOLERANCE: f64 = 1e-12;
 
+/// The largest `|∂z_d/∂s|` an element keeps its independent coordinate
+/// at: past it, the dependent joint of the largest rate becomes the
+/// independent one at the end of the step (a rocker nearing its limit,
+/// where `G_d` becomes singular in the old partition while the mechanism
+/// moves on). After the exchange every `|∂z_d/∂s|` is at most 1, so the
+/// partition does not flip back at once.
+const REPARTITION: f64 = 2.0;
+
 /// A subsystem of the model that closes its loops inside itself: its
 /// bodies, its coordinates and its closure rows (public view).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -313,7 +321,10 @@ impl KinematicElements {
             let (g, s) = (&self.g, nvb + el.independent());
             el.solve(|r| -g[(r, s)]);
             el.rate.copy_from_slice(&el.x);
+            // ṡ = 1, s̈ = 0 (the independent joint may have been a
+            // dependent one before a repartition).
             self.v[s] = 1.0;
+            self.a[s] = 0.0;
             let sd = joint_v[el.independent()];
             for (&d, z) in el.dependent.iter().zip(&el.rate) {
                 self.v[nvb + d] = *z;
@@ -331,6 +342,32 @@ impl KinematicElements {
             }
         }
         tree.accelerations(&self.state, &self.a, &mut self.accelerations);
+    }
+
+    /// Makes the dependent joint of the largest rate `|Z_d|` the
+    /// independent one of each element whose largest rate is above
+    /// [`REPARTITION`] at the last [`solve`](Self::solve) (generalized
+    /// coordinate partitioning, Wehage and Haug, redone as the mechanism
+    /// moves); returns whether any element changed, its warm start
+    /// forgotten. A [`solve`](Self::solve) at the same state then gives
+    /// the new partition's `Z`, `c` and paths.
+    pub(crate) fn repartition(&mut self) -> bool {
+        let mut changed = false;
+        for el in &mut self.elements {
+            let Some((k, z)) =
+                el.rate.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            else {
+                continue;
+            };
+            if z.abs() > REPARTITION {
+                let old = el.independent();
+                el.subsystem.independent = el.dependent[k] + 1;
+                el.dependent[k] = old;
+                el.anchor.set = false;
+                changed = true;
+            }
+        }
+        changed
     }
 
     /// Every element's configuration of the last [`solve`](Self::solve)

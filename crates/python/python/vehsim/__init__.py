@@ -132,9 +132,12 @@ class Model:
         return self._inner.to_toml()
 
     def equilibrium(self) -> dict[str, Any]:
-        """The static equilibrium a run starts from: ``q`` (array, one per
-        coordinate), ``coordinates``, ``tire_forces``, ``residual``,
-        ``iterations``."""
+        """The static equilibrium (a run starts from it unless the model file
+        gives an ``[initial]`` state): ``q`` (array, one per coordinate),
+        ``coordinates``, ``tire_forces``, ``residual``, ``iterations``,
+        ``unknowns`` (each coordinate solved for and the generalized force
+        left on it: with closed loops the independent coordinates, the
+        forces on the constraint manifold)."""
         return self._inner.equilibrium()
 
     def simulate(
@@ -144,8 +147,9 @@ class Model:
         t_end: float | None = None,
         force: bool = False,
     ) -> Trajectory:
-        """Runs the model with one formulation from its static equilibrium
-        (step ``dt`` and end time ``t_end``, default the model's)."""
+        """Runs the model with one formulation from its static equilibrium,
+        or from the model file's ``[initial]`` state (step ``dt`` and end
+        time ``t_end``, default the model's)."""
         names, data = self._inner.simulate(method, dt, t_end, force)
         return Trajectory(method, self.name, names, data)
 

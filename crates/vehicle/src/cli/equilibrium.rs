@@ -28,6 +28,9 @@ struct Report<'a> {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     attitude: Vec<(&'a str, f64)>,
     generalized_forces: Vec<(&'a str, f64)>,
+    /// The coordinates solved for and the generalized force left on each
+    /// (with loops, on the constraint manifold).
+    unknowns: Vec<(&'a str, f64)>,
     residual: f64,
     iterations: usize,
     tire_forces: Vec<(&'a str, f64)>,
@@ -61,13 +64,14 @@ pub(super) fn run(args: EquilibriumArgs, out: &mut dyn Write) -> Result<(), CliE
                 .map(String::as_str)
                 .zip(eq.forces.iter().copied())
                 .collect(),
+            unknowns: eq.unknowns.iter().map(|(n, f)| (n.as_str(), *f)).collect(),
             residual: eq.residual,
             iterations: eq.iterations,
             tire_forces: tires.iter().copied().zip(eq.tire_forces.iter().copied()).collect(),
         };
         // Objects keyed by name, in the model's order.
         let mut value = serde_json::to_value(&report).map_err(std::io::Error::other)?;
-        for key in ["coordinates", "attitude", "generalized_forces", "tire_forces"] {
+        for key in ["coordinates", "attitude", "generalized_forces", "unknowns", "tire_forces"] {
             if value.get(key).is_none() {
                 continue;
             }
@@ -78,30 +82,52 @@ pub(super) fn run(args: EquilibriumArgs, out: &mut dyn Write) -> Result<(), CliE
         writeln!(out, "{value}")?;
         return Ok(());
     }
+    let closure = model.loops().closure();
+    let held = if closure.held_rows() > 0 {
+        "with its basebody fixed to the ground".to_owned()
+    } else {
+        format!("at x_B = {}", eq.q[0])
+    };
     writeln!(
         out,
-        "static equilibrium of {} at x_B = {} ({} Newton iterations, largest generalized force {:.2e})",
+        "static equilibrium of {} {held} ({} Newton iterations, largest generalized force {:.2e})",
         vehsim_topology::escape(model.name()),
-        eq.q[0],
         eq.iterations,
         eq.residual
     )?;
-    match model.space() {
-        Space::Planar => {
-            let width = names.iter().map(String::len).max().unwrap_or(0);
-            for (name, (q, f)) in names.iter().zip(eq.q.iter().zip(&eq.forces)) {
-                writeln!(out, "  {name:<width$} = {q:<22}  (Q = {f:.2e})")?;
-            }
+    if !closure.cuts().is_empty() {
+        // The tree's generalized forces carry the loops' reactions: the
+        // equations are those on the independent coordinates.
+        let width = columns.iter().map(String::len).max().unwrap_or(0);
+        for (name, q) in columns.iter().zip(&values) {
+            writeln!(out, "  {name:<width$} = {q}")?;
         }
-        Space::Spatial => {
-            let width = columns.iter().map(String::len).max().unwrap_or(0);
-            for (name, q) in columns.iter().zip(&values) {
-                writeln!(out, "  {name:<width$} = {q}")?;
+        let width = eq.unknowns.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+        writeln!(
+            out,
+            "  generalized forces on the constraint manifold (independent coordinates):"
+        )?;
+        for (name, f) in &eq.unknowns {
+            writeln!(out, "    Q({name}){:pad$} = {f:.2e}", "", pad = width - name.len())?;
+        }
+    } else {
+        match model.space() {
+            Space::Planar => {
+                let width = names.iter().map(String::len).max().unwrap_or(0);
+                for (name, (q, f)) in names.iter().zip(eq.q.iter().zip(&eq.forces)) {
+                    writeln!(out, "  {name:<width$} = {q:<22}  (Q = {f:.2e})")?;
+                }
             }
-            let width = model.dof_names().iter().map(String::len).max().unwrap_or(0);
-            writeln!(out, "  generalized forces left:")?;
-            for (name, f) in model.dof_names().iter().zip(&eq.forces) {
-                writeln!(out, "    Q({name}){:pad$} = {f:.2e}", "", pad = width - name.len())?;
+            Space::Spatial => {
+                let width = columns.iter().map(String::len).max().unwrap_or(0);
+                for (name, q) in columns.iter().zip(&values) {
+                    writeln!(out, "  {name:<width$} = {q}")?;
+                }
+                let width = model.dof_names().iter().map(String::len).max().unwrap_or(0);
+                writeln!(out, "  generalized forces left:")?;
+                for (name, f) in model.dof_names().iter().zip(&eq.forces) {
+                    writeln!(out, "    Q({name}){:pad$} = {f:.2e}", "", pad = width - name.len())?;
+                }
             }
         }
     }
