@@ -139,29 +139,37 @@ proptest! {
         };
         let initial = model.loops().initial().unwrap();
         prop_assume!(model.mobility(&initial.q).dof == 3 + corners.len());
-        let model = Arc::new(model);
-        let reference = accelerations(Recursive::new(model.clone()), &model);
-        let se = Superelement::new(model.clone()).unwrap();
-        prop_assert_eq!(se.subsystems().len(), corners.len());
-        let others = [
-            ("velocity transformation", accelerations(VelocityTransform::new(model.clone()), &model)),
-            ("superelement", accelerations(se, &model)),
-            (
-                "cartesian",
-                accelerations(Cartesian::new(model.clone(), CartesianOptions::default()).unwrap(), &model),
-            ),
-        ];
-        let scale = reference.iter().fold(1.0f64, |m, a| m.max(a.abs()));
-        for (name, a) in others {
-            for (k, (x, y)) in a.iter().zip(&reference).enumerate() {
-                prop_assert!(
-                    (x - y).abs() <= 1e-8 * scale,
-                    "{} {}: {} against the recursive formula's {}",
-                    name, model.names().accelerations()[k], x, y
-                );
-            }
+        the_four_methods_agree(&Arc::new(model), corners.len())?;
+    }
+}
+
+/// The four methods' accelerations at `model`'s initial state agree to
+/// 1e-8 of the largest, and the superelement method makes each of its
+/// `corners` one kinematic superelement.
+fn the_four_methods_agree(model: &Arc<Model>, corners: usize) -> Result<(), TestCaseError> {
+    let reference = accelerations(Recursive::new(model.clone()), model);
+    let se = Superelement::new(model.clone()).unwrap();
+    prop_assert_eq!(se.subsystems().len(), corners);
+    let cartesian = Cartesian::new(model.clone(), CartesianOptions::default()).unwrap();
+    let others = [
+        ("velocity transformation", accelerations(VelocityTransform::new(model.clone()), model)),
+        ("superelement", accelerations(se, model)),
+        ("cartesian", accelerations(cartesian, model)),
+    ];
+    let scale = reference.iter().fold(1.0f64, |m, a| m.max(a.abs()));
+    for (name, a) in others {
+        for (k, (x, y)) in a.iter().zip(&reference).enumerate() {
+            prop_assert!(
+                (x - y).abs() <= 1e-8 * scale,
+                "{} {}: {} against the recursive formula's {}",
+                name,
+                model.names().accelerations()[k],
+                x,
+                y
+            );
         }
     }
+    Ok(())
 }
 
 /// `max |Φ|` and `max |Φ_q v|` at `(q, v)`, computed from the model.
@@ -463,27 +471,7 @@ mod spatial {
             chassis in [-2.0..2.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
         ) {
             let model = build(&corners, chassis, 6)?;
-            let reference = accelerations(Recursive::new(model.clone()), &model);
-            let se = Superelement::new(model.clone()).unwrap();
-            prop_assert_eq!(se.subsystems().len(), corners.len());
-            let others = [
-                ("velocity transformation", accelerations(VelocityTransform::new(model.clone()), &model)),
-                ("superelement", accelerations(se, &model)),
-                (
-                    "cartesian",
-                    accelerations(Cartesian::new(model.clone(), CartesianOptions::default()).unwrap(), &model),
-                ),
-            ];
-            let scale = reference.iter().fold(1.0f64, |m, a| m.max(a.abs()));
-            for (name, a) in others {
-                for (k, (x, y)) in a.iter().zip(&reference).enumerate() {
-                    prop_assert!(
-                        (x - y).abs() <= 1e-8 * scale,
-                        "{} {}: {} against the recursive formula's {}",
-                        name, model.names().accelerations()[k], x, y
-                    );
-                }
-            }
+            the_four_methods_agree(&model, corners.len())?;
         }
     }
 
