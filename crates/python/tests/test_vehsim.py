@@ -102,7 +102,8 @@ stats = ["max"]
     t = vehsim.Sweep(text).run()
     assert list(t["status"]) == ["ok"] * 4
     assert max(t["constraint_violation.max"]) < 1e-10
-    assert t["beta.max"][1] > t["beta.max"][0]  # a stronger drive turns further
+    recursive = [b for b, m in zip(t["beta.max"], t["method"]) if m == "recursive"]
+    assert recursive[1] > recursive[0]  # a stronger drive turns further
 
 
 def test_simulate_returns_named_numpy_columns():
