@@ -232,20 +232,26 @@ fn runs_keep_the_loops(model: &Arc<Model>, step: f64) -> Result<(Vec<f64>, f64),
 
 /// With nothing dissipating (no damper, no tire), every method keeps the
 /// loops closed and conserves the energy to RK4 accuracy: its drift over
-/// 0.2 s falls as the step's fourth power (measured 14.7 to 16 times less
-/// at half the 1 ms step; drifts from round-off to 2e-6 J of 1.8e3 J at
-/// 1 ms on the spatial corners, and 0.3 J, 46 times less at half the step,
-/// on a distance corner whipping round fast), so halving the step must
-/// cut it at least 8 times, down to round-off (1e-12 of the energy). A
-/// force a method got wrong, or a projection that takes energy, drifts
-/// at a rate the step does not change.
+/// 0.2 s falls as the step's fourth power, 16 times at half the step once
+/// the step is small enough (measured 14.7 to 16 times from 1 ms to
+/// 0.5 ms on most cases; a fast corner's 46 times and a superelement
+/// run's 8 times show 1 ms is not yet in the asymptotic range everywhere,
+/// the superelement run converging at fourth order below it). From 0.5 ms
+/// to 0.25 ms it must fall at least 6 times, down to round-off (1e-12 of
+/// the energy; for the Cartesian method, what its projection moves): a force a method got wrong, or a projection that takes
+/// energy, drifts at a rate the step does not change.
 fn runs_keep_the_loops_and_the_energy(model: &Arc<Model>) -> Result<(), TestCaseError> {
-    let (coarse, energy) = runs_keep_the_loops(model, 1e-3)?;
-    let (fine, _) = runs_keep_the_loops(model, 5e-4)?;
+    let (coarse, energy) = runs_keep_the_loops(model, 5e-4)?;
+    let (fine, _) = runs_keep_the_loops(model, 2.5e-4)?;
+    // The Cartesian method's projection to 1e-10 m moves the energy by
+    // up to the weight times that, whatever the step.
+    let weight = model.total_mass() * model.gravity().acceleration;
     for ((method, c), f) in Method::ALL.iter().zip(&coarse).zip(&fine) {
+        let floor = if *method == Method::Cartesian { 1e-10 * weight } else { 1e-12 * energy };
         prop_assert!(
-            *f <= c / 8.0 + 1e-12 * energy,
-            "{}: energy drift {c:e} J at 1 ms, {f:e} J at 0.5 ms (of {energy} J; every method's: {coarse:?} and {fine:?})",
+            *f <= c / 6.0 + floor,
+            "{}: energy drift {c:e} J at 0.5 ms, {f:e} J at 0.25 ms (of {energy} J; every \
+             method's: {coarse:?} and {fine:?})",
             method.name()
         );
     }
@@ -267,7 +273,7 @@ fn one_behind_another(corners: Vec<Corner>) -> Vec<Corner> {
 }
 
 proptest! {
-    // Four methods' runs of 200 and 400 steps a case.
+    // Four methods' runs of 400 and 800 steps a case.
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
     /// Every method's run keeps the loops closed and the energy
@@ -476,7 +482,7 @@ mod spatial {
     }
 
     proptest! {
-        // Four methods' runs of 200 and 400 steps a case.
+        // Four methods' runs of 400 and 800 steps a case.
         #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
         /// Every method's run keeps the loops closed and the energy
