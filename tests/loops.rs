@@ -689,3 +689,34 @@ fn a_kinematic_superelement_changes_its_independent_coordinate_through_a_rockers
         assert!(worst < 1e-9, "{name}: {worst:e} from the recursive formula");
     }
 }
+
+#[test]
+fn the_comparison_of_a_four_bar_through_its_flat_positions_allows_each_methods_own_error() {
+    // One four-bar over its 20 s: the Cartesian method ends 6.9e-7 rad
+    // from the recursive formula, beyond the fixed 1e-8 of the largest
+    // angle, within its own and the recursive formula's discretization
+    // errors (each run against itself at half the step).
+    let model = Arc::new(
+        Model::from_toml(&vehsim::models::four_bar_chain_toml(1), Path::new(".")).unwrap(),
+    );
+    let c =
+        vehsim::compare::compare(&model, &RunOptions::from_model(&model), 1, |_, _, _| {}).unwrap();
+    c.check().unwrap();
+    let run = |m: Method| c.runs.iter().find(|r| r.method == m).unwrap();
+    let (cartesian, reference) = (run(Method::Cartesian), run(Method::Recursive));
+    let fixed = vehsim::compare::tolerance(
+        Method::Cartesian,
+        RunOptions::from_model(&model).formulation.stabilization,
+        vehsim::compare::Compared::of(&model),
+        &reference.trajectory,
+        &model,
+    );
+    assert!(!cartesian.deviation.within(&fixed), "{} within {}", cartesian.deviation, fixed);
+    let (own, theirs) = (cartesian.discretization.unwrap(), reference.discretization.unwrap());
+    let allowed = own.plus(&theirs).scaled(vehsim::compare::DISCRETIZATION_FACTOR);
+    assert!(cartesian.deviation.within(&allowed));
+    // The estimates are errors of a few 1e-7 rad, not a blanket allowance.
+    assert!(own.values[0] < 1e-6 && theirs.values[0] < 1e-6, "{own} {theirs}");
+    // A method within the fixed allowance is not measured again.
+    assert!(run(Method::Superelement).discretization.is_none());
+}

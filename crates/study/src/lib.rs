@@ -163,8 +163,18 @@ impl Deviation {
 
     /// The largest differences between two runs of `model` over every row.
     pub fn between(model: &Model, a: &Trajectory, b: &Trajectory) -> Deviation {
+        Self::between_rows(model, a, b, 1)
+    }
+
+    /// The largest differences between row `k` of `a` and row `k stride`
+    /// of `b` (a run at `1 / stride` of `a`'s step), over `a`'s rows.
+    pub fn between_rows(model: &Model, a: &Trajectory, b: &Trajectory, stride: usize) -> Deviation {
         let largest = |name: &str| match (a.column(name), b.column(name)) {
-            (Some(x), Some(y)) => x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max),
+            (Some(x), Some(y)) => x
+                .iter()
+                .zip(y.iter().step_by(stride))
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max),
             _ => f64::INFINITY,
         };
         let compared = Compared::of(model);
@@ -179,6 +189,29 @@ impl Deviation {
     /// Whether every component is within `tolerance`.
     pub fn within(&self, tolerance: &Deviation) -> bool {
         self.values.iter().zip(&tolerance.values).all(|(v, t)| v <= t)
+    }
+
+    /// The larger of `self` and `other`, component by component.
+    pub fn max(&self, other: &Deviation) -> Deviation {
+        self.combine(other, f64::max)
+    }
+
+    /// `self + other`, component by component.
+    pub fn plus(&self, other: &Deviation) -> Deviation {
+        self.combine(other, |a, b| a + b)
+    }
+
+    fn combine(&self, other: &Deviation, f: impl Fn(f64, f64) -> f64) -> Deviation {
+        let mut values = self.values;
+        for (v, o) in values.iter_mut().zip(other.values) {
+            *v = f(*v, o);
+        }
+        Deviation { compared: self.compared, values }
+    }
+
+    /// Each component times `factor`.
+    pub fn scaled(&self, factor: f64) -> Deviation {
+        Deviation { compared: self.compared, values: self.values.map(|v| v * factor) }
     }
 }
 
@@ -208,6 +241,15 @@ pub struct MethodRun {
     pub deviation: Deviation,
     /// What is allowed.
     pub tolerance: Deviation,
+    /// Measured when a mechanism's method differs from the reference
+    /// beyond the fixed allowance (and then for the reference too): its
+    /// own discretization error at this step, its run's largest
+    /// difference from its run at half the step. The methods are other
+    /// discretizations of the same motion (singular passages, as the
+    /// four-bar chain's, amplify each one's error), so such a method is
+    /// held to [`DISCRETIZATION_FACTOR`] times its own error and the
+    /// reference's together.
+    pub discretization: Option<Deviation>,
 }
 
 impl MethodRun {
@@ -248,6 +290,17 @@ pub struct Comparison {
     /// The settings of the runs.
     pub options: RunOptions,
 }
+
+/// How many times the sum of their own discretization errors a
+/// mechanism's method and the reference may differ
+/// ([`MethodRun::discretization`]). Step halving estimates an error
+/// roughly where it does not shrink smoothly: through the four-bar
+/// chain's flat positions (bifurcation points, where even the round-off
+/// apart of the velocity transformation and the recursive formula grows
+/// to 8e-6 rad over 20 s on the chain of 10) a method differs from the
+/// recursive formula by up to 3.2 times the two estimates' sum (chains of
+/// 1, 5, 10 and 40; 20 s at 5 ms).
+pub const DISCRETIZATION_FACTOR: f64 = 4.0;
 
 /// A method that disagrees with the recursive formula beyond its tolerance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -362,6 +415,7 @@ pub fn compare(
             trajectory,
             deviation: Deviation::zero(Compared::of(model)),
             tolerance: Deviation::zero(Compared::of(model)),
+            discretization: None,
         });
     }
     // The recursive formula's run is the reference, or the first method's
@@ -373,15 +427,38 @@ pub fn compare(
         .ok_or(CompareError::NoMethod)?
         .trajectory
         .clone();
+    let compared = Compared::of(model);
     for r in &mut runs {
         r.deviation = Deviation::between(model, &r.trajectory, &reference);
-        r.tolerance = tolerance(
-            r.method,
-            options.formulation.stabilization,
-            Compared::of(model),
-            &reference,
-            model,
-        );
+        r.tolerance =
+            tolerance(r.method, options.formulation.stabilization, compared, &reference, model);
+    }
+    // A mechanism's methods are different discretizations: where one
+    // differs beyond the fixed allowance, measure its own error and the
+    // reference's (each one's run at half the step) and allow a multiple
+    // of their sum.
+    if compared == Compared::Mechanism {
+        let half = RunOptions { step: options.step / 2.0, ..*options };
+        let own_error =
+            |trajectory: &Trajectory, method: Method| -> Result<Deviation, CompareError> {
+                let fine = simulate(model, method, &half)?;
+                Ok(Deviation::between_rows(model, trajectory, &fine, 2))
+            };
+        let index = runs.iter().position(|r| r.method == Method::Recursive).unwrap_or(0);
+        for k in 0..runs.len() {
+            if k == index || runs[k].deviation.within(&runs[k].tolerance) {
+                continue;
+            }
+            if runs[index].discretization.is_none() {
+                let r = &runs[index];
+                runs[index].discretization = Some(own_error(&r.trajectory, r.method)?);
+            }
+            let reference_error = runs[index].discretization.expect("measured above");
+            let error = own_error(&runs[k].trajectory, runs[k].method)?;
+            let allowed = error.plus(&reference_error).scaled(DISCRETIZATION_FACTOR);
+            runs[k].tolerance = runs[k].tolerance.max(&allowed);
+            runs[k].discretization = Some(error);
+        }
     }
     Ok(Comparison { model: model.name().to_owned(), runs, skipped, options: *options })
 }

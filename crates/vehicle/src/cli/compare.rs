@@ -123,6 +123,12 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
                     m.insert(format!("max_dev_{column}"), value.into());
                 }
                 m.insert(format!("tolerance_{}", columns[0]), r.tolerance.values[0].into());
+                if let Some(d) = &r.discretization {
+                    // Its own error at this step, against its run at half the step.
+                    for (column, value) in columns.iter().zip(d.values) {
+                        m.insert(format!("discretization_{column}"), value.into());
+                    }
+                }
                 m.insert("paper_pc_at_s".into(), p.pc_at.into());
                 m.insert("paper_cyber_s".into(), p.cyber.into());
                 m.insert(
@@ -225,6 +231,23 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
             z,
             r.tolerance.values[0]
         )?;
+    }
+    let measured: Vec<&vehsim_study::MethodRun> =
+        c.runs.iter().filter(|r| r.discretization.is_some()).collect();
+    if !measured.is_empty() {
+        writeln!(
+            out,
+            "\nBeyond the fixed allowance, each method's own discretization error at this step \
+             (its run's difference from its run at half the step); a method is allowed {} times \
+             its own and {}'s together:",
+            vehsim_study::DISCRETIZATION_FACTOR,
+            reference.method.name()
+        )?;
+        for r in measured {
+            if let Some(error) = &r.discretization {
+                writeln!(out, "{:<20} {error}", r.method.name())?;
+            }
+        }
     }
     if space == Compared::Mechanism {
         write_violations(c, out)?;
