@@ -276,6 +276,7 @@ pub mod scaling {
                 child: body(k),
                 point: point.to_vec(),
                 axis: (!revolute).then(|| vec![0.6, -0.8]),
+                axis_b: None,
                 coordinate: None,
             });
             d.springs.push(SpringDescription {

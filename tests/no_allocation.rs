@@ -71,8 +71,12 @@ fn allocations_in_steps_of<F: Formulation>(mut f: F, dt: f64) -> usize {
 /// kinematic superelements' closure solves allocate nothing either.
 #[test]
 fn loop_evaluations_allocate_nothing() {
-    for name in ["andrews.toml", "bricard.toml"] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+    // And a double wishbone: a spherical joint's massless links, a weld,
+    // the Cartesian method's dense Eq. (2).
+    for name in
+        ["models/andrews.toml", "models/bricard.toml", "tests/data/double-wishbone-corner.toml"]
+    {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
         let model = Arc::new(vehsim::load_model(&path).unwrap());
         let options = vehsim::RunOptions::from_model(&model);
         let dt = options.step;

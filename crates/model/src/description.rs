@@ -242,7 +242,13 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
-/// The two joint kinds, as written in a model file.
+/// The joint kinds, as written in a model file
+/// (`shared/spec/closed-loops.md`): revolute and translational (one
+/// coordinate each: the paper's ε = 0 and 1), and, in spatial models,
+/// spherical (3), universal (2) and cylindrical (2); fixed (0) welds two
+/// bodies into one. The joints of several coordinates are written as
+/// chains of revolute and translational joints through massless bodies
+/// (`docs/loops.md`, "Joints of several degrees of freedom").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum JointKindDescription {
@@ -250,13 +256,49 @@ pub enum JointKindDescription {
     Revolute,
     /// Translation along the axis (ε = 1).
     Translational,
+    /// Rotation about a point: Cardan angles about the global X, Y and Z
+    /// axes of the reference configuration, in that order (singular when
+    /// the second is ±90°).
+    Spherical,
+    /// Rotation about `axis`, then about `axis_b` (perpendicular to it,
+    /// through the same point).
+    Universal,
+    /// Translation along the axis, then rotation about it.
+    Cylindrical,
+    /// No relative motion: the child is welded to the parent (its mass
+    /// and inertia added to the parent's).
+    Fixed,
 }
 
-impl From<JointKindDescription> for JointKind {
-    fn from(k: JointKindDescription) -> Self {
-        match k {
-            JointKindDescription::Revolute => JointKind::Revolute,
-            JointKindDescription::Translational => JointKind::Translational,
+impl JointKindDescription {
+    /// The joint kind of a one-coordinate joint (none for the others).
+    pub fn single(self) -> Option<JointKind> {
+        match self {
+            Self::Revolute => Some(JointKind::Revolute),
+            Self::Translational => Some(JointKind::Translational),
+            _ => None,
+        }
+    }
+
+    /// The number of coordinates it carries.
+    pub fn coordinates(self) -> usize {
+        match self {
+            Self::Revolute | Self::Translational => 1,
+            Self::Universal | Self::Cylindrical => 2,
+            Self::Spherical => 3,
+            Self::Fixed => 0,
+        }
+    }
+
+    /// Its name in a model file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Revolute => "revolute",
+            Self::Translational => "translational",
+            Self::Spherical => "spherical",
+            Self::Universal => "universal",
+            Self::Cylindrical => "cylindrical",
+            Self::Fixed => "fixed",
         }
     }
 }
@@ -278,12 +320,19 @@ pub struct JointDescription {
     pub point: Vec<f64>,
     /// The axis. In a planar model: along Z for a revolute joint (the
     /// default), in the X-Y plane for a translational one; in a spatial
-    /// model any direction, always given. The joint variable grows along it.
+    /// model any direction, always given (none for a spherical or fixed
+    /// joint). The joint variable grows along it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axis: Option<Vec<f64>>,
+    /// A universal joint's second axis, perpendicular to `axis`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis_b: Option<Vec<f64>>,
     /// The name of the joint variable in outputs. Default: `d_K`
     /// (translational) or `phi_K` (revolute), with `K` the 1-based position
-    /// of the child in the list of bodies.
+    /// of the child in the list of bodies. A joint of several variables
+    /// names them after it (default: after the joint): `NAME_x`, `NAME_y`,
+    /// `NAME_z` (spherical), `NAME_1`, `NAME_2` (universal), `NAME_d`,
+    /// `NAME_phi` (cylindrical).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coordinate: Option<String>,
 }

@@ -67,6 +67,7 @@ mod equilibrium;
 mod error;
 mod formulation;
 mod generalized;
+mod joints;
 mod loops;
 mod model;
 pub mod relative;

@@ -243,7 +243,15 @@ impl Model {
     /// # Errors
     /// A [`ModelError`] naming the first mistake.
     pub fn new(description: ModelDescription, dir: &Path) -> Result<Self, ModelError> {
-        let d = &description;
+        // Joints of several coordinates as chains through massless bodies,
+        // welds as one body (`crate::joints`); the file's own description
+        // is what the model keeps.
+        let expanded = crate::joints::expand(&description)?;
+        let none = std::collections::HashSet::new();
+        let (d, massless) = match &expanded {
+            Some(e) => (&e.description, &e.massless),
+            None => (&description, &none),
+        };
         let space = d.space;
         finite_at_least("model", "gravity", d.gravity, 0.0)?;
         at_most("model", "gravity", d.gravity, MAX_GRAVITY, "m/s²")?;
@@ -252,9 +260,11 @@ impl Model {
         let mut builder = Topology::builder();
         for b in &d.bodies {
             let location = format!("body '{}'", escape(&b.name));
-            positive(&location, "mass", b.mass)?;
-            at_most(&location, "mass", b.mass, MAX_MASS, "kg")?;
-            inertia(space, &location, &b.inertia)?;
+            if !massless.contains(&b.name) {
+                positive(&location, "mass", b.mass)?;
+                at_most(&location, "mass", b.mass, MAX_MASS, "kg")?;
+                inertia(space, &location, &b.inertia)?;
+            }
             if b.basebody && b.mass_centre.is_some() {
                 return Err(ModelError::field(
                     location,
@@ -278,7 +288,14 @@ impl Model {
             let jd = &d.joints[topology.declared_joint_index(i).expect("non-basebody body")];
             let location = format!("joint '{}'", escape(&jd.name));
             let point = vector(space, &location, "point", &jd.point)?;
-            let kind = JointKind::from(jd.kind);
+            // Joints of several coordinates were expanded (a leftover one
+            // is a joint the topology could not place).
+            let Some(kind) = jd.kind.single() else {
+                return Err(ModelError::Joint {
+                    joint: jd.name.clone(),
+                    problem: format!("a {} joint could not be placed in the tree", jd.kind.name()),
+                });
+            };
             let axis = match (&jd.axis, kind, space) {
                 (Some(a), _, _) => vector(space, &location, "axis", a)?,
                 (None, JointKind::Revolute, Space::Planar) => Vector3::z(),
@@ -329,7 +346,11 @@ impl Model {
                 let bd = &d.bodies[topology.declared_body_index(i)];
                 let location = format!("body '{}'", escape(&bd.name));
                 // Checked above; the tensor in the model's axes turned into the body's frame.
-                let inertia = inertia(space, &location, &bd.inertia).expect("validated");
+                let inertia = if massless.contains(&bd.name) {
+                    Matrix3::zeros()
+                } else {
+                    inertia(space, &location, &bd.inertia).expect("validated")
+                };
                 let rotation = frames[i].rotation;
                 Body {
                     name: bd.name.clone(),
@@ -351,9 +372,9 @@ impl Model {
             let jd = &d.joints[topology.declared_joint_index(i).expect("non-basebody body")];
             let name = jd.coordinate.clone().unwrap_or_else(|| {
                 let k = topology.declared_body_index(i) + 1;
-                match jd.kind.into() {
-                    JointKind::Translational => format!("d_{k}"),
-                    JointKind::Revolute => format!("phi_{k}"),
+                match jd.kind.single() {
+                    Some(JointKind::Translational) => format!("d_{k}"),
+                    _ => format!("phi_{k}"),
                 }
             });
             check_coordinate(&name, &taken)?;
@@ -783,7 +804,7 @@ fn unique_names<'a>(
     Ok(())
 }
 
-fn element_name(kind: &str, list: &str, k: usize, name: &Option<String>) -> String {
+pub(crate) fn element_name(kind: &str, list: &str, k: usize, name: &Option<String>) -> String {
     match name {
         Some(n) => format!("{kind} '{}'", escape(n)),
         None => format!("{list}[{k}]"),

@@ -137,6 +137,7 @@ fn attach(
         child: name(child),
         point: point.to_vec(),
         axis,
+        axis_b: None,
         coordinate: None,
     });
     if let Some((stiffness, free_length, knee)) = spring {

@@ -34,7 +34,8 @@ pub(super) fn check(file: &Path, path_matrix: bool, out: &mut dyn Write) -> Resu
     Ok(())
 }
 
-/// `NAME: B bodies, J joints, N degrees of freedom (q...)` (`N tree
+/// `NAME: B bodies, J joints, N degrees of freedom (q...)` (the massless
+/// links of joints of several coordinates counted, and said; `N tree
 /// coordinates` for a model with loops); where the positions outnumber the
 /// velocities (a spatial basebody's Euler parameters), `N degrees of
 /// freedom, M coordinates (q...)`.
@@ -52,8 +53,15 @@ pub(crate) fn summary(model: &Model) -> String {
     } else {
         format!(", {} coordinates", model.nq())
     };
+    // A joint of several coordinates is a chain through massless links.
+    let links = model.bodies().iter().filter(|b| b.mass == 0.0).count();
+    let links = match links {
+        0 => String::new(),
+        1 => " (one a massless link of a joint of several coordinates)".to_owned(),
+        k => format!(" ({k} of them massless links of joints of several coordinates)"),
+    };
     format!(
-        "{}: {n} bodies, {} joints, {} {what}{positions} ({})",
+        "{}: {n} bodies{links}, {} joints, {} {what}{positions} ({})",
         vehsim_topology::escape(model.name()),
         n - 1,
         model.dof(),
