@@ -232,6 +232,7 @@ pub mod scaling {
             tires: Vec::new(),
             constraints: Vec::new(),
             point_springs: Vec::new(),
+            point_dampers: Vec::new(),
             actuators: Vec::new(),
             initial: None,
             road: RoadDescription::Flat {},

@@ -35,6 +35,7 @@ mod parameter;
 mod road;
 mod sample;
 mod spring;
+mod table;
 mod tire;
 
 pub use damper::AsymmetricDamper;
@@ -45,6 +46,7 @@ pub use parameter::ParameterError;
 pub use road::{FlatRoad, HaversineBump, Interpolation, Road, RoadError, RoadProfile, RoadTable};
 pub use sample::RoadSample;
 pub use spring::BilinearSpring;
+pub use table::{DamperLaw, ForceTable, SpringLaw};
 pub use tire::PointFollowerTire;
 
 #[cfg(test)]

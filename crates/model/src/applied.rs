@@ -234,7 +234,10 @@ impl Model {
         for d in self.dampers() {
             out.joints[d.body - 1] -= d.law.force(joint_rates[d.body - 1]);
         }
-        if !(self.actuators().is_empty() && self.point_springs().is_empty()) {
+        if !(self.actuators().is_empty()
+            && self.point_springs().is_empty()
+            && self.point_dampers().is_empty())
+        {
             self.point_elements(motions, out);
         }
     }
@@ -255,14 +258,14 @@ impl Model {
             let along = e / l;
             // Pushing the points apart: on b along `e`, on a against it.
             let push = -s.law.force_at(l) - s.damping * along.dot(&(vb - va));
-            for (point, sign, p) in [(&s.b, 1.0, pb), (&s.a, -1.0, pa)] {
-                if let Some(i) = point.body {
-                    let f = along * (push * sign);
-                    let w = &mut out.bodies[i];
-                    w.force += f;
-                    w.moment += (p - motions.mass_centre(i)).cross(&f);
-                }
-            }
+            push_apart(motions, out, (&s.a, pa), (&s.b, pb), along * push);
+        }
+        for d in self.point_dampers() {
+            let (pa, va) = point_motion(motions, &d.a);
+            let (pb, vb) = point_motion(motions, &d.b);
+            let along = (pb - pa).normalize();
+            let push = -d.law.force(along.dot(&(vb - va)));
+            push_apart(motions, out, (&d.a, pa), (&d.b, pb), along * push);
         }
     }
 
@@ -295,6 +298,26 @@ impl Model {
     /// The wheel centre of `tire` at a state (global).
     pub fn tire_centre<M: BodyMotions + ?Sized>(&self, tire: &Tire, motions: &M) -> Vector3<f64> {
         motions.mass_centre(tire.body) + motions.to_global(tire.body, &tire.offset)
+    }
+}
+
+/// `force` on the point `b` (along `b − a`: pushing the points apart) and
+/// its reaction on `a`, each with its moment about its body's mass centre
+/// (a ground point takes nothing).
+#[inline]
+fn push_apart<M: BodyMotions + ?Sized>(
+    motions: &M,
+    out: &mut AppliedForces,
+    a: (&BodyPoint, Vector3<f64>),
+    b: (&BodyPoint, Vector3<f64>),
+    force: Vector3<f64>,
+) {
+    for ((point, p), f) in [(b, force), (a, -force)] {
+        if let Some(i) = point.body {
+            let w = &mut out.bodies[i];
+            w.force += f;
+            w.moment += (p - motions.mass_centre(i)).cross(&f);
+        }
     }
 }
 

@@ -12,7 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 use vehsim_forces::{
-    AsymmetricDamper, BilinearSpring, Interpolation, PointFollowerTire, RoadClass, Track,
+    AsymmetricDamper, BilinearSpring, DamperLaw, ForceTable, Interpolation, ParameterError,
+    PointFollowerTire, RoadClass, SpringLaw, Track,
 };
 use vehsim_integrate::IntegratorKind;
 use vehsim_kinematics::JointKind;
@@ -55,6 +56,9 @@ pub struct ModelDescription {
     /// Springs (and dampers) between two body points.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub point_springs: Vec<PointSpringDescription>,
+    /// Dampers between two body points.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point_dampers: Vec<PointDamperDescription>,
     /// Constant generalized forces on joints.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub actuators: Vec<ActuatorDescription>,
@@ -637,8 +641,9 @@ pub struct PointSpringDescription {
     pub body_b: String,
     /// The second point at the reference configuration.
     pub point_b: Vec<f64>,
-    /// Stiffness within the knee, N/m.
-    pub stiffness: f64,
+    /// Stiffness within the knee, N/m (a linear or bilinear spring).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
     /// The length at which the spring is relaxed, m.
     pub free_length: f64,
     /// The deformation beyond which the stiffness changes (none: linear).
@@ -647,15 +652,125 @@ pub struct PointSpringDescription {
     /// Stiffness beyond the knee over stiffness within it (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness_ratio: Option<f64>,
+    /// Instead of `stiffness`: `[deflection l − l0 (m), force (N)]`
+    /// points, the force pushing the points apart `−table(l − l0)`,
+    /// interpolated linearly and extrapolated by the end segments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<[f64; 2]>>,
     /// A linear damper along the same line, N·s/m (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<f64>,
 }
 
+/// A damper between two body points (either may be the ground), along
+/// the line between them: linear (`damping`), asymmetric (`rebound` as
+/// the length grows, `compression` as it shrinks) or a `table` of force
+/// against the rate `l̇`; the force pushing the points apart is `−F(l̇)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointDamperDescription {
+    /// A name for messages.
+    pub name: String,
+    /// The first body, or `"ground"`.
+    pub body_a: String,
+    /// The first point at the reference configuration.
+    pub point_a: Vec<f64>,
+    /// The second body, or `"ground"`.
+    pub body_b: String,
+    /// The second point at the reference configuration.
+    pub point_b: Vec<f64>,
+    /// A linear damper's coefficient, N·s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    /// An asymmetric damper's coefficient as the length grows, N·s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rebound: Option<f64>,
+    /// An asymmetric damper's coefficient as the length shrinks, N·s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compression: Option<f64>,
+    /// `[rate l̇ (m/s), force (N)]` points, interpolated linearly and
+    /// extrapolated by the end segments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<Vec<[f64; 2]>>,
+}
+
 impl PointSpringDescription {
-    /// The spring's law along the points' distance.
-    pub fn law(&self) -> BilinearSpring {
-        bilinear(self.stiffness, self.free_length, self.knee, self.stiffness_ratio)
+    /// The spring's law along the points' distance: linear or bilinear
+    /// with `stiffness`, or the `table`.
+    ///
+    /// # Errors
+    /// Neither or both given, a knee or ratio with a table, a table that
+    /// is not a function of increasing deflection.
+    pub fn law(&self) -> Result<SpringLaw, ParameterError> {
+        match (self.stiffness, &self.table) {
+            (Some(k), None) => Ok(SpringLaw::Bilinear(bilinear(
+                k,
+                self.free_length,
+                self.knee,
+                self.stiffness_ratio,
+            ))),
+            (None, Some(points)) => {
+                if self.knee.is_some() || self.stiffness_ratio.is_some() {
+                    return Err(ParameterError {
+                        field: "knee",
+                        value: self.knee.or(self.stiffness_ratio).unwrap_or_default(),
+                        expected: "absent for a table spring (knee and stiffness_ratio shape a \
+                                   bilinear one)",
+                    });
+                }
+                Ok(SpringLaw::Table {
+                    free_length: self.free_length,
+                    table: ForceTable::new(points.clone())?,
+                })
+            }
+            (Some(k), Some(_)) => Err(ParameterError {
+                field: "stiffness",
+                value: k,
+                expected: "absent when a table is given (the spring is bilinear or a table)",
+            }),
+            (None, None) => Err(ParameterError {
+                field: "stiffness",
+                value: f64::NAN,
+                expected: "given, or a table of force against deflection",
+            }),
+        }
+    }
+}
+
+impl PointDamperDescription {
+    /// The damper's law along the points' distance.
+    ///
+    /// # Errors
+    /// No law or more than one, an asymmetric damper missing a coefficient.
+    pub fn law(&self) -> Result<DamperLaw, ParameterError> {
+        let asymmetric = self.rebound.is_some() || self.compression.is_some();
+        let laws = usize::from(self.damping.is_some())
+            + usize::from(asymmetric)
+            + usize::from(self.table.is_some());
+        if laws != 1 {
+            return Err(ParameterError {
+                field: "damping",
+                value: laws as f64,
+                expected: "one law: damping (linear), rebound and compression (asymmetric), or a \
+                           table of force against rate",
+            });
+        }
+        Ok(match (self.damping, &self.table) {
+            (Some(c), _) => DamperLaw::Linear(c),
+            (_, Some(points)) => DamperLaw::Table(ForceTable::new(points.clone())?),
+            _ => match (self.rebound, self.compression) {
+                (Some(rebound), Some(compression)) => {
+                    DamperLaw::Asymmetric(AsymmetricDamper { rebound, compression })
+                }
+                (r, _) => {
+                    return Err(ParameterError {
+                        field: if r.is_none() { "rebound" } else { "compression" },
+                        value: f64::NAN,
+                        expected: "given with the other (an asymmetric damper has both)",
+                    });
+                }
+            },
+        })
     }
 }
 

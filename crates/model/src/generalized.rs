@@ -129,7 +129,7 @@ impl Model {
         }
         for s in self.point_springs() {
             let (a, b) = (self.point_of(&s.a, motions), self.point_of(&s.b, motions));
-            potential += s.law.potential_energy((b - a).norm() - s.law.free_length);
+            potential += s.law.potential_energy((b - a).norm() - s.law.free_length());
         }
         // A constant joint force is the gradient of `-τ q`.
         for a in self.actuators() {

@@ -328,6 +328,10 @@ fn rename(d: &mut ModelDescription, from: &str, to: &str) {
         fix(&mut s.body_a);
         fix(&mut s.body_b);
     }
+    for s in &mut d.point_dampers {
+        fix(&mut s.body_a);
+        fix(&mut s.body_b);
+    }
 }
 
 /// An inertia as a tensor (a planar moment about Z).

@@ -83,8 +83,8 @@ pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDI
 pub use description::{
     ActuatorDescription, BodyDescription, ConstraintDescription, ConstraintKind, DamperDescription,
     InertiaDescription, InertiaTensor, InitialDescription, JointDescription, JointKindDescription,
-    ModelDescription, PointSpringDescription, RoadDescription, RunDescription, SpringDescription,
-    TireDescription,
+    ModelDescription, PointDamperDescription, PointSpringDescription, RoadDescription,
+    RunDescription, SpringDescription, TireDescription,
 };
 pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
 pub use error::ModelError;

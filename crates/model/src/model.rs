@@ -4,8 +4,8 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use vehsim_forces::{
-    AsymmetricDamper, BilinearSpring, Gravity, Ground, HaversineBump, Iso8608, PointFollowerTire,
-    RoadProfile, RoadTable, Track,
+    AsymmetricDamper, BilinearSpring, DamperLaw, Gravity, Ground, HaversineBump, Iso8608,
+    PointFollowerTire, RoadProfile, RoadTable, SpringLaw, Track,
 };
 use vehsim_integrate::IntegratorKind;
 use vehsim_kinematics::{JointKind, KinematicTree, ReferenceJoint};
@@ -97,9 +97,22 @@ pub struct PointSpring {
     /// The second point.
     pub b: BodyPoint,
     /// The spring's law over the length `l`.
-    pub law: BilinearSpring,
+    pub law: SpringLaw,
     /// The damping coefficient, N·s/m.
     pub damping: f64,
+}
+
+/// A damper between two body points, along the line between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointDamper {
+    /// Its name.
+    pub name: String,
+    /// The first point.
+    pub a: BodyPoint,
+    /// The second point.
+    pub b: BodyPoint,
+    /// Its law over the rate `l̇` (tension-positive).
+    pub law: DamperLaw,
 }
 
 /// A constant generalized force on the joint of body `body`.
@@ -204,6 +217,7 @@ pub struct Model {
     names: Coordinates,
     run: RunSettings,
     point_springs: Vec<PointSpring>,
+    point_dampers: Vec<PointDamper>,
     actuators: Vec<Actuator>,
     loops: Loops,
 }
@@ -459,8 +473,9 @@ impl Model {
         let mut point_springs = Vec::with_capacity(d.point_springs.len());
         for s in &d.point_springs {
             let element = format!("point spring '{}'", escape(&s.name));
-            let law = s.law();
-            law.validate()
+            let law = s
+                .law()
+                .and_then(|law| law.validate().map(|()| law))
                 .map_err(|e| ModelError::field(&element, e.field, e.expected, e.value))?;
             let damping = s.damping.unwrap_or(0.0);
             finite_at_least(&element, "damping", damping, 0.0)?;
@@ -470,6 +485,25 @@ impl Model {
                 b: body_point(&element, &s.body_b, "point_b", &s.point_b)?,
                 law,
                 damping,
+            });
+        }
+        unique_names(
+            "point damper",
+            "point_dampers",
+            d.point_dampers.iter().map(|s| Some(s.name.clone())).collect::<Vec<_>>().iter(),
+        )?;
+        let mut point_dampers = Vec::with_capacity(d.point_dampers.len());
+        for s in &d.point_dampers {
+            let element = format!("point damper '{}'", escape(&s.name));
+            let law = s
+                .law()
+                .and_then(|law| law.validate().map(|()| law))
+                .map_err(|e| ModelError::field(&element, e.field, e.expected, e.value))?;
+            point_dampers.push(PointDamper {
+                name: s.name.clone(),
+                a: body_point(&element, &s.body_a, "point_a", &s.point_a)?,
+                b: body_point(&element, &s.body_b, "point_b", &s.point_b)?,
+                law,
             });
         }
         unique_names("actuator", "actuators", d.actuators.iter().map(|a| &a.name))?;
@@ -487,6 +521,7 @@ impl Model {
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
             point_springs,
+            point_dampers,
             actuators,
             loops,
             name: description.name.clone(),
@@ -577,6 +612,7 @@ impl Model {
             nv: tree.nv(),
             loads: group_loads(&bodies, &[], &springs, &dampers, gravity),
             point_springs: Vec::new(),
+            point_dampers: Vec::new(),
             actuators: Vec::new(),
             loops: Loops::tree(&tree),
             tree,
@@ -633,6 +669,16 @@ impl Model {
         for d in &mut m.dampers {
             let c = coefficient(&d.law);
             d.law = AsymmetricDamper { rebound: c, compression: c };
+        }
+        // Point dampers alike (a table keeps its own law: its slope at zero
+        // is what the linearization takes).
+        for d in &mut m.point_dampers {
+            let law = match d.law {
+                DamperLaw::Linear(c) => AsymmetricDamper { rebound: c, compression: c },
+                DamperLaw::Asymmetric(a) => a,
+                DamperLaw::Table(_) => continue,
+            };
+            d.law = DamperLaw::Linear(coefficient(&law));
         }
         m
     }
@@ -697,6 +743,11 @@ impl Model {
     /// The springs and dampers between body points.
     pub fn point_springs(&self) -> &[PointSpring] {
         &self.point_springs
+    }
+
+    /// The dampers between body points.
+    pub fn point_dampers(&self) -> &[PointDamper] {
+        &self.point_dampers
     }
 
     /// The constant joint forces.

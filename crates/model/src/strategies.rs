@@ -175,6 +175,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         tires: Vec::new(),
         constraints: Vec::new(),
         point_springs: Vec::new(),
+        point_dampers: Vec::new(),
         actuators: Vec::new(),
         initial: None,
         road: if bump {
@@ -457,6 +458,7 @@ fn spatial_model_from(
         tires: Vec::new(),
         constraints: Vec::new(),
         point_springs: Vec::new(),
+        point_dampers: Vec::new(),
         actuators: Vec::new(),
         initial: None,
         road: RoadDescription::Tracks {
