@@ -720,3 +720,25 @@ fn the_comparison_of_a_four_bar_through_its_flat_positions_allows_each_methods_o
     // A method within the fixed allowance is not measured again.
     assert!(run(Method::Superelement).discretization.is_none());
 }
+
+#[test]
+fn baumgarte_holds_the_loops_of_the_relative_coordinate_methods_without_projection() {
+    // Andrews' mechanism with Φ̈ + 2α Φ̇ + β² Φ = 0 (α = β = 10 /s) and no
+    // projection: the loops drift, but stay within 1e-10 m, and the
+    // positions at 0.03 s keep the reference to 1e-7 rad (1.1e-9 rad with
+    // projection, 7.4e-9 rad measured with Baumgarte).
+    let model = Arc::new(shipped("andrews.toml"));
+    for method in [Method::VelocityTransform, Method::Recursive] {
+        let mut options = RunOptions::from_model(&model);
+        options.formulation.stabilization = vehsim::cartesian::Stabilization::BAUMGARTE;
+        let run = simulate(&model, method, &options).unwrap();
+        let violation =
+            run.column("constraint_violation").unwrap().iter().fold(0.0f64, |m, x| m.max(*x));
+        assert!(violation > 5e-12 && violation < 1e-10, "{}: |Φ| {violation:e}", method.name());
+        let last = |name: &str| *run.column(name).unwrap().last().unwrap();
+        for (name, reference) in ANDREWS_AT_0_03 {
+            let error = (last(name) - reference).abs();
+            assert!(error < 1e-7, "{} {name}: {error:e}", method.name());
+        }
+    }
+}

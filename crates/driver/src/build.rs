@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use vehsim_cartesian::{Cartesian, CartesianOptions};
-use vehsim_model::{Formulation, Model};
+use vehsim_model::{Formulation, Model, Stabilization};
 use vehsim_recursive::Recursive;
 use vehsim_superelement::Superelement;
 use vehsim_velocity_transform::{Solver as VtSolver, VelocityTransform};
@@ -53,7 +53,7 @@ pub struct BuildCartesian(pub CartesianOptions);
 
 /// The velocity transformation's factory, with its solver.
 #[derive(Debug, Clone, Copy)]
-pub struct BuildVelocityTransform(pub VtSolver);
+pub struct BuildVelocityTransform(pub VtSolver, pub Stabilization);
 
 /// The superelement formulation's factory.
 #[derive(Debug, Clone, Copy)]
@@ -61,7 +61,7 @@ pub struct BuildSuperelement;
 
 /// The recursive formula's factory.
 #[derive(Debug, Clone, Copy)]
-pub struct BuildRecursive;
+pub struct BuildRecursive(pub Stabilization);
 
 impl Build for BuildCartesian {
     type Formulation = Cartesian;
@@ -73,7 +73,7 @@ impl Build for BuildCartesian {
 impl Build for BuildVelocityTransform {
     type Formulation = VelocityTransform;
     fn build(&self, model: Arc<Model>) -> Result<VelocityTransform, Unsupported> {
-        Ok(VelocityTransform::with_solver(model, self.0))
+        Ok(VelocityTransform::with_solver(model, self.0).with_stabilization(self.1))
     }
 }
 
@@ -87,7 +87,7 @@ impl Build for BuildSuperelement {
 impl Build for BuildRecursive {
     type Formulation = Recursive;
     fn build(&self, model: Arc<Model>) -> Result<Recursive, Unsupported> {
-        Ok(Recursive::new(model))
+        Ok(Recursive::new(model).with_stabilization(self.0))
     }
 }
 
@@ -96,14 +96,16 @@ fn unsupported(method: Method, reason: impl ToString) -> Unsupported {
 }
 
 /// `method`'s factory (the Cartesian and velocity transformation ones with
-/// `options`' solver and stabilization), handed to `job`.
+/// `options`' solver, and those of the methods that carry dependent
+/// coordinates with its stabilization), handed to `job`.
 pub fn with_builder<J: BuildJob>(method: Method, options: &RunOptions, job: J) -> J::Output {
     match method {
         Method::Cartesian => job.run(BuildCartesian(options.cartesian())),
-        Method::VelocityTransform => {
-            job.run(BuildVelocityTransform(options.velocity_transform_solver()))
-        }
+        Method::VelocityTransform => job.run(BuildVelocityTransform(
+            options.velocity_transform_solver(),
+            options.formulation.stabilization,
+        )),
         Method::Superelement => job.run(BuildSuperelement),
-        Method::Recursive => job.run(BuildRecursive),
+        Method::Recursive => job.run(BuildRecursive(options.formulation.stabilization)),
     }
 }

@@ -34,6 +34,45 @@ const RANK_TOLERANCE: f64 = 1e-10;
 /// Newton iterations of a projection onto `Φ = 0`.
 const PROJECTION_ITERATIONS: usize = 20;
 
+/// How the constraint drift of the index-3 DAE is controlled: by the
+/// Cartesian method (its joints and cuts), and by the velocity
+/// transformation and the recursive formula on a model with loops (their
+/// cut constraints; `LoopDynamics`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stabilization {
+    /// Baumgarte (the paper's choice, after Nikravesh 1988): the
+    /// acceleration constraint becomes `Φ̈ + 2α Φ̇ + β² Φ = 0`.
+    Baumgarte {
+        /// α, 1/s.
+        alpha: f64,
+        /// β, 1/s.
+        beta: f64,
+    },
+    /// Coordinate projection after every step in which the constraints
+    /// drift beyond `tolerance`: positions onto `Φ = 0` by Newton
+    /// (mass-weighted least change), then velocities onto `Φ_Q Q̇ = 0`
+    /// (the relative-coordinate methods project to the model's own loop
+    /// tolerance, 1e-12 of its size, whatever `tolerance` says).
+    Projection {
+        /// Positions (velocities) are projected when `|Φ|` (`|Φ_Q Q̇|`)
+        /// exceeds it, and Newton stops below it.
+        tolerance: f64,
+    },
+}
+
+impl Stabilization {
+    /// Baumgarte with α = β = 10 s⁻¹.
+    pub const BAUMGARTE: Stabilization = Stabilization::Baumgarte { alpha: 10.0, beta: 10.0 };
+    /// Projection whenever `|Φ|` or `|Φ_Q Q̇|` exceeds 1e-10.
+    pub const PROJECTION: Stabilization = Stabilization::Projection { tolerance: 1e-10 };
+}
+
+impl Default for Stabilization {
+    fn default() -> Self {
+        Self::PROJECTION
+    }
+}
+
 /// The buffers of the loop closures of one model, sized once.
 #[derive(Debug, Clone)]
 pub struct LoopDynamics {
@@ -55,6 +94,9 @@ pub struct LoopDynamics {
     positions: Vec<f64>,
     /// The rank of the last factored Schur complement.
     rank: usize,
+    /// Projection after each step (the default) or Baumgarte's terms in
+    /// the acceleration constraint.
+    stabilization: Stabilization,
 }
 
 impl LoopDynamics {
@@ -76,7 +118,21 @@ impl LoopDynamics {
             column: vec![0.0; nv],
             positions: vec![0.0; tree.nq()],
             rank: 0,
+            stabilization: Stabilization::default(),
         }
+    }
+
+    /// How the constraint drift is controlled: projection onto `Φ = 0`,
+    /// `G v = 0` after each step (the default, [`project`](Self::project)),
+    /// or Baumgarte's `Φ̈ + 2α Φ̇ + β² Φ = 0` in place of `Φ̈ = 0` in
+    /// [`constrain`](Self::constrain), and no projection.
+    pub fn set_stabilization(&mut self, stabilization: Stabilization) {
+        self.stabilization = stabilization;
+    }
+
+    /// The stabilization in use.
+    pub fn stabilization(&self) -> Stabilization {
+        self.stabilization
     }
 
     /// The multipliers `λ` of the last [`constrain`](Self::constrain), one
@@ -110,6 +166,13 @@ impl LoopDynamics {
         tree.update(&mut self.state, q, v);
         closure.jacobian(tree, &self.state, &mut self.g);
         closure.velocity_product(tree, &self.state, &mut self.scratch, self.rows.as_mut_slice());
+        if let Stabilization::Baumgarte { alpha, beta } = self.stabilization {
+            // G v̇ + b + 2α G v + β² Φ = 0 (Φ into `phi`, then G v added).
+            closure.residual(tree, &self.state, self.phi.as_mut_slice());
+            let rate = nalgebra::DVectorView::from_slice(v, v.len());
+            self.rows.axpy(beta * beta, &self.phi, 1.0);
+            self.rows.gemv(2.0 * alpha, &self.g, &rate, 1.0);
+        }
         self.schur_complement(solve)?;
         // (G Y) λ = G a_f + b, v̇ = a_f − Y λ.
         let a_f = nalgebra::DVectorView::from_slice(a, a.len());
@@ -182,6 +245,9 @@ impl LoopDynamics {
         v: &mut [f64],
         mut solve: impl FnMut(&mut [f64]) -> Result<(), DynamicsError>,
     ) -> Result<(), DynamicsError> {
+        if matches!(self.stabilization, Stabilization::Baumgarte { .. }) {
+            return Ok(()); // the drift is held by the acceleration constraint
+        }
         let tree = model.tree();
         let loops = model.loops();
         let closure = loops.closure();

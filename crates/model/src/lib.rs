@@ -78,7 +78,7 @@ pub mod strategies;
 
 pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench};
 pub use chart::Chart;
-pub use constrained::LoopDynamics;
+pub use constrained::{LoopDynamics, Stabilization};
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{
     ActuatorDescription, BodyDescription, ConstraintDescription, ConstraintKind, DamperDescription,

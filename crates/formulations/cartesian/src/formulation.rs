@@ -5,46 +5,13 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use vehsim_integrate::OdeSystem;
 use vehsim_kinematics::Basebody;
+pub use vehsim_model::Stabilization;
 use vehsim_model::{AppliedForces, DynamicsError, Formulation, Model};
 
 use crate::engine;
 use crate::kkt::KktSolver;
 use crate::planar::PlanarAlgebra;
 use crate::spatial::SpatialAlgebra;
-
-/// How the constraint drift of the index-3 DAE is controlled.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Stabilization {
-    /// Baumgarte (the paper's choice, after Nikravesh 1988): the
-    /// acceleration constraint becomes `Φ̈ + 2α Φ̇ + β² Φ = 0`.
-    Baumgarte {
-        /// α, 1/s.
-        alpha: f64,
-        /// β, 1/s.
-        beta: f64,
-    },
-    /// Coordinate projection after every step in which the constraints
-    /// drift beyond `tolerance`: positions onto `Φ = 0` by Newton
-    /// (mass-weighted least change), then velocities onto `Φ_Q Q̇ = 0`.
-    Projection {
-        /// Positions (velocities) are projected when `|Φ|` (`|Φ_Q Q̇|`)
-        /// exceeds it, and Newton stops below it.
-        tolerance: f64,
-    },
-}
-
-impl Stabilization {
-    /// Baumgarte with α = β = 10 s⁻¹.
-    pub const BAUMGARTE: Stabilization = Stabilization::Baumgarte { alpha: 10.0, beta: 10.0 };
-    /// Projection whenever `|Φ|` or `|Φ_Q Q̇|` exceeds 1e-10.
-    pub const PROJECTION: Stabilization = Stabilization::Projection { tolerance: 1e-10 };
-}
-
-impl Default for Stabilization {
-    fn default() -> Self {
-        Self::PROJECTION
-    }
-}
 
 /// Settings of the Cartesian formulation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

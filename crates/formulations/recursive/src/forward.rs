@@ -14,7 +14,8 @@ use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{BodyAcceleration, BodyKinematics, JointKind, KinematicState};
 use vehsim_model::{
-    AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, PlanarBodies, Wrench, relative,
+    AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, PlanarBodies, Stabilization,
+    Wrench, relative,
 };
 
 use crate::algebra::{Planar, PlanarInertia, PlanarMotion};
@@ -70,6 +71,16 @@ struct PlanarEngine {
 }
 
 impl Recursive {
+    /// The same with the loops' drift controlled by `stabilization`
+    /// (projection after each step by default; a model without loops has
+    /// none to control).
+    pub fn with_stabilization(mut self, stabilization: Stabilization) -> Self {
+        if let Some(loops) = self.loops.as_deref_mut() {
+            loops.set_stabilization(stabilization);
+        }
+        self
+    }
+
     /// The formulation of `model`, its buffers sized once.
     pub fn new(model: impl Into<Arc<Model>>) -> Self {
         let model = model.into();

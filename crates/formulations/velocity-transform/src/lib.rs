@@ -65,7 +65,9 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::PlanarTree;
-use vehsim_model::{AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, relative};
+use vehsim_model::{
+    AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, Stabilization, relative,
+};
 
 use crate::planar::PlanarAlgebra;
 use crate::spatial::SpatialAlgebra;
@@ -112,6 +114,16 @@ impl VelocityTransform {
     /// The formulation of `model` with the structure-exploiting solver.
     pub fn new(model: impl Into<Arc<Model>>) -> Self {
         Self::with_solver(model, Solver::Structured)
+    }
+
+    /// The same with the loops' drift controlled by `stabilization`
+    /// (projection after each step by default; a model without loops has
+    /// none to control).
+    pub fn with_stabilization(mut self, stabilization: Stabilization) -> Self {
+        if let Some(loops) = self.loops.as_deref_mut() {
+            loops.set_stabilization(stabilization);
+        }
+        self
     }
 
     /// The formulation of `model` with `solver`.

@@ -53,7 +53,9 @@ pub(super) struct FormulationArgs {
     /// Linear solves: exploit the structure, or the paper's dense factorization.
     #[arg(long, value_enum, default_value = "sparse")]
     solver: SolverArg,
-    /// Constraint stabilization of the Cartesian method.
+    /// Constraint stabilization of the methods that carry dependent
+    /// coordinates: the Cartesian method, and on a model with loops the
+    /// velocity transformation and the recursive formula.
     #[arg(long, value_enum, default_value = "projection")]
     stabilization: StabilizationArg,
     /// Baumgarte's α, 1/s (with --stabilization baumgarte; default 10).
