@@ -742,3 +742,36 @@ fn baumgarte_holds_the_loops_of_the_relative_coordinate_methods_without_projecti
         }
     }
 }
+
+#[test]
+fn a_mechanism_its_constraints_lock_is_refused_by_every_method_and_analysis() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/locked-triangle.toml");
+    let model = Arc::new(vehsim::load_model(&path).unwrap());
+    let q = &model.loops().initial().map_or_else(
+        || {
+            let mut q = model.tree().basebody().origin_coordinates().to_vec();
+            q.resize(model.nq(), 0.0);
+            q
+        },
+        |i| i.q.clone(),
+    );
+    assert_eq!(model.mobility(q).dof, 0);
+    for method in Method::ALL {
+        let e = simulate(&model, method, &RunOptions::from_model(&model)).unwrap_err().to_string();
+        let expected = if method == Method::Superelement {
+            "its subsystem (a, b) is locked by its loops"
+        } else {
+            "the model is locked by its constraints: rank 5 of its constraint rows fixes all 5 tree velocities (0 degrees of freedom)"
+        };
+        assert!(e.contains(expected), "{}: {e}", method.name());
+    }
+    let e = vehsim::analysis::modes_by(
+        &model,
+        Method::Recursive,
+        &RunOptions::from_model(&model),
+        vehsim::analysis::Damping::Mean,
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(e, "the model is locked by its constraints (0 degrees of freedom): it has no modes");
+}

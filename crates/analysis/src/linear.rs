@@ -48,6 +48,9 @@ pub enum AnalysisError {
     /// ground under a moving basebody), or do not close there.
     #[error(transparent)]
     Model(#[from] vehsim_model::ModelError),
+    /// A mechanism its constraints lock: no coordinate to linearize in.
+    #[error("the model is locked by its constraints (0 degrees of freedom): it has no modes")]
+    Locked,
     /// An analysis not written for models with closed loops yet.
     #[error("{0} of a model with closed loops is not written yet")]
     Loops(&'static str),
@@ -183,6 +186,9 @@ pub fn linearize<F: Formulation>(
     let model = f.model().clone();
     let tree = model.tree();
     let chart = model.chart(q0)?;
+    if chart.dof() == 0 {
+        return Err(AnalysisError::Locked);
+    }
     let coordinates = chart.independent().to_vec();
     let n = coordinates.len();
     let mut a = DMatrix::zeros(2 * n, 2 * n);

@@ -207,6 +207,17 @@ pub enum SimulationError {
     /// No initial state: the static equilibrium was not found.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
+    /// A mechanism its constraints lock: nothing moves.
+    #[error(
+        "the model is locked by its constraints: rank {rank} of its constraint rows fixes all \
+         {tree} tree velocities (0 degrees of freedom), so there is no motion to run"
+    )]
+    Locked {
+        /// The tree's velocities.
+        tree: usize,
+        /// The constraint Jacobian's rank at the initial state.
+        rank: usize,
+    },
     /// The equations of motion could not be evaluated at some time.
     #[error("{method} stopped at t = {} s: {source}", instant(.time))]
     Dynamics {
@@ -658,6 +669,12 @@ pub fn run_streaming<F: Formulation, S: RowSink + ?Sized>(
 ) -> Result<RunInfo, SimulationError> {
     options.check(formulation.model())?;
     let (equilibrium, v0) = initial_state(formulation.model())?;
+    if !formulation.model().loops().is_empty() {
+        let mobility = formulation.model().mobility(&equilibrium.q);
+        if mobility.dof == 0 {
+            return Err(SimulationError::Locked { tree: mobility.tree, rank: mobility.rank });
+        }
+    }
     let steps = options.steps();
     let model = formulation.model();
     let names = model.names().clone();
