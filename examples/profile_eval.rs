@@ -16,7 +16,8 @@
 //!
 //! `PROFILE_MODEL=models/full-car.toml profile_eval METHOD` (or `run
 //! METHOD`) evaluates or runs another model file instead of the paper
-//! vehicle (the hand-coded reference is the paper vehicle's only).
+//! vehicle (the hand-coded reference is the paper vehicle's only); a model
+//! with loops is evaluated at its file's initial state.
 //!
 //! `profile_eval ratio METHOD ROUNDS COUNT` times `COUNT` runs of `METHOD`
 //! and `COUNT` runs of the hand-coded loop in turn, `ROUNDS` times in one
@@ -65,7 +66,11 @@ impl Spec {
     fn evaluate<F: Formulation>(&self, mut f: F, count: usize) -> f64 {
         let mut x = vec![0.0; f.dimension()];
         f.initial_state(&self.q0, &self.v0, &mut x).expect("initial state");
-        x[self.height()] += Self::RAISED;
+        // A mechanism (loops, a held basebody) is evaluated at its own
+        // initial state: raising it would leave its constraints.
+        if self.model.loops().is_empty() {
+            x[self.height()] += Self::RAISED;
+        }
         evaluate_at(&mut f, &x, count)
     }
 
