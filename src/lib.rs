@@ -181,6 +181,38 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Each row of `run` (of `model`) as its generalized positions and
+/// velocities `(q, v)`, read from the row's coordinate columns: what the
+/// tests check a run's physics on (energy, constraints, momenta).
+///
+/// # Panics
+/// If the run lacks one of the model's coordinate columns.
+pub fn states<'a>(
+    model: &vehsim::model::Model,
+    run: &'a vehsim::Trajectory,
+) -> impl Iterator<Item = (Vec<f64>, Vec<f64>)> + 'a {
+    let names = model.names();
+    let nq = model.nq();
+    let columns: Vec<usize> = names
+        .positions()
+        .iter()
+        .chain(names.velocities())
+        .map(|n| run.columns().iter().position(|c| c == n).expect("a coordinate column"))
+        .collect();
+    run.rows().map(move |row| {
+        let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
+        (x[..nq].to_vec(), x[nq..].to_vec())
+    })
+}
+
+/// The total mechanical energy of `model` at `(q, v)`.
+pub fn energy(model: &vehsim::model::Model, q: &[f64], v: &[f64]) -> f64 {
+    let tree = model.tree();
+    let mut state = tree.new_state();
+    tree.update(&mut state, q, v);
+    model.energy(&state, &q[tree.basebody().nq()..]).total()
+}
+
 /// Generated models for the scaling benchmarks.
 pub mod scaling {
     use std::path::Path;

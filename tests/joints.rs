@@ -68,20 +68,10 @@ fn largest_difference(a: &Trajectory, b: &Trajectory, columns: &[&str]) -> f64 {
 /// origin) from the row's coordinates.
 fn invariants(model: &Model, run: &Trajectory) -> Vec<(f64, f64)> {
     let tree = model.tree();
-    let names = model.names();
-    let (nq, nv) = (model.nq(), model.dof());
-    let columns: Vec<usize> = names
-        .positions()
-        .iter()
-        .chain(names.velocities())
-        .map(|n| run.columns().iter().position(|c| c == n).unwrap())
-        .collect();
     let mut state = tree.new_state();
-    run.rows()
-        .map(|row| {
-            let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
-            tree.update(&mut state, &x[..nq], &x[nq..nq + nv]);
-            let energy = model.energy(&state, &x[tree.basebody().nq()..nq]).total();
+    vehsim_suite::states(model, run)
+        .map(|(q, v)| {
+            tree.update(&mut state, &q, &v);
             let mut lz = 0.0;
             for (i, body) in model.bodies().iter().enumerate().skip(1) {
                 let b = state.body(i);
@@ -91,7 +81,7 @@ fn invariants(model: &Model, run: &Trajectory) -> Vec<(f64, f64)> {
                 let spin = b.rotation * (body.inertia * w);
                 lz += body.mass * c.cross(&v).z + spin.z;
             }
-            (energy, lz)
+            (vehsim_suite::energy(model, &q, &v), lz)
         })
         .collect()
 }
@@ -173,7 +163,6 @@ axis_b = [0.0, 1.0, 0.0]
     let tree = model.tree();
     let rod = tree.topology().body_index("rod").unwrap();
     let reference_frame = tree.reference_frames()[rod].rotation;
-    let names = model.names();
     let reference = run(&model, Method::Recursive);
     for method in TREE_METHODS {
         let r = run(&model, method);
@@ -186,17 +175,10 @@ axis_b = [0.0, 1.0, 0.0]
         // The cross's arms are the ground's X and the rod's own y axis
         // (`R_x(a) R_y(b) e_y = R_x(a) e_y`): the rod turns about those
         // two only, never about their normal.
-        let columns: Vec<usize> = names
-            .positions()
-            .iter()
-            .chain(names.velocities())
-            .map(|n| r.columns().iter().position(|c| c == n).unwrap())
-            .collect();
         let mut state = tree.new_state();
         let mut largest = 0.0f64;
-        for row in r.rows() {
-            let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
-            tree.update(&mut state, &x[..model.nq()], &x[model.nq()..]);
+        for (q, v) in vehsim_suite::states(&model, &r) {
+            tree.update(&mut state, &q, &v);
             let b = state.body(rod);
             // The body frame is the joint's DH frame: the reference axes
             // turned as the rod turned.

@@ -5,7 +5,6 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use nalgebra::DMatrix;
 use vehsim::analysis::{Damping, accelerations, modes_by_methods};
 use vehsim::driver::{Build, BuildJob, with_builder};
 use vehsim::model::{EquilibriumOptions, Model};
@@ -16,26 +15,9 @@ fn shipped(name: &str) -> Model {
     vehsim::load_model(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// `G = Φ_q` of `model` at `q`.
-fn jacobian(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    let tree = model.tree();
-    let closure = model.loops().closure();
-    let mut state = tree.new_state();
-    tree.update_positions(&mut state, q);
-    let mut g = DMatrix::zeros(closure.rows(), tree.nv());
-    closure.jacobian(tree, &state, &mut g);
-    g
-}
-
 /// `max |Φ(q)|`.
 fn closure_residual(model: &Model, q: &[f64]) -> f64 {
-    let tree = model.tree();
-    let closure = model.loops().closure();
-    let mut state = tree.new_state();
-    tree.update_positions(&mut state, q);
-    let mut phi = vec![0.0; closure.rows()];
-    closure.residual(tree, &state, &mut phi);
-    phi.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+    model.constraint_residual(q).iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
 #[test]
@@ -50,7 +32,7 @@ fn andrews_mechanism_is_charted_by_its_crank_and_the_tangent_keeps_the_loops_clo
     assert_eq!(chart.held(), 3, "the basebody is fixed to the ground");
     // G R = 0: a unit crank rate moves the mechanism along its loops.
     let r = chart.tangent(&model, q);
-    let g = jacobian(&model, q);
+    let g = model.constraint_jacobian(q);
     let moved = (&g * &r).amax();
     assert!(moved < 1e-12 * g.amax(), "G R = {moved:e}");
     assert_eq!(r[(chart.independent()[0], 0)], 1.0);

@@ -13,7 +13,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use proptest::prelude::*;
 use vehsim::cartesian::{Cartesian, CartesianOptions};
 use vehsim::model::{Formulation, Model};
@@ -174,15 +174,8 @@ fn the_four_methods_agree(model: &Arc<Model>, corners: usize) -> Result<(), Test
 
 /// `max |Φ|` and `max |Φ_q v|` at `(q, v)`, computed from the model.
 fn violations(model: &Model, q: &[f64], v: &[f64]) -> (f64, f64) {
-    let tree = model.tree();
-    let closure = model.loops().closure();
-    let mut state = tree.new_state();
-    tree.update_positions(&mut state, q);
-    let mut phi = vec![0.0; closure.rows()];
-    closure.residual(tree, &state, &mut phi);
-    let mut g = DMatrix::zeros(closure.rows(), tree.nv());
-    closure.jacobian(tree, &state, &mut g);
-    let rate = &g * DVector::from_column_slice(v);
+    let phi = model.constraint_residual(q);
+    let rate = model.constraint_jacobian(q) * DVector::from_column_slice(v);
     (phi.iter().fold(0.0, |m: f64, x| m.max(x.abs())), rate.amax())
 }
 
@@ -192,9 +185,6 @@ fn violations(model: &Model, q: &[f64], v: &[f64]) -> (f64, f64) {
 /// method's largest energy change from the start, J, and the start's
 /// energy.
 fn runs_keep_the_loops(model: &Arc<Model>, step: f64) -> Result<(Vec<f64>, f64), TestCaseError> {
-    let tree = model.tree();
-    let names = model.names();
-    let (nq, nv) = (model.nq(), model.dof());
     let mut drifts = Vec::new();
     let mut start = 0.0;
     for method in Method::ALL {
@@ -202,26 +192,16 @@ fn runs_keep_the_loops(model: &Arc<Model>, step: f64) -> Result<(Vec<f64>, f64),
         (options.step, options.end_time) = (step, 0.2);
         let run = simulate(model, method, &options)
             .map_err(|e| TestCaseError::fail(format!("{}: {e}", method.name())))?;
-        let columns: Vec<usize> = names
-            .positions()
-            .iter()
-            .chain(names.velocities())
-            .map(|n| run.columns().iter().position(|c| c == n).unwrap())
-            .collect();
-        let mut state = tree.new_state();
         let mut first = None;
         let mut drift = 0.0f64;
         // The Cartesian method projects its own coordinates to 1e-10 m
         // (the tree's read from them close to a few 1e-10 m).
         let bound = if method == Method::Cartesian { 1e-9 } else { 1e-11 };
-        for row in run.rows() {
-            let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
-            let (q, v) = (&x[..nq], &x[nq..nq + nv]);
-            let (phi, rate) = violations(model, q, v);
+        for (q, v) in vehsim_suite::states(model, &run) {
+            let (phi, rate) = violations(model, &q, &v);
             prop_assert!(phi <= bound, "{}: |Φ| = {phi:e}", method.name());
             prop_assert!(rate <= 10.0 * bound, "{}: |Φ_q q̇| = {rate:e}", method.name());
-            tree.update(&mut state, q, v);
-            let e = model.energy(&state, &q[tree.basebody().nq()..]).total();
+            let e = vehsim_suite::energy(model, &q, &v);
             start = *first.get_or_insert(e);
             drift = drift.max((e - start).abs());
         }

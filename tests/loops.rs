@@ -151,23 +151,7 @@ fn andrews_mechanism_is_one_kinematic_superelement_in_the_crank_angle() {
 /// The mechanical energy of every row of a run (kinetic, gravity, springs,
 /// `-τ q` of the actuators).
 fn energies(model: &Model, run: &vehsim::Trajectory) -> Vec<f64> {
-    let tree = model.tree();
-    let names = model.names();
-    let (nq, nv) = (model.nq(), model.dof());
-    let columns: Vec<usize> = names
-        .positions()
-        .iter()
-        .chain(names.velocities())
-        .map(|n| run.columns().iter().position(|c| c == n).unwrap())
-        .collect();
-    let mut state = tree.new_state();
-    run.rows()
-        .map(|row| {
-            let x: Vec<f64> = columns.iter().map(|&c| row[c]).collect();
-            tree.update(&mut state, &x[..nq], &x[nq..nq + nv]);
-            model.energy(&state, &x[tree.basebody().nq()..nq]).total()
-        })
-        .collect()
+    vehsim_suite::states(model, run).map(|(q, v)| vehsim_suite::energy(model, &q, &v)).collect()
 }
 
 fn largest_drift(e: &[f64]) -> f64 {

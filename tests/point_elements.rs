@@ -79,19 +79,8 @@ fn drift(model: &Arc<Model>, method: Method, step: f64) -> (f64, f64) {
     let mut options = RunOptions::from_model(model);
     options.step = step;
     let r = simulate(model, method, &options).unwrap();
-    let tree = model.tree();
-    let mut state = tree.new_state();
-    let energies: Vec<f64> = r
-        .column("d")
-        .unwrap()
-        .iter()
-        .zip(r.column("d_dot").unwrap())
-        .map(|(q, v)| {
-            let (q, v) = ([0.0, 0.0, 0.0, *q], [0.0, 0.0, 0.0, v]);
-            tree.update(&mut state, &q, &v);
-            model.energy(&state, &q[3..]).total()
-        })
-        .collect();
+    let energies: Vec<f64> =
+        vehsim_suite::states(model, &r).map(|(q, v)| vehsim_suite::energy(model, &q, &v)).collect();
     (energies.iter().map(|e| (e - energies[0]).abs()).fold(0.0, f64::max), energies[0])
 }
 

@@ -60,10 +60,7 @@ impl Model {
         let (independent, dependent) = if closure.cuts().is_empty() {
             ((held..nv).collect(), Vec::new())
         } else {
-            let mut state = tree.new_state();
-            tree.update_positions(&mut state, q);
-            let mut g = DMatrix::zeros(closure.rows(), nv);
-            closure.jacobian(tree, &state, &mut g);
+            let g = self.constraint_jacobian(q);
             let rank_of = |columns: &[usize]| rank(&g.select_columns(columns));
             let r = rank_of(&joints);
             if held == 0 && rank_of(&(0..nv).collect::<Vec<_>>()) > r {
@@ -144,12 +141,7 @@ impl Chart {
         if self.dependent.is_empty() {
             return;
         }
-        let tree = model.tree();
-        let closure = model.loops().closure();
-        let mut state = tree.new_state();
-        tree.update_positions(&mut state, q);
-        let mut g = DMatrix::zeros(closure.rows(), tree.nv());
-        closure.jacobian(tree, &state, &mut g);
+        let g = model.constraint_jacobian(q);
         for &d in &self.dependent {
             w.row_mut(d).fill(0.0);
         }

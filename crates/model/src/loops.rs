@@ -425,20 +425,39 @@ fn finite(name: &str, value: f64) -> Result<(), ModelError> {
 }
 
 impl Model {
+    /// `Φ(q)`: every row of the loops' closure (a held basebody's, then
+    /// each cut's, as [`Loops::row_names`]) at positions `q`.
+    pub fn constraint_residual(&self, q: &[f64]) -> Vec<f64> {
+        let tree = self.tree();
+        let closure = self.loops().closure();
+        let mut state = tree.new_state();
+        tree.update_positions(&mut state, q);
+        let mut phi = vec![0.0; closure.rows()];
+        closure.residual(tree, &state, &mut phi);
+        phi
+    }
+
+    /// `G = Φ_q` at positions `q` (rows as [`Loops::row_names`], columns
+    /// the tree's velocities).
+    pub fn constraint_jacobian(&self, q: &[f64]) -> DMatrix<f64> {
+        let tree = self.tree();
+        let closure = self.loops().closure();
+        let mut state = tree.new_state();
+        tree.update_positions(&mut state, q);
+        let mut g = DMatrix::zeros(closure.rows(), tree.nv());
+        closure.jacobian(tree, &state, &mut g);
+        g
+    }
+
     /// The mobility at positions `q`: the tree's velocities minus the rank
     /// of `Φ_q`, and the rows that depend on others, by name.
     pub fn mobility(&self, q: &[f64]) -> Mobility {
-        let tree = self.tree();
-        let closure = self.loops().closure();
-        let m = closure.rows();
-        let nv = tree.nv();
+        let m = self.loops().closure().rows();
+        let nv = self.tree().nv();
         if m == 0 {
             return Mobility { tree: nv, rank: 0, dof: nv, redundant: Vec::new() };
         }
-        let mut state = tree.new_state();
-        tree.update_positions(&mut state, q);
-        let mut g = DMatrix::zeros(m, nv);
-        closure.jacobian(tree, &state, &mut g);
+        let g = self.constraint_jacobian(q);
         let (rank, independent) = independent_rows(&g);
         let redundant = (0..m)
             .filter(|r| !independent.contains(r))
