@@ -136,3 +136,37 @@ fn bricard_and_andrews_modes_agree_across_the_four_methods() {
         assert!(sets.sets.iter().all(|(_, m)| !m.is_empty() && m[0].frequency_hz > 0.0));
     }
 }
+
+#[test]
+fn a_car_on_four_bar_suspensions_rests_on_its_tires_and_vibrates_alike_in_every_method() {
+    // A free chassis with loops: the equilibrium's unknowns are the
+    // chassis' height and pitch and each corner's arm (the chart), its
+    // equations the forces on the constraint manifold.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/four-bar-car.toml");
+    let model = Arc::new(vehsim::load_model(&path).unwrap());
+    let eq = model.static_equilibrium(0.0, &EquilibriumOptions::default()).unwrap();
+    let names: Vec<&str> = eq.unknowns.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["y_B", "theta_B", "phi_2", "phi_5"]);
+    assert!(eq.residual < 1e-9, "{:e}", eq.residual);
+    assert!(closure_residual(&model, &eq.q) < 1e-12);
+    // The tires carry the weight.
+    let weight = model.total_mass() * 9.81;
+    let carried: f64 = eq.tire_forces.iter().sum();
+    assert!((carried - weight).abs() < 1e-6 * weight, "{carried} N of {weight} N");
+    for method in Method::ALL {
+        let a = rest_accelerations(&model, method, &eq.q);
+        let worst = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(worst < 1e-8, "{}: |q̈| = {worst:e} at rest", method.name());
+    }
+    let sets =
+        modes_by_methods(&model, &Method::ALL, &RunOptions::from_model(&model), Damping::Mean)
+            .unwrap();
+    assert_eq!(sets.sets.len(), 4, "{:?}", sets.skipped);
+    for (method, modes) in &sets.sets {
+        // The forward motion rigid, four oscillating: the independent
+        // coordinates' count.
+        assert_eq!(modes.len(), 5, "{}", method.name());
+        assert!(modes[0].rigid && modes[1..].iter().all(|m| m.frequency_hz > 1.0));
+    }
+    assert!(sets.difference.unwrap().within_tolerance(), "{:?}", sets.difference);
+}
