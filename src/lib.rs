@@ -267,6 +267,7 @@ pub mod scaling {
             point_dampers: Vec::new(),
             actuators: Vec::new(),
             initial: None,
+            reference: None,
             road: RoadDescription::Flat {},
             run: RunDescription {
                 speed: 0.0,

@@ -154,12 +154,31 @@ fn compare_on_a_loop_model_reports_the_joints_agreement_and_the_constraint_viola
     let text = stdout(&out);
     assert!(!text.contains("not run"), "{text}");
     assert!(text.contains("q (m|rad)"), "{text}");
-    let table =
-        text.split("Constraint violation (largest over the run)").nth(1).expect("the table");
+    let (violations, reference) = text
+        .split("Constraint violation (largest over the run)")
+        .nth(1)
+        .expect("the table")
+        .split_once("Agreement with the published reference at t = 0.03 s (Bari IVP Test Set, problem andrews)")
+        .expect("the reference's table");
     for method in ["cartesian", "velocity-transform", "superelement", "recursive"] {
-        let line = table.lines().find(|l| l.starts_with(method)).expect(method);
+        let line = violations.lines().find(|l| l.starts_with(method)).expect(method);
         let values: Vec<f64> =
             line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
         assert!(values[0] <= 1e-10 && values[1] <= 1e-9, "{line}");
+        // Each method's positions at 0.03 s against the published ones.
+        let line = reference.lines().find(|l| l.starts_with(method)).expect(method);
+        let largest: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+        assert!(largest < 1e-8 && line.ends_with("ok"), "{line}");
     }
+    // A reference the runs do not reach is a failure named as such.
+    let text =
+        std::fs::read_to_string(&model).unwrap().replace("tolerance = 1e-6", "tolerance = 1e-12");
+    std::fs::write(dir.path().join("strict.toml"), text).unwrap();
+    let out = run_vehsim(&["compare", "--model", "strict.toml", "--repeat", "1"], dir.path(), b"");
+    assert!(!out.status.success());
+    let e = stderr(&out);
+    assert!(
+        e.contains("from the published reference in theta at t = 0.03 s (allowed 1e-12; Bari IVP Test Set, problem andrews)"),
+        "{e}"
+    );
 }

@@ -759,3 +759,31 @@ fn a_mechanism_its_constraints_lock_is_refused_by_every_method_and_analysis() {
     .to_string();
     assert_eq!(e, "the model is locked by its constraints (0 degrees of freedom): it has no modes");
 }
+
+#[test]
+fn a_reference_given_wrong_is_a_one_line_error() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/andrews.toml"))
+            .unwrap();
+    for (from, to, expected) in [
+        (
+            "time = 0.03\n",
+            "time = 0.5\n",
+            "reference: time must be a time the run reaches, from 0 to its end_time 0.03 s, got 0.5",
+        ),
+        (
+            "tolerance = 1e-6",
+            "tolerance = 0.0",
+            "reference: tolerance must be a positive finite number, got 0",
+        ),
+        (
+            "values = { beta =",
+            "values = { betta = 1.0, beta =",
+            "reference: values must be the run's coordinate, rate and acceleration columns, got 'betta'",
+        ),
+    ] {
+        let e =
+            Model::from_toml(&text.replacen(from, to, 1), Path::new(".")).unwrap_err().to_string();
+        assert_eq!(e, expected);
+    }
+}

@@ -65,6 +65,10 @@ pub struct ModelDescription {
     /// The initial state, instead of the static equilibrium.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<InitialDescription>,
+    /// Published values a run should reach (a benchmark's reference
+    /// solution), which `vehsim compare` checks every method against.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceDescription>,
     /// The road under the tires.
     #[serde(default)]
     pub road: RoadDescription,
@@ -787,6 +791,22 @@ pub struct ActuatorDescription {
     pub joint: String,
     /// The force, N (N·m on a revolute joint), along the joint's variable.
     pub force: f64,
+}
+
+/// Published values of a run at one time (`[reference]`): a benchmark's
+/// reference solution, which `vehsim compare` checks every method
+/// against.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceDescription {
+    /// Where the values come from.
+    pub source: String,
+    /// When, s (a time the run reaches).
+    pub time: f64,
+    /// How far a run may be from each value (in its units), at most.
+    pub tolerance: f64,
+    /// The values by output column (`beta`, `beta_dot`, ...).
+    pub values: std::collections::BTreeMap<String, f64>,
 }
 
 /// The initial state of a run that does not start from the static

@@ -83,8 +83,8 @@ pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDI
 pub use description::{
     ActuatorDescription, BodyDescription, ConstraintDescription, ConstraintKind, DamperDescription,
     InertiaDescription, InertiaTensor, InitialDescription, JointDescription, JointKindDescription,
-    ModelDescription, PointDamperDescription, PointSpringDescription, RoadDescription,
-    RunDescription, SpringDescription, TireDescription,
+    ModelDescription, PointDamperDescription, PointSpringDescription, ReferenceDescription,
+    RoadDescription, RunDescription, SpringDescription, TireDescription,
 };
 pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
 pub use error::ModelError;
@@ -93,7 +93,7 @@ pub use generalized::{Energy, GeneralizedForces};
 pub use loops::{InitialState, Loops, Mobility};
 pub use model::{
     Actuator, Body, BodyLoads, BodyPoint, JointDamper, JointSpring, MAX_GRAVITY, MAX_INERTIA,
-    MAX_LENGTH, MAX_MASS, MAX_STEPS, Model, PointSpring, RunSettings, Tire,
+    MAX_LENGTH, MAX_MASS, MAX_STEPS, Model, PointDamper, PointSpring, Reference, RunSettings, Tire,
 };
 pub use space::Space;
 pub use stiffness::{JointMode, StepLimit};

@@ -102,6 +102,19 @@ pub struct PointSpring {
     pub damping: f64,
 }
 
+/// Published values a run should reach ([`Model::reference`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// Where they come from.
+    pub source: String,
+    /// When, s.
+    pub time: f64,
+    /// How far a run may be from each, at most.
+    pub tolerance: f64,
+    /// The values by output column, in the column order of a run.
+    pub values: Vec<(String, f64)>,
+}
+
 /// A damper between two body points, along the line between them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointDamper {
@@ -205,6 +218,7 @@ pub struct Model {
     nq: usize,
     nv: usize,
     description: Option<ModelDescription>,
+    reference: Option<Reference>,
     tree: KinematicTree,
     bodies: Vec<Body>,
     springs: Vec<JointSpring>,
@@ -517,6 +531,7 @@ impl Model {
             actuators.push(Actuator { body, force: a.force });
         }
         let loops = Loops::new(d, space, &tree, &frames, &names)?;
+        let reference = reference(d, &names, &run)?;
 
         let gravity = Gravity { acceleration: d.gravity };
         Ok(Self {
@@ -539,6 +554,7 @@ impl Model {
             names,
             run,
             description: Some(description),
+            reference,
         })
     }
 
@@ -608,6 +624,7 @@ impl Model {
         Ok(Self {
             name: name.into(),
             description: None,
+            reference: None,
             nq: tree.nq(),
             nv: tree.nv(),
             loads: group_loads(&bodies, &[], &springs, &dampers, gravity),
@@ -711,6 +728,12 @@ impl Model {
 
     /// The description the model was built from (for writing it back out);
     /// `None` for a model assembled with [`Model::from_tree`].
+    pub fn reference(&self) -> Option<&Reference> {
+        self.reference.as_ref()
+    }
+
+    /// The description the model was built from (`None` for a model built
+    /// in Rust).
     pub fn description(&self) -> Option<&ModelDescription> {
         self.description.as_ref()
     }
@@ -1131,6 +1154,53 @@ fn road(r: &RoadDescription, dir: &Path) -> Result<RoadProfile, ModelError> {
             Ok(RoadProfile::Table(table))
         }
     }
+}
+
+/// The file's `[reference]`, checked: a time the run reaches, a positive
+/// tolerance, values of the run's own columns.
+fn reference(
+    d: &ModelDescription,
+    names: &Coordinates,
+    run: &RunSettings,
+) -> Result<Option<Reference>, ModelError> {
+    let Some(r) = &d.reference else { return Ok(None) };
+    let location = "reference";
+    if !(r.time.is_finite() && (0.0..=run.end_time).contains(&r.time)) {
+        return Err(ModelError::field(
+            location,
+            "time",
+            format!("a time the run reaches, from 0 to its end_time {} s", run.end_time),
+            r.time,
+        ));
+    }
+    positive(location, "tolerance", r.tolerance)?;
+    if r.values.is_empty() {
+        return Err(ModelError::field(location, "values", "at least one column's value", "none"));
+    }
+    let columns: Vec<&String> = names
+        .position_columns()
+        .iter()
+        .chain(names.velocities())
+        .chain(names.accelerations())
+        .collect();
+    let mut values = Vec::with_capacity(r.values.len());
+    for column in &columns {
+        if let Some(&v) = r.values.get(column.as_str()) {
+            if !v.is_finite() {
+                return Err(ModelError::field(location, column.as_str(), "a finite number", v));
+            }
+            values.push(((*column).clone(), v));
+        }
+    }
+    if let Some(unknown) = r.values.keys().find(|k| !columns.iter().any(|c| c == k)) {
+        return Err(ModelError::field(
+            location,
+            "values",
+            "the run's coordinate, rate and acceleration columns",
+            format!("'{}'", escape(unknown)),
+        ));
+    }
+    Ok(Some(Reference { source: r.source.clone(), time: r.time, tolerance: r.tolerance, values }))
 }
 
 fn run_settings(d: &ModelDescription) -> Result<RunSettings, ModelError> {

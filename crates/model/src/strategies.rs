@@ -178,6 +178,7 @@ fn model_from(parents: &[usize], bodies: &[RandomBody], base: (f64, f64), bump: 
         point_dampers: Vec::new(),
         actuators: Vec::new(),
         initial: None,
+        reference: None,
         road: if bump {
             RoadDescription::Bump { height: 0.1, length: 1.2, start: 0.5 }
         } else {
@@ -461,6 +462,7 @@ fn spatial_model_from(
         point_dampers: Vec::new(),
         actuators: Vec::new(),
         initial: None,
+        reference: None,
         road: RoadDescription::Tracks {
             left: Box::new(bump_road()),
             right: Box::new(if bump { bump_road() } else { RoadDescription::Flat {} }),

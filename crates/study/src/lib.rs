@@ -250,6 +250,9 @@ pub struct MethodRun {
     /// held to [`DISCRETIZATION_FACTOR`] times its own error and the
     /// reference's together.
     pub discretization: Option<Deviation>,
+    /// Its deviation from the model file's published reference, when the
+    /// file gives one.
+    pub reference: Option<ReferenceDeviation>,
 }
 
 impl MethodRun {
@@ -302,19 +305,82 @@ pub struct Comparison {
 /// 1, 5, 10 and 40; 20 s at 5 ms).
 pub const DISCRETIZATION_FACTOR: f64 = 4.0;
 
-/// A method that disagrees with the recursive formula beyond its tolerance.
+/// A method that disagrees with the recursive formula, or with the
+/// model's published reference, beyond its tolerance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "{method} disagrees with recursive: largest {deviation} (allowed {:.0e}, {:.0e}, {:.0e})",
-    tolerance.values[0], tolerance.values[1], tolerance.values[2]
-)]
-pub struct Disagreement {
-    /// The method.
-    pub method: Method,
-    /// Its deviation.
-    pub deviation: Deviation,
+pub enum Disagreement {
+    /// With the recursive formula.
+    #[error(
+        "{method} disagrees with recursive: largest {deviation} (allowed {:.0e}, {:.0e}, {:.0e})",
+        tolerance.values[0], tolerance.values[1], tolerance.values[2]
+    )]
+    Methods {
+        /// The method.
+        method: Method,
+        /// Its deviation.
+        deviation: Deviation,
+        /// What is allowed.
+        tolerance: Deviation,
+    },
+    /// With the model file's `[reference]`.
+    #[error(
+        "{method} is {:.3e} from the published reference in {column} at t = {time} s (allowed \
+         {tolerance:.0e}; {source})",
+        miss.deviation, column = miss.column, time = miss.time, tolerance = miss.tolerance,
+        source = miss.source
+    )]
+    Reference {
+        /// The method.
+        method: Method,
+        /// How far, and where.
+        miss: ReferenceDeviation,
+    },
+}
+
+/// A run's largest deviation from the model's published reference
+/// ([`Model::reference`](vehsim_model::Model::reference)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceDeviation {
+    /// The largest `|run − reference|` over the reference's columns.
+    pub deviation: f64,
+    /// The column it is in.
+    pub column: String,
+    /// The reference's time, s.
+    pub time: f64,
     /// What is allowed.
-    pub tolerance: Deviation,
+    pub tolerance: f64,
+    /// Where the reference comes from.
+    pub source: String,
+}
+
+impl ReferenceDeviation {
+    /// `run`'s deviation from `model`'s reference, at the row nearest its
+    /// time; `None` without a reference (or a run that ends before it).
+    pub fn of(model: &Model, run: &Trajectory) -> Option<Self> {
+        let r = model.reference()?;
+        let t = run.column("t")?;
+        let row = (0..t.len())
+            .min_by(|&a, &b| (t[a] - r.time).abs().total_cmp(&(t[b] - r.time).abs()))?;
+        let mut worst = (0.0f64, String::new());
+        for (column, value) in &r.values {
+            let d = (run.column(column)?[row] - value).abs();
+            if d >= worst.0 {
+                worst = (d, column.clone());
+            }
+        }
+        Some(Self {
+            deviation: worst.0,
+            column: worst.1,
+            time: r.time,
+            tolerance: r.tolerance,
+            source: r.source.clone(),
+        })
+    }
+
+    /// Whether it is within its tolerance.
+    pub fn within(&self) -> bool {
+        self.deviation <= self.tolerance
+    }
 }
 
 impl Comparison {
@@ -329,15 +395,21 @@ impl Comparison {
             .expect("a comparison holds at least one run")
     }
 
-    /// The first method beyond its tolerance, if any.
+    /// The first method beyond its tolerance, from the recursive formula
+    /// or from the model's published reference, if any.
     pub fn check(&self) -> Result<(), Disagreement> {
         for r in &self.runs {
             if !r.deviation.within(&r.tolerance) {
-                return Err(Disagreement {
+                return Err(Disagreement::Methods {
                     method: r.method,
                     deviation: r.deviation,
                     tolerance: r.tolerance,
                 });
+            }
+        }
+        for r in &self.runs {
+            if let Some(miss) = r.reference.as_ref().filter(|m| !m.within()) {
+                return Err(Disagreement::Reference { method: r.method, miss: miss.clone() });
             }
         }
         Ok(())
@@ -409,6 +481,7 @@ pub fn compare(
             times.push(started.elapsed());
             done += 1;
         }
+        let reference = ReferenceDeviation::of(model, &trajectory);
         runs.push(MethodRun {
             method,
             times,
@@ -416,6 +489,7 @@ pub fn compare(
             deviation: Deviation::zero(Compared::of(model)),
             tolerance: Deviation::zero(Compared::of(model)),
             discretization: None,
+            reference,
         });
     }
     // The recursive formula's run is the reference, or the first method's

@@ -123,6 +123,11 @@ fn json(c: &Comparison, figures: &[PathBuf], agree: bool) -> String {
                     m.insert(format!("max_dev_{column}"), value.into());
                 }
                 m.insert(format!("tolerance_{}", columns[0]), r.tolerance.values[0].into());
+                if let Some(miss) = &r.reference {
+                    // Against the model file's published reference.
+                    m.insert("max_dev_reference".into(), miss.deviation.into());
+                    m.insert("reference_column".into(), miss.column.clone().into());
+                }
                 if let Some(d) = &r.discretization {
                     // Its own error at this step, against its run at half the step.
                     for (column, value) in columns.iter().zip(d.values) {
@@ -251,6 +256,37 @@ fn write_tables(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
     }
     if space == Compared::Mechanism {
         write_violations(c, out)?;
+    }
+    write_reference(c, out)
+}
+
+/// Each method against the model file's published reference, if it gives
+/// one: the largest deviation over its columns at its time.
+fn write_reference(c: &Comparison, out: &mut dyn Write) -> std::io::Result<()> {
+    let Some(first) = c.runs.iter().find_map(|r| r.reference.as_ref()) else {
+        return Ok(());
+    };
+    writeln!(out)?;
+    writeln!(
+        out,
+        "Agreement with the published reference at t = {} s ({})",
+        first.time,
+        vehsim_topology::escape(&first.source)
+    )?;
+    writeln!(out)?;
+    writeln!(out, "{:<20} {:>12} {:<16} {:>9}", "method", "largest |Δ|", "in", "allowed")?;
+    for r in &c.runs {
+        if let Some(m) = &r.reference {
+            let verdict = if m.within() { "ok" } else { "EXCEEDED" };
+            writeln!(
+                out,
+                "{:<20} {:>12.2e} {:<16} {:>9.0e} {verdict}",
+                r.method.name(),
+                m.deviation,
+                m.column,
+                m.tolerance
+            )?;
+        }
     }
     Ok(())
 }
