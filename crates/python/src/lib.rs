@@ -214,6 +214,10 @@ impl PyModel {
             d.set_item("deviation", deviation)?;
             d.set_item("tolerance", tolerance)?;
             d.set_item("ratio", r.median_ms() / c.reference().median_ms())?;
+            // Against the model file's published reference, when it gives one.
+            if let Some(miss) = &r.reference {
+                d.set_item("reference_deviation", miss.deviation)?;
+            }
             runs.append(d)?;
         }
         let out = PyDict::new(py);

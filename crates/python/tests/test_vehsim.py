@@ -83,6 +83,8 @@ def test_models_with_closed_loops_run_compare_sweep_and_rest(root):
     # Every method runs the mechanism and agrees with the others.
     c = andrews.compare(repeat=1)
     assert c["agree"] is True and c["skipped"] == []
+    # Every method against the test set's published solution at 0.03 s.
+    assert all(r["reference_deviation"] < 1e-8 for r in c["runs"])
     assert sorted(r["method"] for r in c["runs"]) == sorted(vehsim.METHODS)
     for method in vehsim.METHODS:
         run = andrews.simulate(method=method)

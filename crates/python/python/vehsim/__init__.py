@@ -156,7 +156,9 @@ class Model:
     def compare(self, repeat: int = 3, dt: float | None = None, t_end: float | None = None) -> dict[str, Any]:
         """The paper's comparison on this model: each method's median time
         of ``repeat`` runs, its ratio to the recursive formula and its
-        largest deviation from it; ``agree`` when all are within tolerance."""
+        largest deviation from it (and ``reference_deviation`` from the model
+        file's published reference, when it gives one); ``agree`` when all
+        are within tolerance."""
         return self._inner.compare(repeat, dt, t_end)
 
     def __repr__(self) -> str:
