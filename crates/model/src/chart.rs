@@ -61,9 +61,8 @@ impl Model {
             ((held..nv).collect(), Vec::new())
         } else {
             let g = self.constraint_jacobian(q);
-            let rank_of = |columns: &[usize]| rank(&g.select_columns(columns));
-            let r = rank_of(&joints);
-            if held == 0 && rank_of(&(0..nv).collect::<Vec<_>>()) > r {
+            let joint_columns = partition_columns(&g, &joints);
+            if held == 0 && numerical_rank(&g) > joint_columns.rank {
                 return Err(ModelError::Loop {
                     element: format!("body '{}'", escape(tree.topology().body_name(0))),
                     problem: "the loops constrain the moving basebody itself (a loop closed to \
@@ -72,17 +71,8 @@ impl Model {
                 });
             }
             let mut independent: Vec<usize> = (0..nvb).filter(|_| held == 0).collect();
-            let mut dependent = Vec::new();
-            for (k, &j) in joints.iter().enumerate() {
-                let mut others = dependent.clone();
-                others.extend_from_slice(&joints[k + 1..]);
-                if rank_of(&others) == r {
-                    independent.push(j);
-                } else {
-                    dependent.push(j);
-                }
-            }
-            (independent, dependent)
+            independent.extend(joint_columns.free);
+            (independent, joint_columns.determined)
         };
         let offset = tree.nq() - nv;
         let mut given_q = vec![true; tree.nq()];
@@ -167,9 +157,45 @@ impl Chart {
     }
 }
 
+/// Columns of a constraint Jacobian split into those free to move (the
+/// independent coordinates) and those the others determine
+/// ([`partition_columns`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColumnPartition {
+    /// The free columns, in the order given.
+    pub free: Vec<usize>,
+    /// The determined columns, in the order given: linearly independent,
+    /// as many as the rank.
+    pub determined: Vec<usize>,
+    /// The numerical rank of the columns.
+    pub rank: usize,
+}
+
+/// `columns` of `g` split in order: a column is free when the columns
+/// after it and the determined ones before it still span the rank ("the
+/// first joint whose coordinate the others do not determine", again and
+/// again), determined otherwise. Each determined column adds rank, so they
+/// are independent and as many as the rank; the free ones are the
+/// degrees of freedom. Ranks by [`numerical_rank`].
+pub fn partition_columns(g: &DMatrix<f64>, columns: &[usize]) -> ColumnPartition {
+    let rank_of = |c: &[usize]| numerical_rank(&g.select_columns(c));
+    let r = rank_of(columns);
+    let (mut free, mut determined) = (Vec::new(), Vec::new());
+    for (k, &j) in columns.iter().enumerate() {
+        let mut others = determined.clone();
+        others.extend_from_slice(&columns[k + 1..]);
+        if rank_of(&others) == r {
+            free.push(j);
+        } else {
+            determined.push(j);
+        }
+    }
+    ColumnPartition { free, determined, rank: r }
+}
+
 /// The numerical rank of `m`: singular values above `1e-9` of the largest
 /// (or of 1, for a matrix of small entries).
-fn rank(m: &DMatrix<f64>) -> usize {
+pub fn numerical_rank(m: &DMatrix<f64>) -> usize {
     if m.ncols() == 0 || m.nrows() == 0 {
         return 0;
     }

@@ -96,18 +96,19 @@ pub(crate) fn expand(d: &ModelDescription) -> Result<Option<Expanded>, ModelErro
     let mut joints = Vec::with_capacity(out.joints.len());
     // Each body's joint (the first naming it; a second parent, or a joint
     // naming no body, is passed on for the topology to report).
-    let mut by_child: HashMap<&str, &JointDescription> = HashMap::new();
-    for j in &out.joints {
-        by_child.entry(j.child.as_str()).or_insert(j);
+    let mut by_child: HashMap<&str, usize> = HashMap::new();
+    for (k, j) in out.joints.iter().enumerate() {
+        by_child.entry(j.child.as_str()).or_insert(k);
     }
-    let mut emitted: HashSet<*const JointDescription> = HashSet::new();
+    let mut emitted = vec![false; out.joints.len()];
     let taken: HashSet<&str> = out.bodies.iter().map(|b| b.name.as_str()).collect();
     for b in &out.bodies {
-        let Some(j) = by_child.get(b.name.as_str()).copied() else {
+        let Some(&k) = by_child.get(b.name.as_str()) else {
             bodies.push(b.clone());
             continue;
         };
-        emitted.insert(j);
+        emitted[k] = true;
+        let j = &out.joints[k];
         let location = format!("joint '{}'", escape(&j.name));
         let prefix = j.coordinate.clone().unwrap_or_else(|| j.name.clone());
         let axis = |field: &str, v: &Option<Vec<f64>>| -> Result<Vector3<f64>, ModelError> {
@@ -212,9 +213,7 @@ pub(crate) fn expand(d: &ModelDescription) -> Result<Option<Expanded>, ModelErro
         }
         bodies.push(b.clone());
     }
-    joints.extend(
-        out.joints.iter().filter(|j| !emitted.contains(&(*j as *const JointDescription))).cloned(),
-    );
+    joints.extend(out.joints.iter().zip(&emitted).filter(|(_, e)| !**e).map(|(j, _)| j.clone()));
     out.bodies = bodies;
     out.joints = joints;
     Ok(Some(Expanded { description: out, massless }))
@@ -276,7 +275,7 @@ fn weld(d: &mut ModelDescription) -> Result<(), ModelError> {
         };
         let inertia = shifted(ip, mp, cp) + shifted(ic, mc, cc);
         let child = d.bodies.remove(c);
-        let p = find_after(d, &j.parent);
+        let p = body_index(d, &j.parent);
         let parent = &mut d.bodies[p];
         parent.mass = m;
         let dimension = match d.space {
@@ -303,7 +302,7 @@ fn unknown(joint: &str, body: &str) -> ModelError {
         .into()
 }
 
-fn find_after(d: &ModelDescription, name: &str) -> usize {
+fn body_index(d: &ModelDescription, name: &str) -> usize {
     d.bodies.iter().position(|b| b.name == name).expect("the parent is still there")
 }
 

@@ -77,7 +77,7 @@ mod stiffness;
 pub mod strategies;
 
 pub use applied::{AppliedForces, BasebodyAxes, BodyMotions, PlanarBodies, Wrench};
-pub use chart::Chart;
+pub use chart::{Chart, ColumnPartition, numerical_rank, partition_columns};
 pub use constrained::{LoopDynamics, Stabilization};
 pub use coordinates::{BASEBODY_COORDINATES, Coordinates, SPATIAL_BASEBODY_COORDINATES};
 pub use description::{

@@ -31,7 +31,7 @@ use std::collections::BTreeMap;
 use nalgebra::{DMatrix, Matrix3};
 use vehsim_kinematics::{BodyAcceleration, KinematicState, KinematicTree};
 use vehsim_linalg::{qr_in_place, qr_solve};
-use vehsim_model::{DynamicsError, Model};
+use vehsim_model::{DynamicsError, Model, partition_columns};
 use vehsim_topology::escape;
 
 use crate::catalogue::PathPoint;
@@ -522,18 +522,14 @@ pub(crate) fn cover(
             let rows: Vec<usize> =
                 cuts.iter().flat_map(|&k| offsets[k]..offsets[k] + closure.cut_rows(k)).collect();
             let joints: Vec<usize> = bodies.iter().map(|&i| i - 1).collect();
-            let rank_of = |columns: &[usize]| {
-                let block = DMatrix::from_fn(rows.len(), columns.len(), |r, c| {
-                    g[(rows[r], nvb + columns[c])]
-                });
-                let sv = block.singular_values();
-                let largest = sv.iter().fold(0.0, |m: f64, x| m.max(*x));
-                sv.iter().filter(|&&x| x > 1e-9 * largest.max(1.0)).count()
-            };
-            let rank = rank_of(&joints);
+            // The subsystem's rows over its joints' columns, split into the
+            // free (independent) and the determined joints.
+            let block = g.select_rows(&rows);
+            let columns: Vec<usize> = joints.iter().map(|&j| nvb + j).collect();
+            let partition = partition_columns(&block, &columns);
             let name = |i: usize| escape(topology.body_name(i)).to_string();
             let listed = bodies.iter().map(|&i| name(i)).collect::<Vec<_>>().join(", ");
-            let mobility = joints.len() - rank;
+            let mobility = partition.free.len();
             if mobility != 1 {
                 let reason = match mobility {
                     0 => format!("its subsystem ({listed}) is locked by its loops"),
@@ -545,16 +541,8 @@ pub(crate) fn cover(
                 return Err(SuperelementError::NotCovered { body: name(bodies[0]), reason });
             }
             // The first joint whose coordinate the others do not determine.
-            let independent = joints
-                .iter()
-                .copied()
-                .find(|&j| {
-                    let others: Vec<usize> = joints.iter().copied().filter(|&o| o != j).collect();
-                    rank_of(&others) == rank
-                })
-                .expect("a subsystem with one degree of freedom has an independent joint");
-            let dependent: Vec<usize> =
-                joints.iter().copied().filter(|&j| j != independent).collect();
+            let independent = partition.free[0] - nvb;
+            let dependent: Vec<usize> = partition.determined.iter().map(|&c| c - nvb).collect();
             let (m, n) = (rows.len(), dependent.len());
             Ok(KinematicElement {
                 subsystem: Subsystem { bodies, independent: independent + 1, cuts },
