@@ -495,11 +495,6 @@ fn spatial_model_file_mistakes_name_the_field() {
             "inertia = { xx = 1200.0, yy = 6917.6, zz = 7500.0, xy = 5000.0 }",
             "body 'chassis': inertia must be positive definite",
         ),
-        (
-            chassis,
-            "inertia = { xx = 100.0, yy = 6917.6, zz = 9500.0 }",
-            "body 'chassis': inertia must be a physical tensor: each principal moment at most the sum of the other two (the triangle inequality)",
-        ),
         (chassis, "inertia = { xx = 1200.0, yy = 6917.6, zx = 1.0 }", "unknown field `zx`"),
         // Tracks.
         (

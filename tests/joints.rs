@@ -305,6 +305,41 @@ fn a_double_wishbone_corner_has_one_degree_of_freedom_and_moves_alike_in_every_m
     assert!(sets.difference.unwrap().within_tolerance());
 }
 
+/// The Cartesian method's tree factorization pivots each massless link
+/// with its parent joint; its runs equal those by the dense LU of Eq. (2)
+/// on the corner and on the whole HMMWV (four corners of three links).
+#[test]
+fn the_cartesian_tree_solver_equals_the_dense_lu_through_massless_links() {
+    use vehsim::cartesian::{Cartesian, CartesianOptions, KktSolver};
+    // The HMMWV's front wheels start 0.11 m before the bump.
+    let hmmwv = include_str!("../models/hmmwv.toml").replace("start_x = 0.0", "start_x = 1.4");
+    for (text, steps) in [(DOUBLE_WISHBONE, 300), (hmmwv.as_str(), 80)] {
+        let model = Arc::new(Model::from_toml(text, Path::new(".")).unwrap());
+        let mut options = RunOptions::from_model(&model);
+        options.end_time = steps as f64 * options.step;
+        let runs: Vec<Trajectory> = [KktSolver::Tree, KktSolver::Dense]
+            .into_iter()
+            .map(|solver| {
+                let cartesian = CartesianOptions { solver, ..CartesianOptions::default() };
+                let mut c = Cartesian::new(model.clone(), cartesian).unwrap();
+                vehsim::run(&mut c, &options).unwrap()
+            })
+            .collect();
+        let columns: Vec<&str> = runs[0].columns()[1..].iter().map(String::as_str).collect();
+        let d = largest_difference(&runs[0], &runs[1], &columns);
+        assert!(d < 1e-9, "{}: the solvers differ by {d:e}", model.name());
+        // The corner's arm moves, so the comparison is not of rest states.
+        let lca = runs[0].column("lca_fl").unwrap();
+        assert!(
+            (lca[steps] - lca[0]).abs() > 1e-4,
+            "{}: {} to {}",
+            model.name(),
+            lca[0],
+            lca[steps]
+        );
+    }
+}
+
 #[test]
 fn joints_of_several_coordinates_given_wrong_are_one_line_errors() {
     let spatial = |joint: &str| {

@@ -38,6 +38,22 @@ impl Body {
     pub fn moment_about_z(&self, rotation: &Matrix3<f64>) -> f64 {
         (rotation * self.inertia * rotation.transpose())[(2, 2)]
     }
+
+    /// The principal moments of inertia, ascending.
+    pub fn principal_moments(&self) -> [f64; 3] {
+        let mut m: [f64; 3] = self.inertia.symmetric_eigenvalues().into();
+        m.sort_by(f64::total_cmp);
+        m
+    }
+
+    /// True when the largest principal moment exceeds the sum of the other
+    /// two (beyond round-off): a tensor no mass distribution has, which
+    /// vehsim accepts (the equations need only a positive definite one)
+    /// and `vehsim model check` reports.
+    pub fn breaks_triangle_inequality(&self) -> bool {
+        let [a, b, c] = self.principal_moments();
+        c > a + b + 1e-9 * c
+    }
 }
 
 /// A spring along the variable of the joint of body `body`.
@@ -1327,10 +1343,11 @@ fn inertia(
     Ok(tensor)
 }
 
-/// An inertia tensor of a physical body: finite, symmetric, positive
-/// definite, and its principal moments satisfying the triangle inequality
-/// (each at most the sum of the other two: no mass distribution does
-/// otherwise).
+/// An inertia tensor a body can be given: finite, symmetric and positive
+/// definite. Its principal moments need not satisfy the triangle
+/// inequality (published data sets break it, e.g. the HMMWV's lower
+/// control arm); [`Body::breaks_triangle_inequality`] says when they do,
+/// and `vehsim model check` reports it.
 fn check_tensor(location: &str, tensor: &Matrix3<f64>) -> Result<(), ModelError> {
     let rows: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| tensor[(r, c)]));
     let fail =
@@ -1352,13 +1369,6 @@ fn check_tensor(location: &str, tensor: &Matrix3<f64>) -> Result<(), ModelError>
     let moments = symmetric.symmetric_eigenvalues();
     if !moments.iter().all(|m| *m > 1e-12 * scale) || scale == 0.0 {
         return fail("positive definite (every principal moment above zero)");
-    }
-    let sum: f64 = moments.iter().sum();
-    if moments.iter().any(|m| *m > sum - m + 1e-9 * scale) {
-        return fail(
-            "a physical tensor: each principal moment at most the sum of the other two \
-             (the triangle inequality)",
-        );
     }
     Ok(())
 }

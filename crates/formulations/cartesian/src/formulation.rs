@@ -18,8 +18,8 @@ use crate::spatial::SpatialAlgebra;
 pub struct CartesianOptions {
     /// Constraint stabilization.
     pub stabilization: Stabilization,
-    /// How Eq. (2) is solved (by LU whatever is asked when a body is
-    /// massless: a link of a joint of several coordinates).
+    /// How Eq. (2) is solved (the tree factorization pivots a massless
+    /// body, a link of a joint of several coordinates, with its joint).
     pub solver: KktSolver,
     /// A step fails when `|Φ|` or `|Φ_Q Q̇|` at the state it reaches (after
     /// the projection, if any) exceeds this (0: never). The stages inside
@@ -99,14 +99,6 @@ impl Cartesian {
     ) -> Result<Self, Unsupported> {
         let model = model.into();
         let tree = model.tree();
-        // A massless body (a link of a spherical, universal or cylindrical
-        // joint's chain) has a singular block, on which the tree
-        // factorization of Eq. (2) pivots; the whole matrix is not singular
-        // (its joints fix the body), so it is factored by LU.
-        let mut options = options;
-        if model.bodies().iter().any(|b| b.mass == 0.0) {
-            options.solver = KktSolver::Dense;
-        }
         let engine = match tree.basebody() {
             Basebody::Planar if tree.is_planar() => {
                 Engine::Planar(Box::new(engine::Engine::new(model, options)))

@@ -139,6 +139,22 @@ where
 }
 
 /// The block LDLᵀ over the tree of bodies and joints.
+///
+/// A massless body (a link of a joint of several coordinates) has a
+/// singular Schur complement `S` of its own: its child joint leaves it
+/// free in the direction that joint allows. It is pivoted together with
+/// its parent joint, whose rows `H` block that direction, through the
+/// equivalent system with `S_ρ = S + ρ HᵀH` (positive definite): for the
+/// pair's block `K = [S Hᵀ; H 0]` and right-hand side `(f, g)`,
+///
+/// ```text
+/// μ = D⁻¹ (g − H S_ρ⁻¹ f) + ρ g,    x = S_ρ⁻¹ (f − Hᵀ (μ − ρ g)),
+/// D = −H S_ρ⁻¹ Hᵀ,                  (K⁻¹)_μμ = D⁻¹ + ρ 1,
+/// ```
+///
+/// exactly (any ρ > 0; chosen to balance the two terms' scales): the
+/// ordinary body-then-joint steps on `S_ρ`, with `ρ g` added to the
+/// multipliers. The tree keeps its O(n) factorization with massless links.
 #[derive(Debug, Clone)]
 pub(crate) struct TreeFactor<const B: usize, const J: usize> {
     body_schur: Vec<SMatrix<f64, B, B>>,
@@ -151,6 +167,13 @@ pub(crate) struct TreeFactor<const B: usize, const J: usize> {
     joint_inv: Vec<SMatrix<f64, J, J>>,
     /// `D_j⁻¹ H_{joint,parent}` of joint `i` toward the parent body.
     joint_link: Vec<SMatrix<f64, J, B>>,
+    /// The massless bodies (pivoted with their parent joints) and each
+    /// one's `ρ` of the last factorization.
+    massless: Vec<usize>,
+    rho: Vec<f64>,
+    /// The merged pivots' `g` (the joint's right-hand side as the solve
+    /// reaches it), for their `ρ g` terms.
+    held: Vec<SVector<f64, J>>,
 }
 
 impl<const B: usize, const J: usize> TreeFactor<B, J>
@@ -164,13 +187,22 @@ where
         for &p in b.parent.iter().skip(1) {
             leaf[p] = false;
         }
+        let massless: Vec<usize> =
+            (1..n).filter(|&i| b.mass[i].iter().all(|m| *m == 0.0)).collect();
         Self {
             body_schur: vec![SMatrix::zeros(); n],
-            body_inv: b.mass.iter().map(|m| SMatrix::from_diagonal(&m.map(|x| 1.0 / x))).collect(),
+            body_inv: b
+                .mass
+                .iter()
+                .map(|m| SMatrix::from_diagonal(&m.map(|x| if x == 0.0 { 0.0 } else { 1.0 / x })))
+                .collect(),
             leaf,
             body_link: vec![SMatrix::zeros(); n],
             joint_inv: vec![SMatrix::zeros(); n],
             joint_link: vec![SMatrix::zeros(); n],
+            massless,
+            rho: vec![0.0; n],
+            held: vec![SVector::zeros(); n],
         }
     }
 
@@ -181,7 +213,19 @@ where
             *s = SMatrix::from_diagonal(m);
         }
         for i in (1..n).rev() {
-            if self.leaf[i] {
+            let merged = self.is_massless(i);
+            if merged {
+                // S_ρ = S + ρ HᵀH, ρ balancing the traces of the two.
+                let h = &b.d_child[i];
+                let hth = h.transpose() * h;
+                let rho = self.body_schur[i].trace() / hth.trace();
+                if !(rho.is_finite() && rho > 0.0) {
+                    return false;
+                }
+                self.rho[i] = rho;
+                self.body_schur[i] += hth * rho;
+            }
+            if self.leaf[i] && !merged {
                 // D_b = M_b: its inverse is the constant diagonal, so
                 // D_b⁻¹ H_{b,j} scales the rows of H_{b,j}.
                 let (inv, h) = (&self.body_inv[i], b.d_child[i].transpose());
@@ -198,6 +242,11 @@ where
             self.joint_link[i] = jinv * b.d_parent[i];
             let p = b.parent[i];
             self.body_schur[p] -= b.d_parent[i].transpose() * self.joint_link[i];
+            if merged {
+                // (K⁻¹)_μμ = D⁻¹ + ρ 1.
+                let hp = &b.d_parent[i];
+                self.body_schur[p] -= hp.transpose() * hp * self.rho[i];
+            }
         }
         match self.body_schur[0].invert() {
             Some(inv) => {
@@ -208,12 +257,29 @@ where
         }
     }
 
-    fn solve(&self, b: &Blocks<B, J>, body: &mut [SVector<f64, B>], joint: &mut [SVector<f64, J>]) {
+    fn is_massless(&self, i: usize) -> bool {
+        self.massless.binary_search(&i).is_ok()
+    }
+
+    fn solve(
+        &mut self,
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
+    ) {
         let n = b.mass.len();
         // Forward (leaves first): subtract what the children pass up.
         for i in (1..n).rev() {
+            let rho = self.rho[i];
+            if rho > 0.0 {
+                // The merged pivot: the parent sees (K⁻¹ r)_μ = D⁻¹ g̃ + ρ g.
+                self.held[i] = joint[i];
+            }
             joint[i] -= self.body_link[i].transpose() * body[i];
-            let up = self.joint_link[i].transpose() * joint[i];
+            let mut up = self.joint_link[i].transpose() * joint[i];
+            if rho > 0.0 {
+                up += b.d_parent[i].transpose() * self.held[i] * rho;
+            }
             body[b.parent[i]] -= up;
         }
         // Diagonal.
@@ -225,8 +291,14 @@ where
         }
         // Backward (root first).
         for i in 1..n {
-            joint[i] -= self.joint_link[i] * body[b.parent[i]];
+            let p = b.parent[i];
+            joint[i] -= self.joint_link[i] * body[p];
             body[i] -= self.body_link[i] * joint[i];
+            let rho = self.rho[i];
+            if rho > 0.0 {
+                // μ = μ' + ρ (g − H_p x_p).
+                joint[i] += (self.held[i] - b.d_parent[i] * body[p]) * rho;
+            }
         }
     }
 }

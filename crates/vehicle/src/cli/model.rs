@@ -25,6 +25,7 @@ pub(super) fn print_default(out: &mut dyn Write) -> Result<(), CliError> {
 pub(super) fn check(file: &Path, path_matrix: bool, out: &mut dyn Write) -> Result<(), CliError> {
     let model = load_model(file)?;
     writeln!(out, "{}", summary(&model))?;
+    write_unphysical_inertias(&model, out)?;
     if !model.loops().is_empty() {
         write_loops(&model, out)?;
     }
@@ -67,6 +68,26 @@ pub(crate) fn summary(model: &Model) -> String {
         model.dof(),
         model.coordinates().join(", "),
     )
+}
+
+/// A note per body whose inertia tensor breaks the triangle inequality
+/// (accepted: the equations need only a positive definite tensor).
+fn write_unphysical_inertias(model: &Model, out: &mut dyn Write) -> std::io::Result<()> {
+    for body in model.bodies().iter().filter(|b| b.breaks_triangle_inequality()) {
+        // Four significant figures are enough to see the breach.
+        let rounded = |x: f64| vehsim_text::number(format!("{x:.3e}").parse().unwrap_or(x));
+        let [a, b, c] = body.principal_moments();
+        writeln!(
+            out,
+            "note: body '{}' has principal moments {}, {}, {} kg m^2: the largest exceeds the \
+             sum of the other two, which no mass distribution gives (accepted as given)",
+            vehsim_topology::escape(&body.name),
+            rounded(a),
+            rounded(b),
+            rounded(c),
+        )?;
+    }
+    Ok(())
 }
 
 /// The loops of a model: its cut constraints and what they leave mobile
