@@ -52,7 +52,7 @@ pub enum Compared {
     /// The chassis' height, roll and pitch.
     Spatial,
     /// Every joint coordinate, its rate and its acceleration (a model with
-    /// closed loops or a fixed basebody).
+    /// closed loops or a fixed basebody), and a moving basebody's too.
     Mechanism,
 }
 
@@ -111,11 +111,27 @@ pub fn tolerance(
     Deviation { compared, values }
 }
 
-/// The names of a mechanism's joint coordinates, rates and accelerations
-/// (the basebody's left out: it is held).
+/// The names of a mechanism's joint coordinates, rates and accelerations,
+/// and, when its basebody moves (a vehicle on closed-loop suspensions),
+/// the basebody's position, angles, velocities and accelerations before
+/// them (a spatial chassis' roll, pitch and yaw rather than its Euler
+/// parameters, whose sign is a convention).
 fn joint_columns(model: &Model) -> [Vec<String>; 3] {
     let names = model.names();
     let (nq0, nv0) = (model.tree().basebody().nq(), model.tree().basebody().nv());
+    if model.loops().closure().held_rows() == 0 {
+        let euler: &[&str] = match model.space() {
+            Space::Spatial => &vehsim_model::SPATIAL_BASEBODY_COORDINATES[3..],
+            Space::Planar => &[],
+        };
+        let positions = names
+            .position_columns()
+            .iter()
+            .filter(|c| !euler.contains(&c.as_str()))
+            .cloned()
+            .collect();
+        return [positions, names.velocities().to_vec(), names.accelerations().to_vec()];
+    }
     [
         names.positions()[nq0..].to_vec(),
         names.velocities()[nv0..].to_vec(),

@@ -69,10 +69,10 @@ fn road_figure(model: &Model, comparison: &Comparison, file: &'static str, title
 
 fn response_figure(
     comparison: &Comparison,
-    file: &'static str,
+    file: &str,
     title: &str,
     column: &str,
-    y_label: &'static str,
+    y_label: &str,
 ) -> Figure {
     let lines = comparison
         .runs
@@ -178,9 +178,44 @@ pub fn write_figures(
     model: &Model,
     comparison: &Comparison,
 ) -> Result<Vec<PathBuf>, Error> {
-    let figures = match model.space() {
-        Space::Planar => planar_figures(model, comparison),
-        Space::Spatial => spatial_figures(model, comparison),
+    let held = model.loops().closure().held_rows() > 0;
+    let mut figures = match (held, model.space()) {
+        (true, _) => Vec::new(),
+        (false, Space::Planar) => planar_figures(model, comparison),
+        (false, Space::Spatial) => spatial_figures(model, comparison),
     };
+    figures.extend(independent_figures(model, comparison));
     write_all(dir, &figures)
+}
+
+/// With loops, one figure per independent joint coordinate of the chart at
+/// the run's start (the HMMWV's lower arms, Andrews' crank): the
+/// coordinates the methods integrate, or from which they place the others.
+fn independent_figures(model: &Model, comparison: &Comparison) -> Vec<Figure> {
+    if model.loops().is_empty() {
+        return Vec::new();
+    }
+    let q = &comparison.reference().trajectory.equilibrium.q;
+    let Ok(chart) = model.chart(q) else { return Vec::new() };
+    let names = model.names();
+    let nv0 = model.tree().basebody().nv();
+    chart
+        .independent()
+        .iter()
+        .filter(|&&k| k >= nv0)
+        .map(|&k| {
+            let name = &names.dofs()[k];
+            let unit = match model.tree().joint(k - nv0 + 1).kind {
+                vehsim_kinematics::JointKind::Revolute => "rad",
+                vehsim_kinematics::JointKind::Translational => "m",
+            };
+            response_figure(
+                comparison,
+                &format!("joint-{name}"),
+                &format!("Joint coordinate {}", vehsim_topology::escape(name)),
+                name,
+                &format!("{} ({unit})", vehsim_topology::escape(name)),
+            )
+        })
+        .collect()
 }
