@@ -162,3 +162,26 @@ fn model_check_of_bricard_counts_its_mobility_and_names_the_redundant_row() {
          redundant rows: J6 axis 2\n"
     );
 }
+
+/// The HMMWV (shared/spec/hmmwv.md): its loops and mobility listed, and
+/// each arm whose inertia tensor breaks the triangle inequality noted (the
+/// spec's numbers, accepted as given).
+#[test]
+fn the_hmmwv_checks_with_ten_degrees_of_freedom_its_loops_and_its_inertia_notes() {
+    let dir = TempDir::new("cli-model-hmmwv");
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hmmwv.toml");
+    let checked = run_vehsim(&["model", "check", file.to_str().unwrap()], dir.path(), b"");
+    assert!(checked.status.success(), "{}", stderr(&checked));
+    let text = stdout(&checked);
+    assert!(text.starts_with("hmmwv: 21 bodies (8 of them massless links"), "{text}");
+    assert!(text.contains("loops: 8 cut constraints: uca_ball_fl (uca_fl-upright_fl), tierod_fl (chassis-upright_fl)"), "{text}");
+    assert!(
+        text.contains("26 tree velocities - rank 16 of 16 constraint rows = 10 degrees of freedom"),
+        "{text}"
+    );
+    assert!(
+        text.contains("note: body 'lca_fl' has principal moments 0.4, 0.4, 0.8938 kg m^2"),
+        "{text}"
+    );
+    assert_eq!(text.matches("note: body 'lca_").count(), 4, "{text}");
+}

@@ -1,0 +1,123 @@
+//! The HMMWV of `shared/spec/hmmwv.md` (`models/hmmwv.toml`,
+//! `models/hmmwv-symmetric.toml`): a free chassis on four double
+//! wishbones with tie rods, closed loops at every corner, run by every
+//! method on the spec's roads.
+
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+use vehsim::model::Model;
+use vehsim::{Method, RunOptions, Trajectory, simulate};
+
+fn shipped(name: &str) -> Arc<Model> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+    Arc::new(vehsim::load_model(&path).unwrap_or_else(|e| panic!("{name}: {e}")))
+}
+
+/// Every method's run of a shipped model over the spec's 4 s, once per
+/// test binary.
+fn runs(name: &'static str) -> &'static [(Method, Trajectory)] {
+    static LEFT: OnceLock<Vec<(Method, Trajectory)>> = OnceLock::new();
+    static SYMMETRIC: OnceLock<Vec<(Method, Trajectory)>> = OnceLock::new();
+    let cell = if name == "hmmwv.toml" { &LEFT } else { &SYMMETRIC };
+    cell.get_or_init(|| {
+        let model = shipped(name);
+        Method::ALL
+            .iter()
+            .map(|&m| {
+                let run = simulate(&model, m, &RunOptions::from_model(&model))
+                    .unwrap_or_else(|e| panic!("{}: {e}", m.name()));
+                (m, run)
+            })
+            .collect()
+    })
+}
+
+fn largest(run: &Trajectory, column: &str) -> f64 {
+    run.column(column)
+        .unwrap_or_else(|| panic!("no column {column}"))
+        .iter()
+        .fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// The largest difference of column `ca` of `a` and column `cb` of `b`.
+fn difference(a: &Trajectory, ca: &str, b: &Trajectory, cb: &str) -> f64 {
+    let (x, y) = (a.column(ca).unwrap(), b.column(cb).unwrap());
+    x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max)
+}
+
+const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+#[test]
+fn the_hmmwv_has_ten_degrees_of_freedom_and_eight_cut_constraints() {
+    for name in ["hmmwv.toml", "hmmwv-symmetric.toml"] {
+        let model = shipped(name);
+        assert_eq!(model.loops().cut_names().len(), 8, "{name}");
+        let mut q = model.tree().basebody().origin_coordinates().to_vec();
+        q.resize(model.nq(), 0.0);
+        let mobility = model.mobility(&q);
+        assert_eq!((mobility.tree, mobility.rank, mobility.dof), (26, 16, 10), "{name}");
+        // The lower arms' coordinates follow the chassis' (the contract).
+        assert_eq!(&model.coordinates()[7..11], ["lca_fl", "lca_fr", "lca_rl", "lca_rr"]);
+        // The spec's total mass.
+        let mass: f64 = model.bodies().iter().map(|b| b.mass).sum();
+        assert!((mass - 2567.852).abs() < 1e-9, "{name}: {mass} kg");
+    }
+}
+
+/// The left bump: the four methods agree in the chassis' columns and the
+/// lower arms' angles to 1e-6 over the run, and keep the loops closed.
+#[test]
+fn the_four_methods_agree_on_the_left_bump_with_the_loops_closed() {
+    let runs = runs("hmmwv.toml");
+    let reference = &runs.iter().find(|(m, _)| *m == Method::Recursive).unwrap().1;
+    let mut columns: Vec<String> =
+        ["x_B", "y_B", "z_B", "roll_B", "pitch_B", "yaw_B"].map(String::from).to_vec();
+    columns.extend(CORNERS.map(|c| format!("lca_{c}")));
+    for (method, run) in runs {
+        for c in &columns {
+            let d = difference(run, c, reference, c);
+            assert!(d < 1e-6, "{}: {c} {d:e} from the recursive formula", method.name());
+        }
+        let (phi, phi_dot) =
+            (largest(run, "constraint_violation"), largest(run, "constraint_velocity_violation"));
+        assert!(
+            phi <= 1e-10 && phi_dot <= 1e-10,
+            "{}: |Φ| {phi:e}, |Φ̇| {phi_dot:e}",
+            method.name()
+        );
+    }
+    // The run is not trivial: the left arms swing through more than 0.1 rad,
+    // positive (bump) first as the front-left wheel meets the bump, and the
+    // chassis rolls.
+    let lca_fl = reference.column("lca_fl").unwrap();
+    let first = lca_fl.iter().position(|a| (a - lca_fl[0]).abs() > 1e-3).unwrap();
+    assert!(lca_fl[first] > lca_fl[0], "lca_fl is positive in bump");
+    let swing = lca_fl.iter().fold(f64::MIN, |m, a| m.max(*a))
+        - lca_fl.iter().fold(f64::MAX, |m, a| m.min(*a));
+    assert!(swing > 0.1, "lca_fl swings {swing} rad");
+    assert!(largest(reference, "roll_B") > 0.01);
+}
+
+/// The spec's symmetric check: on the symmetric road the lateral motion,
+/// roll and yaw stay at round-off and left and right arms move alike, in
+/// every method.
+#[test]
+fn on_the_symmetric_road_every_method_keeps_the_hmmwv_symmetric() {
+    for (method, run) in runs("hmmwv-symmetric.toml") {
+        for c in ["y_B", "roll_B", "yaw_B", "wx_B", "wz_B", "y_B_dot"] {
+            let d = largest(run, c);
+            assert!(d < 1e-12, "{}: {c} reaches {d:e}", method.name());
+        }
+        for axle in ["f", "r"] {
+            for suffix in ["", "_dot", "_ddot"] {
+                let (l, r) = (format!("lca_{axle}l{suffix}"), format!("lca_{axle}r{suffix}"));
+                let d = difference(run, &l, run, &r);
+                let scale = largest(run, &l).max(1.0);
+                assert!(d < 1e-11 * scale, "{}: {l} and {r} differ by {d:e}", method.name());
+            }
+        }
+        // It moves: the arms swing, the chassis pitches.
+        assert!(largest(run, "pitch_B") > 0.01, "{}", method.name());
+    }
+}
