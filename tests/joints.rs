@@ -251,7 +251,10 @@ start = 1.0
             c.x, c.y
         ),
         "",
-    );
+    )
+    // The tire stays at the wheel's own centre, which the weld does not move.
+    .replace("body = \"wheel\"\nradius", "body = \"wheel\"\npoint = [0.2, 0.0]\nradius");
+    assert!(summed.contains("point = [0.2, 0.0]\nradius"));
     let (a, b) = (
         Arc::new(Model::from_toml(&welded, Path::new(".")).unwrap()),
         Arc::new(Model::from_toml(&summed, Path::new(".")).unwrap()),

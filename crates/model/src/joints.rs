@@ -265,6 +265,19 @@ fn weld(d: &mut ModelDescription) -> Result<(), ModelError> {
                 vector(d.space, &location, "point", &j.point)?
             },
         );
+        // A tire at its body's mass centre stays at that point: the welded
+        // body's mass centre is another.
+        let dimension = match d.space {
+            Space::Planar => 2,
+            Space::Spatial => 3,
+        };
+        for t in d.tires.iter_mut().filter(|t| t.point.is_none()) {
+            if t.body == d.bodies[c].name {
+                t.point = Some(cc.as_slice()[..dimension].to_vec());
+            } else if t.body == d.bodies[p].name {
+                t.point = Some(cp.as_slice()[..dimension].to_vec());
+            }
+        }
         let (mp, mc) = (d.bodies[p].mass, d.bodies[c].mass);
         let (ip, ic) = (tensor(&d.bodies[p].inertia), tensor(&d.bodies[c].inertia));
         let m = mp + mc;
@@ -278,10 +291,6 @@ fn weld(d: &mut ModelDescription) -> Result<(), ModelError> {
         let p = body_index(d, &j.parent);
         let parent = &mut d.bodies[p];
         parent.mass = m;
-        let dimension = match d.space {
-            Space::Planar => 2,
-            Space::Spatial => 3,
-        };
         parent.mass_centre = Some(centre_of_mass.as_slice()[..dimension].to_vec());
         parent.inertia = match d.space {
             Space::Planar => InertiaDescription::Moment(inertia[(2, 2)]),

@@ -58,14 +58,24 @@ pub const FOUR_BAR_CHAIN_TOML: &str = include_str!("../models/four-bar-chain.tom
 /// five rows redundant.
 pub const BRICARD_TOML: &str = include_str!("../models/bricard.toml");
 
+/// Project Chrono's HMMWV on four double wishbones with tie rods
+/// (`shared/spec/hmmwv.md`), left bump road: 10 degrees of freedom, 8 cut
+/// constraints.
+pub const HMMWV_TOML: &str = include_str!("../models/hmmwv.toml");
+
+/// The HMMWV on the symmetric road (the spec's symmetric check).
+pub const HMMWV_SYMMETRIC_TOML: &str = include_str!("../models/hmmwv-symmetric.toml");
+
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 10] = [
+pub const SHIPPED: [(&str, &str); 12] = [
     ("andrews", ANDREWS_TOML),
     ("bricard", BRICARD_TOML),
     ("four-bar-chain", FOUR_BAR_CHAIN_TOML),
     ("full-car", FULL_CAR_TOML),
     ("full-car-class-c", FULL_CAR_CLASS_C_TOML),
     ("full-car-symmetric", FULL_CAR_SYMMETRIC_TOML),
+    ("hmmwv", HMMWV_TOML),
+    ("hmmwv-symmetric", HMMWV_SYMMETRIC_TOML),
     ("paper-vehicle", PAPER_VEHICLE_TOML),
     ("paper-vehicle-class-c", PAPER_VEHICLE_CLASS_C_TOML),
     ("three-axle-truck", THREE_AXLE_TRUCK_TOML),

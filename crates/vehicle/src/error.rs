@@ -30,6 +30,10 @@ pub enum Error {
     /// A linear analysis (modes, frequency response) failed.
     #[error(transparent)]
     Analysis(#[from] vehsim_analysis::AnalysisError),
+    /// A kinematics and compliance analysis failed (a corner that does
+    /// not exist, a travel its loops cannot reach).
+    #[error(transparent)]
+    Kinematics(#[from] vehsim_suspension::KinematicsError),
     /// A signal's metrics could not be formed (a window too short ...).
     #[error(transparent)]
     Signal(#[from] vehsim_signal::SignalError),

@@ -60,6 +60,7 @@ pub use vehsim_recursive as recursive;
 pub use vehsim_signal as signal;
 pub use vehsim_study as compare;
 pub use vehsim_superelement as superelement;
+pub use vehsim_suspension as suspension;
 pub use vehsim_text as text;
 pub use vehsim_topology as topology;
 pub use vehsim_velocity_transform as velocity_transform;

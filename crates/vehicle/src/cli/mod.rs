@@ -7,6 +7,7 @@
 mod comfort;
 mod compare;
 mod equilibrium;
+mod kinematics;
 mod model;
 mod modes;
 mod options;
@@ -60,6 +61,10 @@ enum Command {
     /// Many runs: a grid or Monte Carlo draws over a model's parameters,
     /// on every core, as one table (results.csv, results.parquet).
     Sweep(sweep::SweepArgs),
+    /// Kinematics and compliance: each corner through wheel travel with the
+    /// chassis held (camber, toe, caster, kingpin inclination, track,
+    /// motion ratios, roll centre), and with --roll, roll camber and steer.
+    Kinematics(kinematics::KinematicsArgs),
     /// The ISO 2631-1 metrics of a recorded signal: a CSV with a `t`
     /// column and the acceleration.
     Comfort(comfort::ComfortArgs),
@@ -134,6 +139,7 @@ where
         Command::Road(args) => road::run(args, out),
         Command::Ride(args) => ride::run(args, out, err),
         Command::Comfort(args) => comfort::run(args, out),
+        Command::Kinematics(args) => kinematics::run(args, out),
         Command::Sweep(args) => sweep::run(args, out),
         Command::Model { action: ModelAction::Default } => model::print_default(out),
         Command::Model { action: ModelAction::Check { file, path_matrix } } => {

@@ -6,9 +6,11 @@
 //! ride analysis's (`vehsim response`, `road` and `ride --plot`: log-log
 //! transmissibilities and spectra, time histories).
 
+mod kinematics;
 mod paper;
 mod ride;
 
+pub use kinematics::write_kinematics_figures;
 pub use paper::write_figures;
 pub use ride::{write_response_figures, write_ride_figures, write_road_figures};
 
