@@ -507,6 +507,11 @@ pub fn initial_state(model: &Model) -> Result<(Equilibrium, Vec<f64>), Equilibri
     let run = model.run();
     let eq = model.static_equilibrium(run.start_x, &EquilibriumOptions::default())?;
     let mut v = vec![0.0; model.dof()];
+    // A held basebody stays put: a rig's road moves under it instead
+    // (`Model::belt_speed`).
+    if model.loops().closure().held_rows() > 0 {
+        return Ok((eq, v));
+    }
     match model.space() {
         Space::Planar => v[0] = run.speed,
         Space::Spatial => {

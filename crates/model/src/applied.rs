@@ -156,6 +156,10 @@ pub struct AppliedForces {
     pub joints: Vec<f64>,
     /// The vertical force of each tire, N, in the model's tire order.
     pub tires: Vec<f64>,
+    /// The time the forces are evaluated at, s: where a test rig's road
+    /// has moved to under its tires ([`Model::belt_speed`]). Each
+    /// formulation sets it from the integrator's time; 0 elsewhere.
+    pub time: f64,
 }
 
 impl AppliedForces {
@@ -168,6 +172,7 @@ impl AppliedForces {
         self.bodies.copy_from_slice(&other.bodies);
         self.joints.copy_from_slice(&other.joints);
         self.tires.copy_from_slice(&other.tires);
+        self.time = other.time;
     }
 }
 
@@ -178,7 +183,17 @@ impl Model {
             bodies: vec![Wrench::zero(); self.bodies().len()],
             joints: vec![0.0; self.bodies().len() - 1],
             tires: vec![0.0; self.tires().len()],
+            time: 0.0,
         }
+    }
+
+    /// The speed at which the road moves under the tires of a model whose
+    /// basebody is held (a test rig: its `[run] speed`, the road advancing
+    /// `speed · t` under each wheel); 0 for a moving basebody, which
+    /// carries its tires along the road itself.
+    #[inline]
+    pub fn belt_speed(&self) -> f64 {
+        if self.loops().closure().held_rows() > 0 { self.run().speed } else { 0.0 }
     }
 
     /// Evaluates every force element at a state: weight and tires on the
@@ -203,6 +218,7 @@ impl Model {
         for (w, loads) in out.bodies.iter_mut().zip(self.loads()) {
             *w = Wrench { force: space.vertical(-loads.weight), moment: Vector3::zeros() };
         }
+        let belt = self.belt_speed();
         for (tire, force) in self.tires().iter().zip(out.tires.iter_mut()) {
             let i = tire.body;
             let (mut centre, mut velocity) =
@@ -215,7 +231,11 @@ impl Model {
                 centre += arm;
                 velocity += motions.angular_velocity(i).cross(&arm);
             }
-            let (at, rate) = self.on_road(&centre, &velocity);
+            let (mut at, mut rate) = self.on_road(&centre, &velocity);
+            if belt != 0.0 {
+                at[0] += belt * out.time;
+                rate[0] += belt;
+            }
             let f = tire.law.vertical_force(self.ground().track(tire.track), at, rate);
             *force = f;
             let w = &mut out.bodies[i];

@@ -66,8 +66,13 @@ pub const HMMWV_TOML: &str = include_str!("../models/hmmwv.toml");
 /// The HMMWV on the symmetric road (the spec's symmetric check).
 pub const HMMWV_SYMMETRIC_TOML: &str = include_str!("../models/hmmwv-symmetric.toml");
 
+/// The BMW E90 front MacPherson strut on a quarter-car rig
+/// (`shared/spec/macpherson.md`): 2 degrees of freedom, 2 cut constraints,
+/// the road moving under the held rig at 4 m/s.
+pub const MACPHERSON_CORNER_TOML: &str = include_str!("../models/macpherson-corner.toml");
+
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 12] = [
+pub const SHIPPED: [(&str, &str); 13] = [
     ("andrews", ANDREWS_TOML),
     ("bricard", BRICARD_TOML),
     ("four-bar-chain", FOUR_BAR_CHAIN_TOML),
@@ -76,6 +81,7 @@ pub const SHIPPED: [(&str, &str); 12] = [
     ("full-car-symmetric", FULL_CAR_SYMMETRIC_TOML),
     ("hmmwv", HMMWV_TOML),
     ("hmmwv-symmetric", HMMWV_SYMMETRIC_TOML),
+    ("macpherson-corner", MACPHERSON_CORNER_TOML),
     ("paper-vehicle", PAPER_VEHICLE_TOML),
     ("paper-vehicle-class-c", PAPER_VEHICLE_CLASS_C_TOML),
     ("three-axle-truck", THREE_AXLE_TRUCK_TOML),

@@ -177,7 +177,13 @@ where
     }
 
     /// The state derivative `[Q̇ as position rates, Q̈]`.
-    pub(crate) fn derivative(&mut self, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+    pub(crate) fn derivative(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        self.applied.time = t;
         let np = self.positions();
         let (q, qd) = x.split_at(np);
         let (dq, dqd) = dx.split_at_mut(np);

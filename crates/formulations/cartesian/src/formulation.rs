@@ -175,10 +175,10 @@ impl OdeSystem for Cartesian {
         }
     }
 
-    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), DynamicsError> {
         match &mut self.engine {
-            Engine::Planar(e) => e.derivative(x, dx),
-            Engine::Spatial(e) => e.derivative(x, dx),
+            Engine::Planar(e) => e.derivative(t, x, dx),
+            Engine::Spatial(e) => e.derivative(t, x, dx),
         }
     }
 

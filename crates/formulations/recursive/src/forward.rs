@@ -370,11 +370,12 @@ impl SecondOrder for Recursive {
     #[inline]
     fn acceleration(
         &mut self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        self.applied.time = t;
         self.forward_dynamics(q, v, a)
     }
 

@@ -223,6 +223,11 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         &self.applied
     }
 
+    /// The time of the next evaluation (a rig's moving road).
+    pub(crate) fn set_time(&mut self, t: f64) {
+        self.applied.time = t;
+    }
+
     /// Forward dynamics: `q̈` at `(q, q̇)` from the closed-form equations,
     /// each kinematic superelement's loops solved first.
     ///

@@ -195,11 +195,15 @@ impl SecondOrder for Superelement {
     #[inline]
     fn acceleration(
         &mut self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        match &mut self.engine {
+            Engine::Planar(e) => e.set_time(t),
+            Engine::Spatial(e) => e.set_time(t),
+        }
         self.forward_dynamics(q, v, a)?;
         relative::finite_accelerations(a)
     }

@@ -202,11 +202,15 @@ impl SecondOrder for VelocityTransform {
     #[inline]
     fn acceleration(
         &mut self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), DynamicsError> {
+        match &mut self.engine {
+            Engine::Planar(e) => e.applied.time = t,
+            Engine::Spatial(e) => e.applied.time = t,
+        }
         self.forward_dynamics(q, v, a)?;
         relative::finite_accelerations(a)
     }
