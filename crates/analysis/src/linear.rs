@@ -51,9 +51,13 @@ pub enum AnalysisError {
     /// A mechanism its constraints lock: no coordinate to linearize in.
     #[error("the model is locked by its constraints (0 degrees of freedom): it has no modes")]
     Locked,
-    /// An analysis not written for models with closed loops yet.
-    #[error("{0} of a model with closed loops is not written yet")]
-    Loops(&'static str),
+    /// A frequency response of a model whose basebody is held (a rig): the
+    /// response is the chassis' motion.
+    #[error(
+        "the frequency response is of the chassis' motion, and this model's basebody is held to \
+         the ground (a rig)"
+    )]
+    Held,
 }
 
 /// Which coefficient stands for an asymmetric damper in the linear model.

@@ -12,8 +12,9 @@ use crate::{AnalysisError, Linearization};
 /// One mode of the linear model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
-    /// Its dominant coordinates: `bounce`, `pitch`, `roll`, `<body> hop`,
-    /// `<body> rotation`; every coordinate with at least half the largest
+    /// Its dominant coordinates: `bounce`, `pitch`, `roll`, `<body> hop`
+    /// (a translational joint, or a revolute one carrying one wheel's
+    /// tire below it: `<the tire's body> hop`), `<body> rotation`; every coordinate with at least half the largest
     /// kinetic energy, joined by ` + ` (in phase) or ` - ` (in antiphase);
     /// a rigid mode's coordinate (`forward`, `lateral`, `yaw`).
     pub name: String,
@@ -37,12 +38,21 @@ fn labels(model: &Model) -> Vec<String> {
         Space::Spatial => vec!["forward", "lateral", "bounce", "roll", "pitch", "yaw"],
     };
     let tree = model.tree();
+    let topology = model.topology();
     let mut names: Vec<String> = base.iter().map(|s| (*s).to_owned()).collect();
     for i in 1..tree.len() {
         let body = &model.bodies()[i].name;
-        names.push(match tree.joint(i).kind {
-            JointKind::Translational => format!("{body} hop"),
-            JointKind::Revolute => format!("{body} rotation"),
+        // A revolute joint that carries one wheel (a control arm: the
+        // tire's body hangs below it) moves that wheel: its hop.
+        let mut wheels = model.tires().iter().filter(|t| topology.on_path(t.body, i));
+        let wheel = match (wheels.next(), wheels.next()) {
+            (Some(t), None) if t.body != i => Some(&model.bodies()[t.body].name),
+            _ => None,
+        };
+        names.push(match (tree.joint(i).kind, wheel) {
+            (JointKind::Translational, _) => format!("{body} hop"),
+            (JointKind::Revolute, Some(wheel)) => format!("{wheel} hop"),
+            (JointKind::Revolute, None) => format!("{body} rotation"),
         });
     }
     names

@@ -8,7 +8,7 @@ use vehsim_driver::Build;
 use vehsim_forces::{Interpolation, RoadProfile, RoadTable};
 use vehsim_model::{EquilibriumOptions, Formulation, Model, Space};
 
-use crate::{AnalysisError, Damping, accelerations, linear_model, linearize};
+use crate::{AnalysisError, Damping, Linearization, accelerations, linear_model, linearize};
 
 /// Transmissibilities over frequency: for each output and track, `|Y / H|`
 /// at each frequency (an acceleration per metre of road height).
@@ -92,8 +92,8 @@ pub fn frequency_response<B: Build>(
     if model.tires().is_empty() {
         return Err(AnalysisError::NoTire);
     }
-    if !model.loops().is_empty() {
-        return Err(AnalysisError::Loops("the frequency response"));
+    if model.loops().closure().held_rows() > 0 {
+        return Err(AnalysisError::Held);
     }
     let linear = linear_model(model, damping);
     let eq = linear.static_equilibrium(model.run().start_x, &EquilibriumOptions::default())?;
@@ -108,7 +108,11 @@ pub fn frequency_response<B: Build>(
         v[1] = heading.sin();
     }
     let mut f = build.build(Arc::new(linear.clone()))?;
-    let a = linearize(&mut f, &eq.q, &v, crate::STEP)?.a;
+    // In the chart's coordinates (every one, for a tree; with loops the
+    // independent ones, a moving basebody's first): the inputs and outputs
+    // below are read at them.
+    let Linearization { a, coordinates, .. } = linearize(&mut f, &eq.q, &v, crate::STEP)?;
+    let chart = |full: Vec<f64>| -> Vec<f64> { coordinates.iter().map(|&c| full[c]).collect() };
 
     // Where each tire is along the road, and its inputs.
     let tree = linear.tree();
@@ -119,7 +123,7 @@ pub fn frequency_response<B: Build>(
         let centre = linear.tire_centre(tire, &state);
         let ([s, _], _) = linear.on_road(&centre, &Vector3::zeros());
         let (raised, sloped) = road_input(&linear, build, k, s, &eq.q, &v)?;
-        inputs.push((tire.track, s, raised, sloped));
+        inputs.push((tire.track, s, chart(raised), chart(sloped)));
     }
 
     // The outputs as rows on q̈: the point's height (its gradient in
@@ -139,6 +143,10 @@ pub fn frequency_response<B: Build>(
         tree.integrate_configuration(&eq.q, &dir, -1e-6, &mut qm);
         gradient[k] = (height(&qp) - height(&qm)) / 2e-6;
     }
+    // The chassis' height depends on its own coordinates alone, which are
+    // the chart's first (never solved from the others).
+    let gradient = chart(gradient);
+    let n = coordinates.len();
     let unit = |k: usize| (0..n).map(|j| if j == k { 1.0 } else { 0.0 }).collect::<Vec<f64>>();
     let mut rows: Vec<(&str, Vec<f64>)> = vec![("vertical", gradient)];
     match linear.space() {

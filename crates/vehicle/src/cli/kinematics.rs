@@ -30,7 +30,7 @@ pub(super) struct KinematicsArgs {
     travel: String,
     /// Also roll the chassis by up to DEG degrees either way (opposite
     /// travel on the corner's axle): roll camber and roll steer.
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     roll: Option<f64>,
     /// Print JSON instead of tables (angles in rad, lengths in m).
     #[arg(long)]
