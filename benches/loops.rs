@@ -2,12 +2,16 @@
 //! (`shared/spec/closed-loops.md`), measured in one run:
 //!
 //! - `loop_evaluation`: one evaluation of the equations of motion of each
-//!   method at the model file's initial state, on Andrews' mechanism, the
-//!   four-bar chain of 40 and Bricard's mechanism;
+//!   method at the run's initial state (the model file's, or the static
+//!   equilibrium), on Andrews' mechanism, the four-bar chain of 40,
+//!   Bricard's mechanism, the HMMWV on its double wishbones
+//!   (`shared/spec/hmmwv.md`) and, beside it, the full car on its
+//!   translational struts (no loops);
 //! - `loop_run`: whole runs (initial state, RK4, projections, recording):
-//!   Andrews' 0.03 s (3000 steps), Bricard's 10 s (10 000 steps), and the
+//!   Andrews' 0.03 s (3000 steps), Bricard's 10 s (10 000 steps), the
 //!   four-bar chain of 40 over its first 2 s (400 of its 4000 steps: the
-//!   20 s run takes 2.3 to 4.8 s a method).
+//!   20 s run takes 2.3 to 4.8 s a method), the HMMWV's and the full car's
+//!   4 s (4000 steps).
 //!
 //! `cargo bench --bench loops`; results in `docs/performance.md`.
 
@@ -23,7 +27,7 @@ use vehsim::superelement::Superelement;
 use vehsim::velocity_transform::VelocityTransform;
 use vehsim::{Method, RunOptions, simulate};
 
-const MODELS: [&str; 3] = ["andrews", "four-bar-chain", "bricard"];
+const MODELS: [&str; 5] = ["andrews", "four-bar-chain", "bricard", "hmmwv", "full-car"];
 
 fn shipped(name: &str) -> Arc<Model> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.toml"));
@@ -36,9 +40,9 @@ fn evaluate<F: Formulation>(
     id: BenchmarkId,
     mut f: F,
 ) {
-    let initial = model.loops().initial().expect("the file's initial state");
+    let (start, v) = vehsim::initial_state(model).expect("the run's initial state");
     let mut x = vec![0.0; f.dimension()];
-    f.initial_state(&initial.q, &initial.v, &mut x).unwrap();
+    f.initial_state(&start.q, &v, &mut x).unwrap();
     let mut dx = vec![0.0; x.len()];
     group.bench_function(id, |b| b.iter(|| f.derivative(0.0, black_box(&x), &mut dx).unwrap()));
 }

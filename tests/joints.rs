@@ -314,9 +314,10 @@ fn a_double_wishbone_corner_has_one_degree_of_freedom_and_moves_alike_in_every_m
 #[test]
 fn the_cartesian_tree_solver_equals_the_dense_lu_through_massless_links() {
     use vehsim::cartesian::{Cartesian, CartesianOptions, KktSolver};
-    // The HMMWV's front wheels start 0.11 m before the bump.
-    let hmmwv = include_str!("../models/hmmwv.toml").replace("start_x = 0.0", "start_x = 1.4");
-    for (text, steps) in [(DOUBLE_WISHBONE, 300), (hmmwv.as_str(), 80)] {
+    // The HMMWV's front wheels start on the bump's first centimetres (the
+    // dense LU of its 240 rows is slow unoptimized: few steps).
+    let hmmwv = include_str!("../models/hmmwv.toml").replace("start_x = 0.0", "start_x = 1.56");
+    for (text, steps) in [(DOUBLE_WISHBONE, 300), (hmmwv.as_str(), 20)] {
         let model = Arc::new(Model::from_toml(text, Path::new(".")).unwrap());
         let mut options = RunOptions::from_model(&model);
         options.end_time = steps as f64 * options.step;

@@ -66,13 +66,17 @@ pub const HMMWV_TOML: &str = include_str!("../models/hmmwv.toml");
 /// The HMMWV on the symmetric road (the spec's symmetric check).
 pub const HMMWV_SYMMETRIC_TOML: &str = include_str!("../models/hmmwv-symmetric.toml");
 
+/// The HMMWV on ISO 8608 class C roads at 20 m/s for 30 s (the ride
+/// example on double wishbones).
+pub const HMMWV_CLASS_C_TOML: &str = include_str!("../models/hmmwv-class-c.toml");
+
 /// The BMW E90 front MacPherson strut on a quarter-car rig
 /// (`shared/spec/macpherson.md`): 2 degrees of freedom, 2 cut constraints,
 /// the road moving under the held rig at 4 m/s.
 pub const MACPHERSON_CORNER_TOML: &str = include_str!("../models/macpherson-corner.toml");
 
 /// Every shipped model file, by its name in `models/` (without `.toml`).
-pub const SHIPPED: [(&str, &str); 13] = [
+pub const SHIPPED: [(&str, &str); 14] = [
     ("andrews", ANDREWS_TOML),
     ("bricard", BRICARD_TOML),
     ("four-bar-chain", FOUR_BAR_CHAIN_TOML),
@@ -80,6 +84,7 @@ pub const SHIPPED: [(&str, &str); 13] = [
     ("full-car-class-c", FULL_CAR_CLASS_C_TOML),
     ("full-car-symmetric", FULL_CAR_SYMMETRIC_TOML),
     ("hmmwv", HMMWV_TOML),
+    ("hmmwv-class-c", HMMWV_CLASS_C_TOML),
     ("hmmwv-symmetric", HMMWV_SYMMETRIC_TOML),
     ("macpherson-corner", MACPHERSON_CORNER_TOML),
     ("paper-vehicle", PAPER_VEHICLE_TOML),
