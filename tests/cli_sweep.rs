@@ -317,6 +317,39 @@ fn the_shipped_sweeps_run() {
     assert!(masses.iter().all(|m| (1427.25 - 300.0..1427.25 + 300.0).contains(m)), "{masses:?}");
 }
 
+/// The HMMWV's sweep (`examples/sweeps/hmmwv-damping.toml`): a loop
+/// vehicle's point damper swept by its path, the recursive formula and the
+/// kinematic superelements agreeing case by case, the loops closed.
+#[test]
+fn the_hmmwv_damping_sweep_runs_with_its_loops_closed() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = TempDir::new("cli-sweep-hmmwv");
+    let text = std::fs::read_to_string(root.join("examples/sweeps/hmmwv-damping.toml")).unwrap();
+    let model = root.join("models/hmmwv.toml");
+    let text =
+        text.replace("\"../../models/hmmwv.toml\"", &format!("{:?}", model.display().to_string()));
+    // The front wheels meet the bump at 0.38 s at 4 m/s: 1.2 s covers it
+    // at every speed but the slowest's rear axle.
+    let text = format!("set = {{ \"run.end_time\" = 1.2 }}\n{text}");
+    dir.write("hmmwv.toml", &text);
+    let out = run_vehsim(&["sweep", "hmmwv.toml"], dir.path(), b"");
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("all runs ok"), "{}", stdout(&out));
+    let (header, rows) = read_csv(&dir.path().join("hmmwv-results/results.csv"));
+    assert_eq!(rows.len(), 18);
+    let value = |r: &[String], c: &str| -> f64 { field(&header, r, c).parse().unwrap() };
+    for pair in rows.chunks(2) {
+        assert_eq!(field(&header, &pair[0], "method"), "recursive");
+        assert_eq!(field(&header, &pair[1], "method"), "superelement");
+        for c in ["lca_fl.max", "lca_fl.min", "z_B.max", "roll_B.max_abs"] {
+            let (a, b) = (value(&pair[0], c), value(&pair[1], c));
+            assert!((a - b).abs() < 1e-8, "{c}: {a} against {b}");
+        }
+        assert!(value(&pair[0], "constraint_violation.max") < 1e-10);
+        assert!(value(&pair[0], "lca_fl.max") > 0.02, "the front left arm swings");
+    }
+}
+
 #[test]
 fn a_ride_sweep_of_a_spatial_car_has_the_ride_columns() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

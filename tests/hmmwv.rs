@@ -121,3 +121,54 @@ fn on_the_symmetric_road_every_method_keeps_the_hmmwv_symmetric() {
         assert!(largest(run, "pitch_B") > 0.01, "{}", method.name());
     }
 }
+
+/// Modes in the chart's coordinates: the four formulations agree, the
+/// body modes are named bounce, roll and pitch, and the others are the
+/// wheels' hops (each lower arm carries one wheel).
+#[test]
+fn the_hmmwvs_modes_agree_across_the_methods_and_are_named() {
+    use vehsim::analysis::{Damping, modes_by_methods};
+    let model = shipped("hmmwv.toml");
+    let sets =
+        modes_by_methods(&model, &Method::ALL, &RunOptions::from_model(&model), Damping::Mean)
+            .unwrap();
+    assert_eq!(sets.sets.len(), 4, "skipped: {:?}", sets.skipped);
+    let difference = sets.difference.unwrap();
+    assert!(difference.within_tolerance(), "{difference:?}");
+    let (_, modes) = &sets.sets[3];
+    let moving: Vec<&str> = modes.iter().filter(|m| !m.rigid).map(|m| m.name.as_str()).collect();
+    assert_eq!(moving.len(), 9, "{moving:?}");
+    let mut body: Vec<&str> = moving[..3].to_vec();
+    body.sort_unstable();
+    assert_eq!(body, ["bounce", "pitch", "roll"], "{moving:?}");
+    assert!(moving[3..].iter().all(|n| n.contains("hop")), "{moving:?}");
+    let bounce = modes.iter().find(|m| m.name == "bounce").unwrap();
+    assert!((bounce.frequency_hz - 1.8757).abs() < 1e-3, "{bounce:?}");
+}
+
+/// The frequency response in the chart's coordinates: the symmetric
+/// vehicle answers both tracks alike, and two formulations agree.
+#[test]
+fn the_hmmwvs_transmissibility_is_symmetric_and_alike_by_two_methods() {
+    use vehsim::analysis::{Damping, log_frequencies, response_by};
+    let model = shipped("hmmwv.toml");
+    let options = RunOptions::from_model(&model);
+    let f = log_frequencies(0.5, 20.0, 12);
+    let point = nalgebra::Vector3::zeros();
+    let by = |m: Method| response_by(&model, m, &options, Damping::Mean, point, 4.0, &f).unwrap();
+    let (r, s) = (by(Method::Recursive), by(Method::Superelement));
+    let output = |resp: &vehsim::analysis::Response, name: &str| {
+        resp.outputs.iter().find(|(n, _)| n == name).unwrap().1.clone()
+    };
+    for name in ["vertical", "pitch", "roll"] {
+        let (left, right) =
+            (output(&r, &format!("{name}_left")), output(&r, &format!("{name}_right")));
+        for (a, b) in left.iter().zip(&right) {
+            assert!((a - b).abs() <= 1e-6 * a.abs().max(1e-3), "{name}: {a} left, {b} right");
+        }
+        for (a, b) in left.iter().zip(&output(&s, &format!("{name}_left"))) {
+            assert!((a - b).abs() <= 1e-5 * a.abs().max(1e-3), "{name}: {a} and {b}");
+        }
+        assert!(left.iter().any(|x| *x > 0.1), "{name}: {left:?}");
+    }
+}
