@@ -172,3 +172,47 @@ fn the_hmmwvs_transmissibility_is_symmetric_and_alike_by_two_methods() {
         assert!(left.iter().any(|x| *x > 0.1), "{name}: {left:?}");
     }
 }
+
+/// The output contracts of `shared/spec/hmmwv.md` and
+/// `shared/spec/macpherson.md`: the files begin with the contract's
+/// columns (the chassis' and the lower arms' positions, rates and
+/// accelerations; the rig's `z_s` and `lca`), every other coordinate after.
+#[test]
+fn simulate_writes_the_specs_output_contracts_first() {
+    use vehsim_suite::{TempDir, run_vehsim, stderr};
+    let dir = TempDir::new("cli-hmmwv-contract");
+    let chassis = "x_B,y_B,z_B,e0_B,e1_B,e2_B,e3_B,roll_B,pitch_B,yaw_B";
+    let arms = |suffix: &str| {
+        CORNERS.iter().map(|c| format!("lca_{c}{suffix}")).collect::<Vec<_>>().join(",")
+    };
+    let hmmwv = format!(
+        "t,{chassis},{},x_B_dot,y_B_dot,z_B_dot,wx_B,wy_B,wz_B,{},\
+         x_B_ddot,y_B_ddot,z_B_ddot,wx_B_dot,wy_B_dot,wz_B_dot,{},",
+        arms(""),
+        arms("_dot"),
+        arms("_ddot")
+    );
+    let strut = "t,z_s,lca,z_s_dot,lca_dot,z_s_ddot,lca_ddot,".to_owned();
+    for (name, contract) in [("hmmwv.toml", hmmwv), ("macpherson-corner.toml", strut)] {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name);
+        for method in ["recursive", "cartesian"] {
+            let args = [
+                "simulate",
+                "--model",
+                file.to_str().unwrap(),
+                "--method",
+                method,
+                "--t-end",
+                "0.01",
+                "--out",
+                "run.csv",
+            ];
+            let out = run_vehsim(&args, dir.path(), b"");
+            assert!(out.status.success(), "{}", stderr(&out));
+            let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+            let header = text.lines().next().unwrap();
+            assert!(header.starts_with(&contract), "{name} {method}: {header}");
+            assert!(header.ends_with("constraint_violation,constraint_velocity_violation"));
+        }
+    }
+}

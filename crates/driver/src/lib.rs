@@ -20,5 +20,6 @@ pub use build::{
 pub use method::Method;
 pub use simulation::{
     FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,
-    Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming, with_method,
+    Trajectory, file_order, initial_state, run, run_streaming, simulate, simulate_streaming,
+    with_method,
 };

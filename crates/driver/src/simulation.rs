@@ -307,12 +307,21 @@ pub struct Trajectory {
     pub wall_time: Duration,
     width: usize,
     data: Vec<f64>,
+    /// The columns in the order files hold them ([`file_order`]).
+    file_order: Vec<usize>,
 }
 
 impl Trajectory {
     /// The column names, in order.
     pub fn columns(&self) -> &[String] {
         &self.columns
+    }
+
+    /// The indices of [`columns`](Self::columns) in the order a file of
+    /// the run holds them: the output contract's columns first
+    /// ([`file_order`]).
+    pub fn file_order(&self) -> &[usize] {
+        &self.file_order
     }
 
     /// The number of rows.
@@ -646,7 +655,9 @@ pub fn run<F: Formulation>(
     let mut recorder = Recorder { data: Vec::new() };
     let info = run_streaming(formulation, options, &mut recorder)?;
     let width = info.columns.len();
+    let file_order = file_order(formulation.model(), &info.columns, &info.equilibrium.q);
     Ok(Trajectory {
+        file_order,
         method: info.method,
         model: info.model,
         coordinates: info.coordinates,
@@ -659,6 +670,50 @@ pub fn run<F: Formulation>(
         width,
         data: recorder.data,
     })
+}
+
+/// The order in which a file of a run of `model` holds its `columns`
+/// (the run's, `t` first), the model at positions `q`: the output
+/// contracts' (`shared/spec/hmmwv.md`, `shared/spec/macpherson.md`).
+/// A tree's file holds them as the run makes them. A model with loops
+/// puts first `t`, a moving basebody's position columns and the
+/// independent joints' coordinates of the chart at `q` (the HMMWV's lower
+/// arms, the rig's `z_s` and `lca`), their rates, their accelerations;
+/// then the other columns in the run's order (the dependent joints', a
+/// held basebody's, the diagnostics).
+pub fn file_order(model: &Model, columns: &[String], q: &[f64]) -> Vec<usize> {
+    let identity: Vec<usize> = (0..columns.len()).collect();
+    if model.loops().is_empty() {
+        return identity;
+    }
+    let Ok(chart) = model.chart(q) else { return identity };
+    let tree = model.tree();
+    let (nqb, nvb) = (tree.basebody().nq(), tree.basebody().nv());
+    let names = model.names();
+    let moving = model.loops().closure().held_rows() == 0;
+    let joints: Vec<usize> =
+        chart.independent().iter().filter(|&&v| v >= nvb).map(|&v| v - nvb).collect();
+    // The basebody's position columns are those before the joints'.
+    let basebody_columns = names.position_columns().len() - (model.nq() - nqb);
+    let mut first: Vec<&str> = vec!["t"];
+    if moving {
+        first.extend(names.position_columns()[..basebody_columns].iter().map(String::as_str));
+    }
+    first.extend(joints.iter().map(|&j| names.positions()[nqb + j].as_str()));
+    for block in [names.velocities(), names.accelerations()] {
+        if moving {
+            first.extend(block[..nvb].iter().map(String::as_str));
+        }
+        first.extend(joints.iter().map(|&j| block[nvb + j].as_str()));
+    }
+    let mut order: Vec<usize> =
+        first.iter().filter_map(|name| columns.iter().position(|c| c == name)).collect();
+    let mut taken = vec![false; columns.len()];
+    for &k in &order {
+        taken[k] = true;
+    }
+    order.extend((0..columns.len()).filter(|&k| !taken[k]));
+    order
 }
 
 /// Runs any formulation, handing each row to `sink` as it is made (nothing

@@ -231,11 +231,10 @@ impl Model {
                 centre += arm;
                 velocity += motions.angular_velocity(i).cross(&arm);
             }
+            // A rig's road moves under it (`belt` is 0 otherwise).
             let (mut at, mut rate) = self.on_road(&centre, &velocity);
-            if belt != 0.0 {
-                at[0] += belt * out.time;
-                rate[0] += belt;
-            }
+            at[0] += belt * out.time;
+            rate[0] += belt;
             let f = tire.law.vertical_force(self.ground().track(tire.track), at, rate);
             *force = f;
             let w = &mut out.bodies[i];

@@ -17,22 +17,26 @@ pub enum Format {
     Json,
 }
 
-/// Writes a trajectory as CSV: the header row, then one row per step.
+/// Writes a trajectory as CSV: the header row, then one row per step, the
+/// columns in the run's file order (`Trajectory::file_order`: the output
+/// contract's first).
 /// Numbers are written with Rust's shortest round-trip formatting, so
 /// reading them back gives the same `f64`s.
 ///
 /// # Errors
 /// When the writer fails.
 pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
-    writeln!(w, "{}", trajectory.columns().join(","))?;
+    let order = trajectory.file_order();
+    let columns: Vec<&str> = order.iter().map(|&k| trajectory.columns()[k].as_str()).collect();
+    writeln!(w, "{}", columns.join(","))?;
     for row in trajectory.rows() {
         let mut first = true;
-        for value in row {
+        for &k in order {
             if !first {
                 w.write_all(b",")?;
             }
             first = false;
-            write!(w, "{value}")?;
+            write!(w, "{}", row[k])?;
         }
         w.write_all(b"\n")?;
     }
@@ -43,8 +47,8 @@ pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<
 struct JsonTrajectory<'a> {
     model: &'a str,
     method: &'a str,
-    columns: &'a [String],
-    rows: Vec<&'a [f64]>,
+    columns: Vec<&'a str>,
+    rows: Vec<Vec<f64>>,
 }
 
 /// Writes a trajectory as JSON: `{"model", "method", "columns", "rows"}`
@@ -53,11 +57,12 @@ struct JsonTrajectory<'a> {
 /// # Errors
 /// When the writer fails.
 pub fn write_json(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
+    let order = trajectory.file_order();
     let doc = JsonTrajectory {
         model: &trajectory.model,
         method: trajectory.method,
-        columns: trajectory.columns(),
-        rows: trajectory.rows().collect(),
+        columns: order.iter().map(|&k| trajectory.columns()[k].as_str()).collect(),
+        rows: trajectory.rows().map(|row| order.iter().map(|&k| row[k]).collect()).collect(),
     };
     serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)?;
     w.write_all(b"\n")

@@ -167,9 +167,11 @@ pub(crate) struct TreeFactor<const B: usize, const J: usize> {
     joint_inv: Vec<SMatrix<f64, J, J>>,
     /// `D_j⁻¹ H_{joint,parent}` of joint `i` toward the parent body.
     joint_link: Vec<SMatrix<f64, J, B>>,
-    /// The massless bodies (pivoted with their parent joints) and each
-    /// one's `ρ` of the last factorization.
-    massless: Vec<usize>,
+    /// Whether each body is massless (pivoted with its parent joint), and
+    /// each one's `ρ` of the last factorization (0 for the others).
+    massless: Vec<bool>,
+    /// Whether any body is (a tree without links takes the plain steps).
+    links: bool,
     rho: Vec<f64>,
     /// The merged pivots' `g` (the joint's right-hand side as the solve
     /// reaches it), for their `ρ g` terms.
@@ -187,8 +189,8 @@ where
         for &p in b.parent.iter().skip(1) {
             leaf[p] = false;
         }
-        let massless: Vec<usize> =
-            (1..n).filter(|&i| b.mass[i].iter().all(|m| *m == 0.0)).collect();
+        let massless: Vec<bool> =
+            (0..n).map(|i| i > 0 && b.mass[i].iter().all(|m| *m == 0.0)).collect();
         Self {
             body_schur: vec![SMatrix::zeros(); n],
             body_inv: b
@@ -200,6 +202,7 @@ where
             body_link: vec![SMatrix::zeros(); n],
             joint_inv: vec![SMatrix::zeros(); n],
             joint_link: vec![SMatrix::zeros(); n],
+            links: massless.iter().any(|m| *m),
             massless,
             rho: vec![0.0; n],
             held: vec![SVector::zeros(); n],
@@ -208,12 +211,19 @@ where
 
     /// Factors leaves first: body `i` (its child joints done), then joint `i`.
     fn factor(&mut self, b: &Blocks<B, J>) -> bool {
+        if self.links { self.factor_with::<true>(b) } else { self.factor_with::<false>(b) }
+    }
+
+    /// [`factor`](Self::factor), compiled once for trees with massless
+    /// links (`LINKS`) and once without, which then carries none of their
+    /// steps.
+    fn factor_with<const LINKS: bool>(&mut self, b: &Blocks<B, J>) -> bool {
         let n = b.mass.len();
         for (s, m) in self.body_schur.iter_mut().zip(&b.mass) {
             *s = SMatrix::from_diagonal(m);
         }
         for i in (1..n).rev() {
-            let merged = self.is_massless(i);
+            let merged = LINKS && self.massless[i];
             if merged {
                 // S_ρ = S + ρ HᵀH, ρ balancing the traces of the two.
                 let h = &b.d_child[i];
@@ -257,11 +267,21 @@ where
         }
     }
 
-    fn is_massless(&self, i: usize) -> bool {
-        self.massless.binary_search(&i).is_ok()
+    fn solve(
+        &mut self,
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
+    ) {
+        if self.links {
+            self.solve_with::<true>(b, body, joint);
+        } else {
+            self.solve_with::<false>(b, body, joint);
+        }
     }
 
-    fn solve(
+    /// [`solve`](Self::solve), compiled with and without massless links.
+    fn solve_with<const LINKS: bool>(
         &mut self,
         b: &Blocks<B, J>,
         body: &mut [SVector<f64, B>],
@@ -270,14 +290,14 @@ where
         let n = b.mass.len();
         // Forward (leaves first): subtract what the children pass up.
         for i in (1..n).rev() {
-            let rho = self.rho[i];
-            if rho > 0.0 {
+            let rho = if LINKS { self.rho[i] } else { 0.0 };
+            if LINKS && rho > 0.0 {
                 // The merged pivot: the parent sees (K⁻¹ r)_μ = D⁻¹ g̃ + ρ g.
                 self.held[i] = joint[i];
             }
             joint[i] -= self.body_link[i].transpose() * body[i];
             let mut up = self.joint_link[i].transpose() * joint[i];
-            if rho > 0.0 {
+            if LINKS && rho > 0.0 {
                 up += b.d_parent[i].transpose() * self.held[i] * rho;
             }
             body[b.parent[i]] -= up;
@@ -294,8 +314,8 @@ where
             let p = b.parent[i];
             joint[i] -= self.joint_link[i] * body[p];
             body[i] -= self.body_link[i] * joint[i];
-            let rho = self.rho[i];
-            if rho > 0.0 {
+            if LINKS && self.rho[i] > 0.0 {
+                let rho = self.rho[i];
                 // μ = μ' + ρ (g − H_p x_p).
                 joint[i] += (self.held[i] - b.d_parent[i] * body[p]) * rho;
             }
