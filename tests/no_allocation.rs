@@ -72,10 +72,15 @@ fn allocations_in_steps_of<F: Formulation>(mut f: F, dt: f64) -> usize {
 #[test]
 fn loop_evaluations_allocate_nothing() {
     // And a double wishbone: a spherical joint's massless links, a weld,
-    // the Cartesian method's dense Eq. (2).
-    for name in
-        ["models/andrews.toml", "models/bricard.toml", "tests/data/double-wishbone-corner.toml"]
-    {
+    // the Cartesian method's massless pivots; the whole HMMWV; the
+    // MacPherson rig (its moving road; the superelement method refuses it).
+    for name in [
+        "models/andrews.toml",
+        "models/bricard.toml",
+        "tests/data/double-wishbone-corner.toml",
+        "models/hmmwv.toml",
+        "models/macpherson-corner.toml",
+    ] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
         let model = Arc::new(vehsim::load_model(&path).unwrap());
         let options = vehsim::RunOptions::from_model(&model);
@@ -86,10 +91,14 @@ fn loop_evaluations_allocate_nothing() {
                 vehsim::velocity_transform::VelocityTransform::new(Arc::clone(&model)),
                 dt,
             ),
-            allocations_in_steps_of(
-                vehsim::superelement::Superelement::new(Arc::clone(&model)).unwrap(),
-                dt,
-            ),
+            match vehsim::superelement::Superelement::new(Arc::clone(&model)) {
+                Ok(se) => allocations_in_steps_of(se, dt),
+                Err(e) if name.contains("macpherson") => {
+                    assert!(e.to_string().contains("2 degrees of freedom"), "{e}");
+                    0
+                }
+                Err(e) => panic!("{name}: {e}"),
+            },
             allocations_in_steps_of(
                 vehsim::cartesian::Cartesian::new(Arc::clone(&model), options.cartesian()).unwrap(),
                 dt,
