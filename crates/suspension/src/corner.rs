@@ -382,26 +382,25 @@ fn geometry(
     chassis: BodyIndex,
     wheel: BodyIndex,
 ) -> Geometry {
-    // Ball joints on the wheel's body: (the other body, the point).
+    // Ball joints on the wheel's body, tree joints or cuts: (the other
+    // body, the point).
+    let spherical = d
+        .joints
+        .iter()
+        .filter(|j| j.kind == JointKindDescription::Spherical)
+        .map(|j| (&j.parent, &j.child, &j.point))
+        .chain(
+            d.constraints
+                .iter()
+                .filter(|c| c.kind == ConstraintKind::Spherical)
+                .map(|c| (&c.body_a, &c.body_b, &c.point_a)),
+        );
     let mut balls: Vec<(BodyIndex, Vector3<f64>)> = Vec::new();
-    for j in &d.joints {
-        if j.kind == JointKindDescription::Spherical {
-            let (p, c) = (index(&j.parent), index(&j.child));
-            match (p, c) {
-                (Some(p), Some(c)) if c == wheel => balls.push((p, vector(&j.point))),
-                (Some(p), Some(c)) if p == wheel => balls.push((c, vector(&j.point))),
-                _ => {}
-            }
-        }
-    }
-    for c in &d.constraints {
-        if c.kind == ConstraintKind::Spherical {
-            let (a, b) = (index(&c.body_a), index(&c.body_b));
-            match (a, b) {
-                (Some(a), Some(b)) if b == wheel => balls.push((a, vector(&c.point_a))),
-                (Some(a), Some(b)) if a == wheel => balls.push((b, vector(&c.point_a))),
-                _ => {}
-            }
+    for (a, b, point) in spherical {
+        match (index(a), index(b)) {
+            (Some(a), Some(b)) if b == wheel => balls.push((a, vector(point))),
+            (Some(a), Some(b)) if a == wheel => balls.push((b, vector(point))),
+            _ => {}
         }
     }
     // Arms: a revolute to the chassis and a ball joint on the wheel.
