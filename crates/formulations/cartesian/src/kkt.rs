@@ -210,13 +210,22 @@ where
     }
 
     /// Factors leaves first: body `i` (its child joints done), then joint `i`.
+    #[inline]
     fn factor(&mut self, b: &Blocks<B, J>) -> bool {
-        if self.links { self.factor_with::<true>(b) } else { self.factor_with::<false>(b) }
+        if self.links { self.factor_linked(b) } else { self.factor_with::<false>(b) }
+    }
+
+    /// The factorization with massless links, out of line: the tree
+    /// without them keeps its own code as it was.
+    #[inline(never)]
+    fn factor_linked(&mut self, b: &Blocks<B, J>) -> bool {
+        self.factor_with::<true>(b)
     }
 
     /// [`factor`](Self::factor), compiled once for trees with massless
     /// links (`LINKS`) and once without, which then carries none of their
     /// steps.
+    #[inline(always)]
     fn factor_with<const LINKS: bool>(&mut self, b: &Blocks<B, J>) -> bool {
         let n = b.mass.len();
         for (s, m) in self.body_schur.iter_mut().zip(&b.mass) {
@@ -241,13 +250,21 @@ where
                 let (inv, h) = (&self.body_inv[i], b.d_child[i].transpose());
                 self.body_link[i] = SMatrix::from_fn(|r, c| inv[(r, r)] * h[(r, c)]);
             } else {
-                let Some(inv) = self.body_schur[i].invert() else { return false };
+                // (With links, by LU: the tree's own Cholesky then keeps one
+                // call site and stays inlined there.)
+                let inv = if LINKS {
+                    self.body_schur[i].try_inverse()
+                } else {
+                    self.body_schur[i].invert()
+                };
+                let Some(inv) = inv else { return false };
                 self.body_inv[i] = inv;
                 self.body_link[i] = inv * b.d_child[i].transpose();
             }
             // D_joint = 0 - H_{b,j}ᵀ D_b⁻¹ H_{b,j}
             let d_joint = -(b.d_child[i] * self.body_link[i]);
-            let Some(jinv) = d_joint.invert() else { return false };
+            let jinv = if LINKS { d_joint.try_inverse() } else { d_joint.invert() };
+            let Some(jinv) = jinv else { return false };
             self.joint_inv[i] = jinv;
             self.joint_link[i] = jinv * b.d_parent[i];
             let p = b.parent[i];
@@ -267,6 +284,7 @@ where
         }
     }
 
+    #[inline]
     fn solve(
         &mut self,
         b: &Blocks<B, J>,
@@ -274,13 +292,25 @@ where
         joint: &mut [SVector<f64, J>],
     ) {
         if self.links {
-            self.solve_with::<true>(b, body, joint);
+            self.solve_linked(b, body, joint);
         } else {
             self.solve_with::<false>(b, body, joint);
         }
     }
 
+    /// The solve with massless links, out of line.
+    #[inline(never)]
+    fn solve_linked(
+        &mut self,
+        b: &Blocks<B, J>,
+        body: &mut [SVector<f64, B>],
+        joint: &mut [SVector<f64, J>],
+    ) {
+        self.solve_with::<true>(b, body, joint);
+    }
+
     /// [`solve`](Self::solve), compiled with and without massless links.
+    #[inline(always)]
     fn solve_with<const LINKS: bool>(
         &mut self,
         b: &Blocks<B, J>,
