@@ -186,7 +186,11 @@ fn the_full_cars_struts_have_trivial_curves_and_say_so() {
         }
     }
     let table = run_vehsim(&["kinematics", "--model", file.to_str().unwrap()], dir.path(), b"");
-    assert!(stdout(&table).contains("no control arms or strut"), "{}", stdout(&table));
+    let text = stdout(&table);
+    assert!(
+        text.contains("no control arms or strut: no kingpin axis or roll centre; the wheel keeps its camber and toe as it travels"),
+        "{text}"
+    );
 }
 
 #[test]

@@ -153,10 +153,17 @@ fn write_curve(corner: &Corner, curve: &TravelCurve, out: &mut dyn Write) -> std
         curve.points.len()
     )?;
     if !curve.linkage {
+        // Constant angles are said only where they are (a semi-trailing
+        // arm turns its wheel).
+        let spread = |f: fn(&vehsim_suspension::TravelPoint) -> f64| {
+            let values = curve.points.iter().map(f);
+            values.clone().fold(f64::MIN, f64::max) - values.fold(f64::MAX, f64::min)
+        };
+        let constant = spread(|p| p.camber) < 1e-12 && spread(|p| p.toe) < 1e-12;
         writeln!(
             out,
-            "no control arms or strut: the wheel moves along its joint, so camber and toe are \
-             constant and there is no kingpin axis or roll centre"
+            "no control arms or strut: no kingpin axis or roll centre{}",
+            if constant { "; the wheel keeps its camber and toe as it travels" } else { "" }
         )?;
     }
     let mut header = format!(
