@@ -162,6 +162,77 @@ impl PyModel {
         Ok(d)
     }
 
+    /// The corners of the model (`fl` for a tire `tire_fl`): what
+    /// [`kinematics`](Self::kinematics) takes.
+    #[getter]
+    fn corners(&self) -> PyResult<Vec<String>> {
+        let kc = vehsim_suspension::Kinematics::new(&self.model).map_err(error)?;
+        Ok(kc.corners().iter().map(|c| c.name().to_owned()).collect())
+    }
+
+    /// Kinematics and compliance: `corner` driven through the wheel
+    /// travels `travel` (m, + in bump) with the chassis held. A dict of
+    /// arrays, one entry per travel (angles in rad, lengths in m; NaN where
+    /// a corner without arms has no kingpin or roll centre): `travel`,
+    /// `camber`, `toe`, `caster`, `kingpin_inclination`, `track_change`,
+    /// `wheelbase_change`, `roll_centre_height`, `motion_ratios` (travels ×
+    /// `elements`), and `corner`, `side`, `elements`.
+    fn kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        corner: &str,
+        travel: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if let Some(bad) = travel.iter().find(|t| !t.is_finite() || t.abs() > 10.0) {
+            return Err(error(format!(
+                "travel {bad} m is not a wheel travel (finite, within 10 m)"
+            )));
+        }
+        let model = Arc::clone(&self.model);
+        let name = corner.to_owned();
+        let curve = py
+            .detach(move || -> Result<vehsim_suspension::TravelCurve, String> {
+                let kc = vehsim_suspension::Kinematics::new(&model).map_err(|e| e.to_string())?;
+                let c = kc.corner(&name).map_err(|e| e.to_string())?;
+                kc.travel(c, &travel).map_err(|e| e.to_string())
+            })
+            .map_err(error)?;
+        let d = PyDict::new(py);
+        let column = |f: &dyn Fn(&vehsim_suspension::TravelPoint) -> f64| -> Vec<f64> {
+            curve.points.iter().map(f).collect()
+        };
+        let nan = f64::NAN;
+        d.set_item("corner", &curve.corner)?;
+        d.set_item(
+            "side",
+            match curve.side {
+                vehsim_suspension::Side::Left => "left",
+                vehsim_suspension::Side::Right => "right",
+            },
+        )?;
+        d.set_item("elements", curve.elements.clone())?;
+        d.set_item("travel", column(&|p| p.travel).into_pyarray(py))?;
+        d.set_item("camber", column(&|p| p.camber).into_pyarray(py))?;
+        d.set_item("toe", column(&|p| p.toe).into_pyarray(py))?;
+        d.set_item("caster", column(&|p| p.caster.unwrap_or(nan)).into_pyarray(py))?;
+        d.set_item(
+            "kingpin_inclination",
+            column(&|p| p.kingpin_inclination.unwrap_or(nan)).into_pyarray(py),
+        )?;
+        d.set_item("track_change", column(&|p| p.track_change).into_pyarray(py))?;
+        d.set_item("wheelbase_change", column(&|p| p.wheelbase_change).into_pyarray(py))?;
+        d.set_item(
+            "roll_centre_height",
+            column(&|p| p.roll_centre_height.unwrap_or(nan)).into_pyarray(py),
+        )?;
+        let width = curve.elements.len();
+        let ratios: Vec<f64> =
+            curve.points.iter().flat_map(|p| p.motion_ratios.iter().copied()).collect();
+        let ratios = Array2::from_shape_vec((curve.points.len(), width), ratios).map_err(error)?;
+        d.set_item("motion_ratios", ratios.into_pyarray(py))?;
+        Ok(d)
+    }
+
     /// A run by `method`: the column names and the rows as a 2-D array.
     #[pyo3(signature = (method = "recursive", dt = None, t_end = None, force = false))]
     fn simulate<'py>(

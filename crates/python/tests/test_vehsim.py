@@ -235,3 +235,31 @@ def test_duplicate_element_names_are_refused(root):
 def test_the_shipped_example_sweep_runs(root):
     t = vehsim.sweep(root / "examples" / "sweeps" / "spring-speed.toml")
     assert t.rows == 60 and set(t["status"]) == {"ok"}
+
+
+def test_kinematics_of_the_hmmwvs_corners(root):
+    hmmwv = vehsim.Model.from_file(root / "models" / "hmmwv.toml")
+    assert hmmwv.corners == ["fl", "fr", "rl", "rr"]
+    travel = [float(t) for t in np.linspace(-0.1, 0.1, 21)]
+    fl = hmmwv.kinematics("fl", travel)
+    fr = hmmwv.kinematics("fr", travel)
+    assert fl["side"] == "left" and fr["side"] == "right"
+    assert fl["elements"] == ["spring_fl", "shock_fl"]
+    # Mirror images, zero at the design pose, camber gained in bump.
+    np.testing.assert_allclose(fl["camber"], fr["camber"], atol=1e-9)
+    np.testing.assert_allclose(fl["toe"], fr["toe"], atol=1e-9)
+    assert abs(fl["camber"][10]) < 1e-12 and abs(fl["toe"][10]) < 1e-12
+    assert fl["camber"][0] > 0 > fl["camber"][-1]
+    assert fl["motion_ratios"].shape == (21, 2)
+    assert abs(fl["roll_centre_height"][10] - 0.3507619) < 1e-6
+    # A translational strut: no kingpin, the spring one to one.
+    car = vehsim.Model.from_file(root / "models" / "full-car.toml")
+    strut = car.kinematics("fl", [0.0, 0.05])
+    assert np.isnan(strut["caster"]).all()
+    assert list(strut["motion_ratios"][:, 0]) == [-1.0, -1.0]
+    with pytest.raises(vehsim.VehsimError, match="no corner 'front'"):
+        hmmwv.kinematics("front", [0.0])
+    with pytest.raises(vehsim.VehsimError, match="locks at a wheel travel"):
+        hmmwv.kinematics("fl", [0.6])
+    with pytest.raises(vehsim.VehsimError, match="is planar"):
+        vehsim.Model.paper_vehicle().kinematics("front", [0.0])

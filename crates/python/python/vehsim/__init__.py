@@ -161,6 +161,21 @@ class Model:
         are within tolerance."""
         return self._inner.compare(repeat, dt, t_end)
 
+    @property
+    def corners(self) -> list[str]:
+        """The corners of the model, one per tire (``fl`` for ``tire_fl``)."""
+        return self._inner.corners
+
+    def kinematics(self, corner: str, travel: list[float]) -> dict[str, Any]:
+        """Kinematics and compliance of ``corner`` with the chassis held,
+        at each wheel travel of ``travel`` (m, + in bump): arrays
+        ``travel``, ``camber``, ``toe``, ``caster``,
+        ``kingpin_inclination``, ``track_change``, ``wheelbase_change``,
+        ``roll_centre_height`` (rad and m; NaN where a corner without arms
+        has no kingpin or roll centre) and ``motion_ratios`` (travels ×
+        ``elements``), with ``corner``, ``side`` and ``elements``."""
+        return self._inner.kinematics(corner, [float(t) for t in travel])
+
     def __repr__(self) -> str:
         return repr(self._inner)
 
