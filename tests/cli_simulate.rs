@@ -156,3 +156,35 @@ fn cartesian_options_and_their_conflicts() {
         assert!(out.status.success(), "{method}: {}", stderr(&out));
     }
 }
+
+/// `simulate --out` streams its rows into the file as they are made (its
+/// memory does not grow with the run); the file holds the same bytes as
+/// the recorded run written to standard output, in both formats, for a
+/// tree and for a model with loops (whose files put the chart's
+/// independent coordinates first).
+#[test]
+fn a_streamed_file_holds_what_standard_output_does() {
+    let dir = TempDir::new("cli-simulate-streamed");
+    let hmmwv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hmmwv.toml");
+    let hmmwv = hmmwv.to_str().unwrap();
+    for model in [None, Some(hmmwv)] {
+        for format in ["csv", "json"] {
+            let mut args = vec!["simulate", "--t-end", "0.05", "--format", format];
+            if let Some(m) = model {
+                args.extend(["--model", m]);
+            }
+            let printed = run_vehsim(&args, dir.path(), b"");
+            assert!(printed.status.success(), "{}", stderr(&printed));
+            args.extend(["--out", "run.out"]);
+            let streamed = run_vehsim(&args, dir.path(), b"");
+            assert!(streamed.status.success(), "{}", stderr(&streamed));
+            let file = std::fs::read(dir.path().join("run.out")).unwrap();
+            assert_eq!(file, printed.stdout, "{model:?} {format}");
+            assert!(
+                stderr(&streamed).contains("wrote run.out (51 rows x "),
+                "{}",
+                stderr(&streamed)
+            );
+        }
+    }
+}

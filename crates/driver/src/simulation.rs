@@ -257,6 +257,9 @@ pub enum SimulationError {
         /// The body whose joint mode sets the limit.
         body: String,
     },
+    /// Where the rows went failed (a file that could not be written).
+    #[error("{0}")]
+    Sink(String),
     /// The state left the physical range (or went non-finite): the run
     /// diverged and was stopped.
     #[error(

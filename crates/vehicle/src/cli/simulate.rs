@@ -8,8 +8,8 @@ use clap::{Args, ValueEnum};
 
 use super::CliError;
 use super::options::{FormulationArgs, MethodArg, RunArgs};
-use crate::output::{Format, write_file_atomically, write_trajectory};
-use crate::{model_or_default, simulate};
+use crate::output::{Format, RowWriter, Written, write_file_streaming, write_trajectory};
+use crate::{Method, RunInfo, SimulationError, model_or_default, simulate, simulate_streaming};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(super) enum FormatArg {
@@ -47,37 +47,70 @@ pub(super) fn run(
 ) -> Result<(), CliError> {
     let model = Arc::new(model_or_default(args.model.as_deref())?);
     let options = args.run.options(&model, &args.formulation)?;
-    let trajectory = simulate(&model, args.method.into(), &options).map_err(crate::Error::from)?;
     let format = match args.format {
         FormatArg::Csv => Format::Csv,
         FormatArg::Json => Format::Json,
     };
-    let destination = match &args.out {
+    let method = Method::from(args.method);
+    // Into a file, the rows stream as they are made (memory independent of
+    // the run's length) into a file named only when complete; to standard
+    // output, only a finished run is written.
+    let (evaluations, wall_time, written, destination) = match &args.out {
         Some(path) => {
-            write_file_atomically(path, |w| write_trajectory(&trajectory, format, w))?;
-            format!("; wrote {}", path.display())
+            let mut outcome: Option<Result<(RunInfo, Written), SimulationError>> = None;
+            let result = write_file_streaming(path, |w| {
+                let mut writer = RowWriter::new(Arc::clone(&model), method.name(), format, w);
+                match simulate_streaming(&model, method, &options, &mut writer) {
+                    Ok(info) => {
+                        let written = writer.finish()?;
+                        outcome = Some(Ok((info, written)));
+                        Ok(())
+                    }
+                    Err(e) => {
+                        let io = std::io::Error::other(e.to_string());
+                        outcome = Some(Err(e));
+                        Err(io)
+                    }
+                }
+            });
+            match (outcome, result) {
+                (Some(Err(e)), _) => return Err(crate::Error::from(e).into()),
+                (_, Err(e)) => return Err(e.into()),
+                (Some(Ok((info, written))), Ok(())) => (
+                    info.evaluations,
+                    info.wall_time,
+                    written,
+                    format!("; wrote {}", path.display()),
+                ),
+                (None, Ok(())) => unreachable!("the writer ran"),
+            }
         }
         None => {
+            let trajectory = simulate(&model, method, &options).map_err(crate::Error::from)?;
             write_trajectory(&trajectory, format, out)?;
-            String::new()
+            let maxima = trajectory
+                .diagnostic_maxima()
+                .iter()
+                .map(|(name, max)| ((*name).to_owned(), *max))
+                .collect();
+            let written =
+                Written { rows: trajectory.len(), columns: trajectory.columns().len(), maxima };
+            (trajectory.evaluations, trajectory.wall_time, written, String::new())
         }
     };
-    let diagnostics: String = trajectory
-        .diagnostic_maxima()
-        .iter()
-        .map(|(name, max)| format!(", max {name} {max:.2e}"))
-        .collect();
+    let diagnostics: String =
+        written.maxima.iter().map(|(name, max)| format!(", max {name} {max:.2e}")).collect();
     writeln!(
         err,
         "{}: {}, {} steps of {} s ({} evaluations) in {:.1} ms{diagnostics}{destination} ({} rows x {} columns)",
-        trajectory.method,
-        vehsim_topology::escape(&trajectory.model),
-        trajectory.len() - 1,
+        method.name(),
+        vehsim_topology::escape(model.name()),
+        written.rows.saturating_sub(1),
         options.step,
-        trajectory.evaluations,
-        trajectory.wall_time.as_secs_f64() * 1e3,
-        trajectory.len(),
-        trajectory.columns().len(),
+        evaluations,
+        wall_time.as_secs_f64() * 1e3,
+        written.rows,
+        written.columns,
     )?;
     Ok(())
 }
