@@ -97,9 +97,9 @@ pub(crate) enum Geometry {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Element {
     /// Between two body points (or a body point and the ground).
-    Points { name: String, kind: &'static str, a: Endpoint, b: Endpoint },
+    Points { name: String, a: Endpoint, b: Endpoint },
     /// Along a joint variable: its length changes as the coordinate.
-    Joint { name: String, kind: &'static str, velocity: usize },
+    Joint { name: String, velocity: usize },
 }
 
 /// One end of a point element.
@@ -464,48 +464,29 @@ fn elements(model: &Model, design: &KinematicState, members: &BTreeSet<BodyIndex
         [a.body, b.body].iter().any(|x| x.is_some_and(|k| members.contains(&k)))
     };
     let mut out = Vec::new();
-    for s in model.point_springs().iter().filter(|s| touches(&s.a, &s.b)) {
-        out.push(Element::Points {
-            name: s.name.clone(),
-            kind: "spring",
-            a: endpoint(&s.a),
-            b: endpoint(&s.b),
-        });
-    }
-    for s in model.point_dampers().iter().filter(|s| touches(&s.a, &s.b)) {
-        out.push(Element::Points {
-            name: s.name.clone(),
-            kind: "damper",
-            a: endpoint(&s.a),
-            b: endpoint(&s.b),
-        });
+    let points = model
+        .point_springs()
+        .iter()
+        .map(|s| (&s.name, &s.a, &s.b))
+        .chain(model.point_dampers().iter().map(|d| (&d.name, &d.a, &d.b)));
+    for (name, a, b) in points.filter(|(_, a, b)| touches(a, b)) {
+        out.push(Element::Points { name: name.clone(), a: endpoint(a), b: endpoint(b) });
     }
     // Joint springs and dampers by their file names (in the file's order).
     let topology = model.topology();
     let description = model.description();
-    let named = |given: Option<&Option<String>>, what: &str, b: BodyIndex| match given {
-        Some(Some(name)) => name.clone(),
-        _ => format!("{what} on {}", topology.joint_name(b).unwrap_or("?")),
-    };
-    for (k, s) in model.springs().iter().enumerate() {
-        if members.contains(&s.body) {
-            let given = description.and_then(|d| d.springs.get(k)).map(|d| &d.name);
-            out.push(Element::Joint {
-                name: named(given, "spring", s.body),
-                kind: "spring",
-                velocity: nvb + s.body - 1,
-            });
-        }
-    }
-    for (k, s) in model.dampers().iter().enumerate() {
-        if members.contains(&s.body) {
-            let given = description.and_then(|d| d.dampers.get(k)).map(|d| &d.name);
-            out.push(Element::Joint {
-                name: named(given, "damper", s.body),
-                kind: "damper",
-                velocity: nvb + s.body - 1,
-            });
-        }
+    let springs =
+        model.springs().iter().enumerate().map(|(k, s)| {
+            (s.body, description.and_then(|d| d.springs.get(k)?.name.clone()), "spring")
+        });
+    let dampers =
+        model.dampers().iter().enumerate().map(|(k, s)| {
+            (s.body, description.and_then(|d| d.dampers.get(k)?.name.clone()), "damper")
+        });
+    for (body, given, what) in springs.chain(dampers).filter(|(b, ..)| members.contains(b)) {
+        let name = given
+            .unwrap_or_else(|| format!("{what} on {}", topology.joint_name(body).unwrap_or("?")));
+        out.push(Element::Joint { name, velocity: nvb + body - 1 });
     }
     out
 }

@@ -148,9 +148,10 @@ fn write_curve(corner: &Corner, curve: &TravelCurve, out: &mut dyn Write) -> std
     };
     writeln!(
         out,
-        "corner {} ({side}), the chassis held, {} travel points",
+        "corner {} ({side}), the chassis held, {} travel point{}",
         vehsim_topology::escape(corner.name()),
-        curve.points.len()
+        curve.points.len(),
+        if curve.points.len() == 1 { "" } else { "s" }
     )?;
     if !curve.linkage {
         // Constant angles are said only where they are (a semi-trailing
