@@ -218,21 +218,40 @@ fn runs_keep_the_loops(model: &Arc<Model>, step: f64) -> Result<(Vec<f64>, f64),
 /// run's 8 times show 1 ms is not yet in the asymptotic range everywhere,
 /// the superelement run converging at fourth order below it). From 0.5 ms
 /// to 0.25 ms it must fall at least 6 times, down to round-off (1e-12 of
-/// the energy; for the Cartesian method, what its projection moves): a force a method got wrong, or a projection that takes
-/// energy, drifts at a rate the step does not change.
+/// the energy; for the Cartesian method, what its projection moves), or,
+/// where a method is not yet in its asymptotic range at 0.5 ms, from 0.25
+/// to 0.125 ms (a superelement run on a fast corner fell 4.3, then 17.4
+/// and 16.7 times at each halving: kept as a regression seed): a force a
+/// method got wrong, or a projection that takes energy, drifts at a rate
+/// the step does not change, at every step.
 fn runs_keep_the_loops_and_the_energy(model: &Arc<Model>) -> Result<(), TestCaseError> {
     let (coarse, energy) = runs_keep_the_loops(model, 5e-4)?;
     let (fine, _) = runs_keep_the_loops(model, 2.5e-4)?;
     // The Cartesian method's projection to 1e-10 m moves the energy by
     // up to the weight times that, whatever the step.
     let weight = model.total_mass() * model.gravity().acceleration;
-    for ((method, c), f) in Method::ALL.iter().zip(&coarse).zip(&fine) {
-        let floor = if *method == Method::Cartesian { 1e-10 * weight } else { 1e-12 * energy };
+    let floor = |method: Method| {
+        if method == Method::Cartesian { 1e-10 * weight } else { 1e-12 * energy }
+    };
+    let falls = |c: f64, f: f64, method: Method| f <= c / 6.0 + floor(method);
+    let mut finer = None;
+    for (k, method) in Method::ALL.into_iter().enumerate() {
+        if falls(coarse[k], fine[k], method) {
+            continue;
+        }
+        // Not at 0.5 ms: one more halving, for every method at once.
+        if finer.is_none() {
+            finer = Some(runs_keep_the_loops(model, 1.25e-4)?.0);
+        }
+        let finer = finer.as_ref().expect("run above");
         prop_assert!(
-            *f <= c / 6.0 + floor,
-            "{}: energy drift {c:e} J at 0.5 ms, {f:e} J at 0.25 ms (of {energy} J; every \
-             method's: {coarse:?} and {fine:?})",
-            method.name()
+            falls(fine[k], finer[k], method),
+            "{}: energy drift {:e} J at 0.5 ms, {:e} J at 0.25 ms, {:e} J at 0.125 ms (of \
+             {energy} J; every method's: {coarse:?}, {fine:?} and {finer:?})",
+            method.name(),
+            coarse[k],
+            fine[k],
+            finer[k]
         );
     }
     Ok(())
