@@ -181,7 +181,8 @@ fn recursive_and_velocity_transform_agree_over_the_whole_run() {
 fn csv_numbers_round_trip_exactly() {
     let run = paper_run(Method::VelocityTransform);
     let mut text = Vec::new();
-    vehsim::output::write_csv(&run, &mut text).unwrap();
+    let model = vehsim::paper_vehicle();
+    vehsim::output::write_trajectory(&model, &run, vehsim::output::Format::Csv, &mut text).unwrap();
     let text = String::from_utf8(text).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), run.columns().join(","));

@@ -310,21 +310,12 @@ pub struct Trajectory {
     pub wall_time: Duration,
     width: usize,
     data: Vec<f64>,
-    /// The columns in the order files hold them ([`file_order`]).
-    file_order: Vec<usize>,
 }
 
 impl Trajectory {
     /// The column names, in order.
     pub fn columns(&self) -> &[String] {
         &self.columns
-    }
-
-    /// The indices of [`columns`](Self::columns) in the order a file of
-    /// the run holds them: the output contract's columns first
-    /// ([`file_order`]).
-    pub fn file_order(&self) -> &[usize] {
-        &self.file_order
     }
 
     /// The number of rows.
@@ -658,9 +649,7 @@ pub fn run<F: Formulation>(
     let mut recorder = Recorder { data: Vec::new() };
     let info = run_streaming(formulation, options, &mut recorder)?;
     let width = info.columns.len();
-    let file_order = file_order(formulation.model(), &info.columns, &info.equilibrium.q);
     Ok(Trajectory {
-        file_order,
         method: info.method,
         model: info.model,
         coordinates: info.coordinates,

@@ -203,13 +203,7 @@ impl PyModel {
         };
         let nan = f64::NAN;
         d.set_item("corner", &curve.corner)?;
-        d.set_item(
-            "side",
-            match curve.side {
-                vehsim_suspension::Side::Left => "left",
-                vehsim_suspension::Side::Right => "right",
-            },
-        )?;
+        d.set_item("side", curve.side.name())?;
         d.set_item("elements", curve.elements.clone())?;
         d.set_item("travel", column(&|p| p.travel).into_pyarray(py))?;
         d.set_item("camber", column(&|p| p.camber).into_pyarray(py))?;

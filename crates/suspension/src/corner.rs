@@ -23,6 +23,14 @@ pub enum Side {
 }
 
 impl Side {
+    /// `left` or `right`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Left => "left",
+            Self::Right => "right",
+        }
+    }
+
     /// `+1` on the left, `−1` on the right: outboard along `y`.
     pub fn sign(self) -> f64 {
         match self {

@@ -318,6 +318,7 @@ impl<'m> Kinematics<'m> {
         let mut points: Vec<Option<TravelPoint>> = vec![None; travels.len()];
         for side in [&order[split..], &order[..split]] {
             let mut q = self.design_q.clone();
+            solver.tangent = solver.tangent_at(&q);
             let mut at = 0.0;
             let walk: Vec<usize> = if side.first().is_some_and(|&k| travels[k] < 0.0) {
                 side.iter().rev().copied().collect()
@@ -390,7 +391,7 @@ impl<'m> Kinematics<'m> {
         q: &[f64],
         travel: f64,
     ) -> TravelPoint {
-        let tangent = solver.tangent(q);
+        let tangent = solver.tangent.clone();
         let tree = self.model.tree();
         let state = &mut solver.state;
         tree.update(state, q, &tangent);
@@ -491,6 +492,8 @@ struct Solver<'k, 'm> {
     velocity: Vec<f64>,
     /// The wheel centre's height at the design pose.
     start: f64,
+    /// `dq/dz` at the last point reached.
+    tangent: Vec<f64>,
 }
 
 impl<'k, 'm> Solver<'k, 'm> {
@@ -504,6 +507,7 @@ impl<'k, 'm> Solver<'k, 'm> {
             positions: corner.velocities.iter().map(|v| v + offset).collect(),
             velocity: vec![0.0; model.dof()],
             start: corner.wheel.position(&kc.design).z,
+            tangent: vec![0.0; model.dof()],
         }
     }
 
@@ -530,9 +534,9 @@ impl<'k, 'm> Solver<'k, 'm> {
         (r, j)
     }
 
-    /// Newton from `q` to the travel `target`; `false` when it does not
-    /// converge or the Jacobian is singular there.
-    fn solve(&mut self, q: &mut [f64], target: f64) -> bool {
+    /// Newton from `q` to the travel `target`: the tangent there when it
+    /// converges, `None` when it does not or the Jacobian is singular.
+    fn solve(&mut self, q: &mut [f64], target: f64) -> Option<Vec<f64>> {
         let tolerance = self.kc.model.loops().tolerance();
         for _ in 0..ITERATIONS {
             let (r, j) = self.system(q, target);
@@ -541,19 +545,20 @@ impl<'k, 'm> Solver<'k, 'm> {
             let svd = j.svd(true, true);
             let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
             if smallest.is_nan() || smallest <= 1e-9 * largest {
-                return false;
+                return None;
             }
             if converged {
-                return true;
+                // The same factorization gives `dq/dz` there.
+                return Some(self.tangent_of(&svd, largest));
             }
-            let Ok(dx) = svd.solve(&(-r), 1e-14 * largest) else { return false };
+            let dx = svd.solve(&(-r), 1e-14 * largest).ok()?;
             // Steps of more than 0.2 (rad or m) leave Newton's basin.
             let scale = (0.2 / dx.amax()).min(1.0);
             for (&p, d) in self.positions.iter().zip(dx.iter()) {
                 q[p] += scale * d;
             }
         }
-        false
+        None
     }
 
     /// From `q` at travel `*at` to `target`, in smaller steps where Newton
@@ -568,13 +573,13 @@ impl<'k, 'm> Solver<'k, 'm> {
         while (*at - target).abs() > 0.0 {
             let next = if (target - *at).abs() <= step.abs() { target } else { *at + step };
             let mut trial = q.clone();
-            let t = self.tangent(q);
             for (&p, &v) in self.positions.iter().zip(&self.corner.velocities) {
-                trial[p] += t[v] * (next - *at);
+                trial[p] += self.tangent[v] * (next - *at);
             }
-            if self.solve(&mut trial, next) {
+            if let Some(tangent) = self.solve(&mut trial, next) {
                 *q = trial;
                 *at = next;
+                self.tangent = tangent;
                 step *= 2.0;
             } else {
                 step *= 0.5;
@@ -591,12 +596,22 @@ impl<'k, 'm> Solver<'k, 'm> {
     }
 
     /// `dq/dz` at `q` as generalized velocities: `[G; ∇z] t = [0; 1]`.
-    fn tangent(&mut self, q: &[f64]) -> Vec<f64> {
-        let (r, j) = self.system(q, 0.0);
-        let mut rhs = DVector::zeros(r.len());
-        rhs[r.len() - 1] = 1.0;
+    fn tangent_at(&mut self, q: &[f64]) -> Vec<f64> {
+        let (_, j) = self.system(q, 0.0);
         let svd = j.svd(true, true);
         let largest = svd.singular_values.max();
+        self.tangent_of(&svd, largest)
+    }
+
+    /// `t` of `[G; ∇z] t = [0; 1]` from the system's SVD.
+    fn tangent_of(
+        &self,
+        svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        largest: f64,
+    ) -> Vec<f64> {
+        let rows = svd.u.as_ref().map_or(0, |u| u.nrows());
+        let mut rhs = DVector::zeros(rows);
+        rhs[rows - 1] = 1.0;
         let mut out = vec![0.0; self.kc.model.dof()];
         if let Ok(t) = svd.solve(&rhs, 1e-14 * largest) {
             for (&v, x) in self.corner.velocities.iter().zip(t.iter()) {

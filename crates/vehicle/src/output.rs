@@ -3,10 +3,6 @@
 use std::io::Write;
 use std::path::Path;
 
-use serde::Serialize;
-
-use std::sync::Arc;
-
 use vehsim_model::Model;
 
 use crate::{Error, SimulationError, Trajectory};
@@ -19,57 +15,6 @@ pub enum Format {
     Csv,
     /// A JSON object with the columns and the rows.
     Json,
-}
-
-/// Writes a trajectory as CSV: the header row, then one row per step, the
-/// columns in the run's file order (`Trajectory::file_order`: the output
-/// contract's first).
-/// Numbers are written with Rust's shortest round-trip formatting, so
-/// reading them back gives the same `f64`s.
-///
-/// # Errors
-/// When the writer fails.
-pub fn write_csv(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
-    let order = trajectory.file_order();
-    let columns: Vec<&str> = order.iter().map(|&k| trajectory.columns()[k].as_str()).collect();
-    writeln!(w, "{}", columns.join(","))?;
-    for row in trajectory.rows() {
-        let mut first = true;
-        for &k in order {
-            if !first {
-                w.write_all(b",")?;
-            }
-            first = false;
-            write!(w, "{}", row[k])?;
-        }
-        w.write_all(b"\n")?;
-    }
-    Ok(())
-}
-
-#[derive(Serialize)]
-struct JsonTrajectory<'a> {
-    model: &'a str,
-    method: &'a str,
-    columns: Vec<&'a str>,
-    rows: Vec<Vec<f64>>,
-}
-
-/// Writes a trajectory as JSON: `{"model", "method", "columns", "rows"}`
-/// with the same columns and rows as the CSV.
-///
-/// # Errors
-/// When the writer fails.
-pub fn write_json(trajectory: &Trajectory, w: &mut dyn Write) -> std::io::Result<()> {
-    let order = trajectory.file_order();
-    let doc = JsonTrajectory {
-        model: &trajectory.model,
-        method: trajectory.method,
-        columns: order.iter().map(|&k| trajectory.columns()[k].as_str()).collect(),
-        rows: trajectory.rows().map(|row| order.iter().map(|&k| row[k]).collect()).collect(),
-    };
-    serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::other)?;
-    w.write_all(b"\n")
 }
 
 /// Writes a file that `write` fills as it goes (a run streamed row by
@@ -155,10 +100,10 @@ mod anonymous {
 /// A run's rows written as they are made, in `format`, the columns in the
 /// run's file order ([`vehsim_driver::file_order`], found from the first
 /// row's positions): what `vehsim simulate --out` streams, so that its
-/// memory does not grow with the run. The same bytes as
-/// [`write_trajectory`] of the recorded run.
+/// memory does not grow with the run, and what [`write_trajectory`]
+/// writes a recorded run through.
 pub struct RowWriter<'w> {
-    model: Arc<Model>,
+    model: &'w Model,
     method: &'static str,
     format: Format,
     out: &'w mut dyn Write,
@@ -185,7 +130,7 @@ pub struct Written {
 impl<'w> RowWriter<'w> {
     /// A writer of `method`'s run of `model` into `out`.
     pub fn new(
-        model: Arc<Model>,
+        model: &'w Model,
         method: &'static str,
         format: Format,
         out: &'w mut dyn Write,
@@ -207,21 +152,42 @@ impl<'w> RowWriter<'w> {
     ///
     /// # Errors
     /// When the writer fails.
-    pub fn finish(self) -> std::io::Result<Written> {
+    pub fn finish(mut self) -> std::io::Result<Written> {
+        if self.rows == 0 {
+            // No row to place the columns by: the run's own order.
+            self.order = (0..self.columns.len()).collect();
+            self.header()?;
+        }
         if self.format == Format::Json {
-            self.out.write_all(if self.rows == 0 { b"[]}\n" } else { b"]}\n" })?;
+            self.out.write_all(b"]}\n")?;
         }
         let maxima =
             self.columns[self.diagnostics..].iter().cloned().zip(self.maxima.iter().copied());
         Ok(Written { rows: self.rows, columns: self.columns.len(), maxima: maxima.collect() })
     }
 
-    fn header(&mut self, row: &[f64]) -> std::io::Result<()> {
+    /// Takes the run's columns (before its first row).
+    fn start(&mut self, columns: &[String]) {
+        let names = self.model.names();
+        self.columns = columns.to_vec();
+        self.diagnostics = (1
+            + names.position_columns().len()
+            + names.velocities().len()
+            + names.accelerations().len())
+        .min(columns.len());
+        self.maxima = vec![0.0; columns.len() - self.diagnostics];
+    }
+
+    /// The file order from the first row's positions.
+    fn order_by(&mut self, row: &[f64]) {
         let names = self.model.names();
         let positions = names.position_columns().len();
         let mut q = vec![0.0; self.model.nq()];
         names.read_positions(&row[1..1 + positions], &mut q);
-        self.order = vehsim_driver::file_order(&self.model, &self.columns, &q);
+        self.order = vehsim_driver::file_order(self.model, &self.columns, &q);
+    }
+
+    fn header(&mut self) -> std::io::Result<()> {
         let columns: Vec<&str> = self.order.iter().map(|&k| self.columns[k].as_str()).collect();
         match self.format {
             Format::Csv => writeln!(self.out, "{}", columns.join(",")),
@@ -240,7 +206,8 @@ impl<'w> RowWriter<'w> {
 
     fn write_row(&mut self, row: &[f64]) -> std::io::Result<()> {
         if self.rows == 0 {
-            self.header(row)?;
+            self.order_by(row);
+            self.header()?;
         }
         for (m, x) in self.maxima.iter_mut().zip(&row[self.diagnostics..]) {
             *m = m.max(x.abs());
@@ -270,14 +237,7 @@ impl<'w> RowWriter<'w> {
 
 impl vehsim_driver::RowSink for RowWriter<'_> {
     fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
-        let names = self.model.names();
-        self.columns = columns.to_vec();
-        self.diagnostics = (1
-            + names.position_columns().len()
-            + names.velocities().len()
-            + names.accelerations().len())
-        .min(columns.len());
-        self.maxima = vec![0.0; columns.len() - self.diagnostics];
+        self.start(columns);
         Ok(())
     }
 
@@ -286,19 +246,26 @@ impl vehsim_driver::RowSink for RowWriter<'_> {
     }
 }
 
-/// Writes a trajectory in `format`.
+/// Writes a recorded run of `model` in `format`, through a [`RowWriter`]:
+/// the same bytes as the run streamed. CSV: the header row, then one row
+/// per step; JSON: `{"model", "method", "columns", "rows"}`; the columns
+/// in the run's file order (the output contract's first), the numbers in
+/// Rust's shortest round-trip form.
 ///
 /// # Errors
 /// When the writer fails.
 pub fn write_trajectory(
+    model: &Model,
     trajectory: &Trajectory,
     format: Format,
     w: &mut dyn Write,
 ) -> std::io::Result<()> {
-    match format {
-        Format::Csv => write_csv(trajectory, w),
-        Format::Json => write_json(trajectory, w),
+    let mut writer = RowWriter::new(model, trajectory.method, format, w);
+    writer.start(trajectory.columns());
+    for row in trajectory.rows() {
+        writer.write_row(row)?;
     }
+    writer.finish().map(|_| ())
 }
 
 /// Writes a file through a temporary file in the same folder, renamed into

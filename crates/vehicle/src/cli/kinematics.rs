@@ -142,10 +142,7 @@ fn optional(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
 }
 
 fn write_curve(corner: &Corner, curve: &TravelCurve, out: &mut dyn Write) -> std::io::Result<()> {
-    let side = match corner.side() {
-        vehsim_suspension::Side::Left => "left",
-        vehsim_suspension::Side::Right => "right",
-    };
+    let side = corner.side().name();
     writeln!(
         out,
         "corner {} ({side}), the chassis held, {} travel point{}",

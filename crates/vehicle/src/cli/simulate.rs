@@ -59,7 +59,7 @@ pub(super) fn run(
         Some(path) => {
             let mut outcome: Option<Result<(RunInfo, Written), SimulationError>> = None;
             let result = write_file_streaming(path, |w| {
-                let mut writer = RowWriter::new(Arc::clone(&model), method.name(), format, w);
+                let mut writer = RowWriter::new(&model, method.name(), format, w);
                 match simulate_streaming(&model, method, &options, &mut writer) {
                     Ok(info) => {
                         let written = writer.finish()?;
@@ -87,7 +87,7 @@ pub(super) fn run(
         }
         None => {
             let trajectory = simulate(&model, method, &options).map_err(crate::Error::from)?;
-            write_trajectory(&trajectory, format, out)?;
+            write_trajectory(&model, &trajectory, format, out)?;
             let maxima = trajectory
                 .diagnostic_maxima()
                 .iter()
