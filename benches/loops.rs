@@ -5,13 +5,14 @@
 //!   method at the run's initial state (the model file's, or the static
 //!   equilibrium), on Andrews' mechanism, the four-bar chain of 40,
 //!   Bricard's mechanism, the HMMWV on its double wishbones
-//!   (`shared/spec/hmmwv.md`) and, beside it, the full car on its
+//!   (`shared/spec/hmmwv.md`), the MacPherson rig
+//!   (`shared/spec/macpherson.md`) and, beside them, the full car on its
 //!   translational struts (no loops);
 //! - `loop_run`: whole runs (initial state, RK4, projections, recording):
 //!   Andrews' 0.03 s (3000 steps), Bricard's 10 s (10 000 steps), the
 //!   four-bar chain of 40 over its first 2 s (400 of its 4000 steps: the
-//!   20 s run takes 2.3 to 4.8 s a method), the HMMWV's and the full car's
-//!   4 s (4000 steps).
+//!   20 s run takes 2.3 to 4.8 s a method), the HMMWV's, the MacPherson
+//!   rig's and the full car's 4 s (4000 steps).
 //!
 //! `cargo bench --bench loops`; results in `docs/performance.md`.
 
@@ -27,7 +28,8 @@ use vehsim::superelement::Superelement;
 use vehsim::velocity_transform::VelocityTransform;
 use vehsim::{Method, RunOptions, simulate};
 
-const MODELS: [&str; 5] = ["andrews", "four-bar-chain", "bricard", "hmmwv", "full-car"];
+const MODELS: [&str; 6] =
+    ["andrews", "four-bar-chain", "bricard", "hmmwv", "macpherson-corner", "full-car"];
 
 fn shipped(name: &str) -> Arc<Model> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.toml"));

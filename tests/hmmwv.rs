@@ -99,6 +99,44 @@ fn the_four_methods_agree_on_the_left_bump_with_the_loops_closed() {
     assert!(largest(reference, "roll_B") > 0.01);
 }
 
+/// The MacPherson rig (`shared/spec/macpherson.md`) over its bump by all
+/// four methods, the superelement method's one kinematic superelement in
+/// two coordinates (the sprung mass's `z_s` and the lower arm's `lca`):
+/// every joint coordinate within 1e-8 of the recursive formula's, the
+/// loops closed, and the run not trivial (the arm swings, the sprung mass
+/// moves).
+#[test]
+fn the_four_methods_agree_on_the_macpherson_rig() {
+    use vehsim::superelement::Superelement;
+    let model = shipped("macpherson-corner.toml");
+    let subsystems = Superelement::new(Arc::clone(&model)).unwrap().subsystems();
+    assert_eq!(subsystems.len(), 1);
+    let independent: Vec<&str> = subsystems[0]
+        .independent
+        .iter()
+        .map(|&i| model.coordinates()[model.tree().q_index(i)].as_str())
+        .collect();
+    assert_eq!(independent, ["z_s", "lca"]);
+    let options = RunOptions::from_model(&model);
+    let run =
+        |m: Method| simulate(&model, m, &options).unwrap_or_else(|e| panic!("{}: {e}", m.name()));
+    let reference = run(Method::Recursive);
+    for method in [Method::Cartesian, Method::VelocityTransform, Method::Superelement] {
+        let run = run(method);
+        for c in model.coordinates() {
+            let d = difference(&run, c, &reference, c);
+            assert!(d < 1e-8, "{}: {c} {d:e} from the recursive formula", method.name());
+        }
+        let phi = largest(&run, "constraint_violation");
+        assert!(phi <= 1e-10, "{}: |Φ| {phi:e}", method.name());
+    }
+    let swing = |c: &str| {
+        let x = reference.column(c).unwrap();
+        x.iter().fold(f64::MIN, |m, a| m.max(*a)) - x.iter().fold(f64::MAX, |m, a| m.min(*a))
+    };
+    assert!(swing("lca") > 0.05 && swing("z_s") > 0.01, "{} rad, {} m", swing("lca"), swing("z_s"));
+}
+
 /// The spec's symmetric check: on the symmetric road the lateral motion,
 /// roll and yaw stay at round-off and left and right arms move alike, in
 /// every method.

@@ -7,7 +7,9 @@
 //!
 //! In the plane, a free chassis carries one or two four-bar corners of
 //! random geometry and mass (two links on the chassis, a coupler on the
-//! first, a cut revolute from the coupler to the second); the spatial
+//! first, a cut revolute from the coupler to the second, or a distance cut
+//! from the coupler to the second's middle: a corner of two degrees of
+//! freedom, one kinematic superelement in two coordinates); the spatial
 //! corners are in [`spatial`].
 
 use std::path::Path;
@@ -24,9 +26,12 @@ use vehsim::{Method, RunOptions, simulate};
 
 /// One corner's geometry at the reference configuration (chassis frame):
 /// the two pivots, the first link's tip, the coupler's far point (the
-/// cut), each body's mass, and the first link's initial angle and rate.
+/// cut), each body's mass, the first link's initial angle and rate, and
+/// whether the cut is a distance (two degrees of freedom) rather than a
+/// revolute.
 #[derive(Debug, Clone)]
 struct Corner {
+    distance: bool,
     pivot_a: [f64; 2],
     pivot_b: [f64; 2],
     tip: [f64; 2],
@@ -41,16 +46,20 @@ fn corner(x: f64) -> impl Strategy<Value = Corner> {
         (-0.2..0.2f64, -0.3..-0.1f64, 0.3..0.6f64, -0.3..-0.1f64),
         (-0.1..0.1f64, -0.5..-0.35f64, 0.15..0.35f64, -0.6..-0.45f64),
         ([1.0..20.0f64, 1.0..20.0f64, 1.0..20.0f64], -0.2..0.2f64, -3.0..3.0f64),
+        prop::bool::weighted(0.3),
     )
-        .prop_map(move |((ax, ay, bx, by), (tx, ty, cx, cy), (masses, angle, rate))| Corner {
-            pivot_a: [x + ax, ay],
-            pivot_b: [x + bx, by],
-            tip: [x + tx, ty],
-            cut: [x + cx, cy],
-            masses,
-            angle,
-            rate,
-        })
+        .prop_map(
+            move |((ax, ay, bx, by), (tx, ty, cx, cy), (masses, angle, rate), distance)| Corner {
+                distance,
+                pivot_a: [x + ax, ay],
+                pivot_b: [x + bx, by],
+                tip: [x + tx, ty],
+                cut: [x + cx, cy],
+                masses,
+                angle,
+                rate,
+            },
+        )
 }
 
 fn point(p: [f64; 2]) -> String {
@@ -92,9 +101,13 @@ fn model_text(corners: &[Corner], chassis: [f64; 3]) -> String {
             );
         }
         t += &format!(
-            "\n[[constraints]]\nname = \"cut{k}\"\nkind = \"revolute\"\nbody_a = \"coupler_{k}\"\npoint_a = {}\nbody_b = \"link_b_{k}\"\n",
+            "\n[[constraints]]\nname = \"cut{k}\"\nkind = \"{}\"\nbody_a = \"coupler_{k}\"\npoint_a = {}\nbody_b = \"link_b_{k}\"\n",
+            if c.distance { "distance" } else { "revolute" },
             point(c.cut)
         );
+        if c.distance {
+            t += &format!("point_b = {}\n", point(mid(c.pivot_b, c.cut)));
+        }
     }
     t += "\n[initial.positions]\ny_B = 0.5\n";
     for (k, c) in corners.iter().enumerate() {
@@ -138,18 +151,25 @@ proptest! {
             return Err(TestCaseError::reject("the loop does not close"));
         };
         let initial = model.loops().initial().unwrap();
-        prop_assume!(model.mobility(&initial.q).dof == 3 + corners.len());
-        the_four_methods_agree(&Arc::new(model), corners.len())?;
+        prop_assume!(model.mobility(&initial.q).dof == 3 + dof(&corners));
+        let coordinates: Vec<usize> = corners.iter().map(|c| 1 + usize::from(c.distance)).collect();
+        the_four_methods_agree(&Arc::new(model), &coordinates)?;
     }
+}
+
+/// The corners' degrees of freedom: one each, two with a distance cut.
+fn dof(corners: &[Corner]) -> usize {
+    corners.iter().map(|c| 1 + usize::from(c.distance)).sum()
 }
 
 /// The four methods' accelerations at `model`'s initial state agree to
 /// 1e-8 of the largest, and the superelement method makes each of its
-/// `corners` one kinematic superelement.
-fn the_four_methods_agree(model: &Arc<Model>, corners: usize) -> Result<(), TestCaseError> {
+/// corners one kinematic superelement in its `coordinates`.
+fn the_four_methods_agree(model: &Arc<Model>, coordinates: &[usize]) -> Result<(), TestCaseError> {
     let reference = accelerations(Recursive::new(model.clone()), model);
     let se = Superelement::new(model.clone()).unwrap();
-    prop_assert_eq!(se.subsystems().len(), corners);
+    let independent: Vec<usize> = se.subsystems().iter().map(|s| s.independent.len()).collect();
+    prop_assert_eq!(independent, coordinates);
     let cartesian = Cartesian::new(model.clone(), CartesianOptions::default()).unwrap();
     let others = [
         ("velocity transformation", accelerations(VelocityTransform::new(model.clone()), model)),
@@ -287,7 +307,7 @@ proptest! {
             return Err(TestCaseError::reject("the loop does not close"));
         };
         let initial = model.loops().initial().unwrap();
-        prop_assume!(model.mobility(&initial.q).dof == 3 + corners.len());
+        prop_assume!(model.mobility(&initial.q).dof == 3 + dof(&corners));
         runs_keep_the_loops_and_the_energy(&Arc::new(model))?;
     }
 }
@@ -476,7 +496,7 @@ mod spatial {
             chassis in [-2.0..2.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64],
         ) {
             let model = build(&corners, chassis, 6)?;
-            the_four_methods_agree(&model, corners.len())?;
+            the_four_methods_agree(&model, &vec![1; corners.len()])?;
         }
     }
 

@@ -95,9 +95,8 @@ fn andrews_mechanism_matches_the_test_set_at_0_03_s() {
 }
 
 /// The superelement method takes loops that close inside a subsystem
-/// hanging from the basebody, one degree of freedom each: a cut to the
-/// ground under a moving basebody, and a subsystem of two degrees of
-/// freedom, are refused with the reason.
+/// hanging from the basebody: a cut to the ground under a moving
+/// basebody is refused with the reason.
 #[test]
 fn the_superelement_method_refuses_loops_it_does_not_cover_with_the_reason() {
     let pinned = Arc::new(Model::from_toml(PINNED_ROD, Path::new(".")).unwrap());
@@ -111,10 +110,24 @@ fn the_superelement_method_refuses_loops_it_does_not_cover_with_the_reason() {
         ),
         "{e}"
     );
-    // One four-bar whose cut is a distance from the coupler's tip to
-    // crank 1's middle: one row where the revolute had two, so the
-    // subsystem of the two cranks and the coupler moves in two.
+    assert!(!e.contains('\n'), "{e}");
+}
+
+/// A subsystem of two degrees of freedom is one kinematic superelement in
+/// two independent coordinates: one four-bar whose cut is a distance from
+/// the coupler's tip to crank 1's middle (one row where the revolute had
+/// two) swings in two, a double pendulum whose runs part exponentially
+/// (the Cartesian method's from the velocity transformation's by 1e-7 rad
+/// at 0.5 s, 1e-4 at 2 s). Over its first 0.25 s the superelement
+/// method's run is the velocity transformation's to 1e-9 in every
+/// coordinate; over 2 s its energy drift falls at RK4's fourth order
+/// (measured 7.4e-7 J at 0.3125 ms, 4.7e-8 J at half of it; the crank
+/// angles it integrates, exchanged as a crank whips past its limit, give a
+/// constant ten times the velocity transformation's chart's).
+#[test]
+fn a_subsystem_of_two_degrees_of_freedom_is_one_superelement_in_two_coordinates() {
     use vehsim::model::{ConstraintKind, ModelDescription};
+    use vehsim::superelement::Superelement;
     let mut d = ModelDescription::from_toml(&vehsim::models::four_bar_chain_toml(1)).unwrap();
     let link = &mut d.constraints[0];
     link.kind = ConstraintKind::Distance;
@@ -122,12 +135,29 @@ fn the_superelement_method_refuses_loops_it_does_not_cover_with_the_reason() {
     (link.body_b, link.point_b) = ("crank_1".into(), Some(vec![1.0, 0.5]));
     let model = Arc::new(Model::new(d, Path::new(".")).unwrap());
     assert_eq!(model.mobility(&model.loops().initial().unwrap().q).dof, 2);
-    let e = simulate(&model, Method::Superelement, &RunOptions::from_model(&model))
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("has 2 degrees of freedom; a kinematic superelement has one"), "{e}");
-    assert!(!e.contains('\n'), "{e}");
+    let subsystems = Superelement::new(Arc::clone(&model)).unwrap().subsystems();
+    assert_eq!(subsystems.len(), 1);
+    assert_eq!(subsystems[0].independent.len(), 2, "{:?}", subsystems[0]);
+    let mut options = RunOptions::from_model(&model);
+    options.end_time = 2.0;
+    let reference = simulate(&model, Method::VelocityTransform, &options).unwrap();
+    let run = simulate(&model, Method::Superelement, &options).unwrap();
+    let early = run.column("t").unwrap().iter().take_while(|&&t| t <= 0.25).count();
+    let mut swing = 0.0f64;
+    for name in model.coordinates() {
+        let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
+        let worst = a[..early].iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f64, f64::max);
+        assert!(worst < 1e-9, "{name}: {worst:e} from the velocity transformation by 0.25 s");
+        swing = swing.max(b.iter().fold(0.0f64, |m, v| m.max((v - b[0]).abs())));
+    }
+    assert!(swing > 1.0, "the mechanism moves by {swing} only");
+    let step = options.step;
+    let drift = |divisor: f64| {
+        let options = RunOptions { step: step / divisor, ..options };
+        largest_drift(&energies(&model, &simulate(&model, Method::Superelement, &options).unwrap()))
+    };
+    let (coarse, fine) = (drift(16.0), drift(32.0));
+    assert!(fine < 1e-7 && coarse > 12.0 * fine, "energy drift {coarse:e} J, then {fine:e} J");
 }
 
 /// The superelement method makes Andrews' mechanism one kinematic
@@ -143,8 +173,9 @@ fn andrews_mechanism_is_one_kinematic_superelement_in_the_crank_angle() {
     let names: Vec<&str> =
         subsystems[0].bodies.iter().map(|&i| model.tree().topology().body_name(i)).collect();
     assert_eq!(names.len(), model.bodies().len() - 1, "{names:?}");
-    let independent = subsystems[0].independent;
-    assert_eq!(model.coordinates()[model.tree().q_index(independent)], "beta");
+    let independent = &subsystems[0].independent;
+    assert_eq!(independent.len(), 1);
+    assert_eq!(model.coordinates()[model.tree().q_index(independent[0])], "beta");
     assert!(se.kinds().is_empty());
 }
 

@@ -73,7 +73,8 @@ fn allocations_in_steps_of<F: Formulation>(mut f: F, dt: f64) -> usize {
 fn loop_evaluations_allocate_nothing() {
     // And a double wishbone: a spherical joint's massless links, a weld,
     // the Cartesian method's massless pivots; the whole HMMWV; the
-    // MacPherson rig (its moving road; the superelement method refuses it).
+    // MacPherson rig (its moving road; a kinematic superelement of two
+    // coordinates, the sprung mass's and the lower arm's).
     for name in [
         "models/andrews.toml",
         "models/bricard.toml",
@@ -91,14 +92,10 @@ fn loop_evaluations_allocate_nothing() {
                 vehsim::velocity_transform::VelocityTransform::new(Arc::clone(&model)),
                 dt,
             ),
-            match vehsim::superelement::Superelement::new(Arc::clone(&model)) {
-                Ok(se) => allocations_in_steps_of(se, dt),
-                Err(e) if name.contains("macpherson") => {
-                    assert!(e.to_string().contains("2 degrees of freedom"), "{e}");
-                    0
-                }
-                Err(e) => panic!("{name}: {e}"),
-            },
+            allocations_in_steps_of(
+                vehsim::superelement::Superelement::new(Arc::clone(&model)).unwrap(),
+                dt,
+            ),
             allocations_in_steps_of(
                 vehsim::cartesian::Cartesian::new(Arc::clone(&model), options.cartesian()).unwrap(),
                 dt,

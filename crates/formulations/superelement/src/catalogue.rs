@@ -27,6 +27,60 @@ pub struct PathPoint {
     pub dturn: Vector3<f64>,
 }
 
+/// A body of a superelement on its path without its rates' columns,
+/// chassis frame: where it is, how it is turned, and its velocity-product
+/// accelerations per `σ²` (`σ = |ṡ|`; the catalogue's and a one-coordinate
+/// element's `p''` and `k'`, per `ṡ²`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PathPose {
+    /// Position relative to the chassis mass centre.
+    pub(crate) p: Vector3<f64>,
+    /// The body's rotation relative to the chassis.
+    pub(crate) rotation: Matrix3<f64>,
+    /// The mass centre's acceleration at `s̈ = 0`, per `σ²`.
+    pub(crate) ddp: Vector3<f64>,
+    /// The angular acceleration relative to the chassis at `s̈ = 0`, per
+    /// `σ²`.
+    pub(crate) dturn: Vector3<f64>,
+}
+
+impl PathPose {
+    /// A body at the chassis' mass centre, not turned, at rest.
+    pub(crate) const REST: Self = Self {
+        p: Vector3::new(0.0, 0.0, 0.0),
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        ddp: Vector3::new(0.0, 0.0, 0.0),
+        dturn: Vector3::new(0.0, 0.0, 0.0),
+    };
+}
+
+/// One column of a body's path Jacobian, chassis frame: its mass centre's
+/// velocity and its angular velocity relative to the chassis per unit rate
+/// of one independent coordinate (`∂p/∂s_a`, `k_a`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PathColumn {
+    /// `∂p/∂s_a`.
+    pub(crate) dp: Vector3<f64>,
+    /// `k_a`.
+    pub(crate) turn: Vector3<f64>,
+}
+
+impl PathColumn {
+    /// No motion.
+    pub(crate) const ZERO: Self =
+        Self { dp: Vector3::new(0.0, 0.0, 0.0), turn: Vector3::new(0.0, 0.0, 0.0) };
+}
+
+impl PathPoint {
+    /// The point's pose and its one column.
+    pub(crate) fn split(&self) -> (PathPose, PathColumn) {
+        (
+            PathPose { p: self.p, rotation: self.rotation, ddp: self.ddp, dturn: self.dturn },
+            PathColumn { dp: self.dp, turn: self.turn },
+        )
+    }
+}
+
 /// A suspension superelement type, its geometry in the chassis frame
 /// (origin at the chassis mass centre) at `s = 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]

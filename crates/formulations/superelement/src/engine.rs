@@ -3,6 +3,18 @@
 //! (the catalogue's in closed form, a kinematic superelement's by its
 //! loops' solve), the applied forces, each body's terms, and every `s̈`
 //! eliminated onto the chassis' `N × N` system (`docs/superelement.md`).
+//!
+//! A superelement of `k` independent coordinates `s` (the catalogue's and
+//! most kinematic ones have one) couples to the chassis by its `N × k`
+//! block `M_Bs` and its `k × k` block `M_ss`; its `s̈` is eliminated by
+//! `M_ss = L D Lᵀ` (unit `L`): with `W = L⁻¹ M_sB` and `y = L⁻¹ (Q_s − h_s)`,
+//!
+//! ```text
+//! (M_BB − Wᵀ D⁻¹ W) a_B = (Q_B − h_B) − Wᵀ D⁻¹ y,     Lᵀ s̈ = D⁻¹ (y − W a_B)
+//! ```
+//!
+//! which for `k = 1` is the paper's `M_BB − M_Bs M_Bsᵀ / M_ss` term by
+//! term.
 
 use std::sync::Arc;
 
@@ -11,7 +23,7 @@ use vehsim_kinematics::Placement;
 use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench};
 
 use crate::SuperelementKind;
-use crate::catalogue::PathPoint;
+use crate::catalogue::{PathColumn, PathPose};
 use crate::kinematic::{KinematicElement, KinematicElements, Subsystem};
 
 /// Each catalogue superelement's type with its body: the body's index, and
@@ -45,13 +57,89 @@ impl<const N: usize> Terms<N> {
         Self { coupling: SVector::zeros(), mass: 0.0, rhs: 0.0 }
     }
 
-    /// Another body's terms on the same `s` added (the kinetic energy is a
-    /// sum over the bodies).
-    fn add(&mut self, other: &Self) {
-        self.coupling += other.coupling;
-        self.mass += other.mass;
-        self.rhs += other.rhs;
+    /// The terms as a block of one coordinate.
+    #[inline(always)]
+    fn block(&mut self) -> Block<'_, N> {
+        Block {
+            coupling: std::slice::from_mut(&mut self.coupling),
+            mass: std::slice::from_mut(&mut self.mass),
+            rhs: std::slice::from_mut(&mut self.rhs),
+        }
     }
+}
+
+/// A superelement's terms on its `k` coordinates, being summed over its
+/// bodies (the kinetic energy is a sum over the bodies), then eliminated
+/// in place.
+pub(crate) struct Block<'a, const N: usize> {
+    /// `M_Bs`'s columns (then `W`'s rows).
+    pub(crate) coupling: &'a mut [SVector<f64, N>],
+    /// `M_ss`, `k × k` row-major (then `L` below its diagonal, `D` on it).
+    pub(crate) mass: &'a mut [f64],
+    /// `Q_s − h_s` (then `y`).
+    pub(crate) rhs: &'a mut [f64],
+}
+
+impl<const N: usize> Block<'_, N> {
+    /// The same block, borrowed again (for one body's call).
+    #[inline(always)]
+    pub(crate) fn reborrow(&mut self) -> Block<'_, N> {
+        Block { coupling: self.coupling, mass: self.mass, rhs: self.rhs }
+    }
+}
+
+/// A kinematic superelement's terms on its `k` coordinates, with the
+/// workspace of its elimination.
+#[derive(Debug, Clone)]
+struct Blocks<const N: usize> {
+    coupling: Vec<SVector<f64, N>>,
+    mass: Vec<f64>,
+    rhs: Vec<f64>,
+    /// Zeros: no joint force through a body's call (the element's `Q_s`
+    /// is added from its joints once).
+    none: Vec<f64>,
+    /// `s̈`.
+    sdd: Vec<f64>,
+}
+
+impl<const N: usize> Blocks<N> {
+    /// The terms of an element of `k` coordinates.
+    fn new(k: usize) -> Self {
+        Self {
+            coupling: vec![SVector::zeros(); k],
+            mass: vec![0.0; k * k],
+            rhs: vec![0.0; k],
+            none: vec![0.0; k],
+            sdd: vec![0.0; k],
+        }
+    }
+
+    /// The terms zeroed, as a block, with the zero joint forces.
+    fn zeroed(&mut self) -> (Block<'_, N>, &[f64]) {
+        self.coupling.fill(SVector::zeros());
+        self.mass.fill(0.0);
+        self.rhs.fill(0.0);
+        (
+            Block { coupling: &mut self.coupling, mass: &mut self.mass, rhs: &mut self.rhs },
+            &self.none,
+        )
+    }
+
+    /// The terms as a block, as they are.
+    fn block(&mut self) -> Block<'_, N> {
+        Block { coupling: &mut self.coupling, mass: &mut self.mass, rhs: &mut self.rhs }
+    }
+}
+
+/// A superelement's independent rates `ṡ` as a body's terms use them,
+/// with `σ² = |ṡ|²`, the scale of its paths' velocity-product
+/// accelerations ([`PathPose`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rates<'a> {
+    /// `ṡ`, one per column of the path.
+    pub(crate) s: &'a [f64],
+    /// `σ²`.
+    pub(crate) square: f64,
 }
 
 /// What differs between a planar chassis (`N = 3`: `x_B, y_B, θ_B`) and a
@@ -66,8 +154,10 @@ pub(crate) trait Algebra<const N: usize>: Sized {
 
     /// The chassis' pose and motion at a state.
     type Chassis;
-    /// A body on its path at a state.
+    /// A body on its path at a state, without its columns.
     type Path: Copy;
+    /// One column of a body's path Jacobian.
+    type Column: Copy;
     /// A body's mass and inertia.
     type Inertia: Copy;
     /// The chassis' mass matrix and right-hand side being summed, before
@@ -82,21 +172,29 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// reference frame `frame`.
     fn inertia(model: &Model, i: usize, frame: &Placement) -> Self::Inertia;
 
-    /// A path no state has set yet.
-    fn rest() -> Self::Path;
+    /// A kinematic superelement's body pose in this algebra's form.
+    fn path_of(pose: &PathPose) -> Self::Path;
 
-    /// A kinematic superelement's body path in this algebra's form.
-    fn path_of(point: &PathPoint) -> Self::Path;
+    /// A kinematic superelement's body column in this algebra's form.
+    fn column_of(column: &PathColumn) -> Self::Column;
 
     /// The chassis at `(q, v)`, its motion written for the force elements.
     fn chassis(&mut self, q: &[f64], v: &[f64]) -> Self::Chassis;
 
-    /// Catalogue superelement `e`'s path at joint variable `s`.
-    fn catalogue_path(&self, e: usize, s: f64) -> Self::Path;
+    /// Catalogue superelement `e`'s path and its column at joint variable
+    /// `s`.
+    fn catalogue_path(&self, e: usize, s: f64) -> (Self::Path, Self::Column);
 
-    /// Body `i` on `path` at rate `sd`: its motion written for the force
-    /// elements.
-    fn place(&mut self, chassis: &Self::Chassis, i: usize, path: &Self::Path, sd: f64);
+    /// Body `i` on `path` moving at `Σ columns[a] rates[a]` relative to the
+    /// chassis: its motion written for the force elements.
+    fn place(
+        &mut self,
+        chassis: &Self::Chassis,
+        i: usize,
+        path: &Self::Path,
+        columns: &[Self::Column],
+        rates: &[f64],
+    );
 
     /// The bodies' motions last written, as the force elements see them.
     fn motions(&self) -> impl BodyMotions + '_;
@@ -104,18 +202,21 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     /// The chassis' own mass matrix and right-hand side under `wrench`.
     fn chassis_sums(&self, model: &Model, chassis: &Self::Chassis, wrench: &Wrench) -> Self::Sums;
 
-    /// A body's shares added to `sums`, and its terms on `s`, under the
-    /// wrench `wrench` on it and the force `tau` on `s`.
+    /// A body's shares added to `sums`, and its terms on the element's `k`
+    /// coordinates (one per column) added to `terms`, under the wrench
+    /// `wrench` on it and the forces `tau` on `s`.
     #[allow(clippy::too_many_arguments)]
     fn body(
         chassis: &Self::Chassis,
         inertia: &Self::Inertia,
         path: &Self::Path,
-        sd: f64,
+        columns: &[Self::Column],
+        rates: Rates<'_>,
         wrench: &Wrench,
-        tau: f64,
+        tau: &[f64],
         sums: &mut Self::Sums,
-    ) -> Terms<N>;
+        terms: Block<'_, N>,
+    );
 
     /// The chassis' mass matrix `M_BB` and right-hand side from the sums.
     fn system(sums: Self::Sums) -> (SMatrix<f64, N, N>, SVector<f64, N>);
@@ -124,26 +225,34 @@ pub(crate) trait Algebra<const N: usize>: Sized {
     fn chassis_acceleration(chassis: &Self::Chassis, a_b: &SVector<f64, N>, qdd: &mut [f64]);
 }
 
-/// A catalogue superelement's body, its inertia, and its path and terms at
-/// the last evaluation.
+/// A catalogue superelement's body, its inertia, and its path, column and
+/// terms at the last evaluation.
 #[derive(Debug, Clone)]
-struct Catalogued<P, I, const N: usize> {
+struct Catalogued<P, C, I, const N: usize> {
     /// The body (on joint `body − 1`).
     body: usize,
     inertia: I,
     path: P,
+    column: C,
     terms: Terms<N>,
 }
 
-/// The kinematic superelements with their bodies' inertias and paths.
+/// The kinematic superelements with their bodies' inertias, paths and
+/// columns.
 #[derive(Debug, Clone)]
-struct Kinematic<P, I, const N: usize> {
+struct Kinematic<P, C, I, const N: usize> {
     elements: KinematicElements,
     /// Each body's inertia and path (entries of the elements' bodies used).
     bodies: Vec<(I, P)>,
+    /// Each body's columns, where [`KinematicElements::columns`] has them.
+    columns: Vec<C>,
     /// Each element's terms.
-    terms: Vec<Terms<N>>,
+    terms: Vec<Blocks<N>>,
 }
+
+/// The kinematic superelements of an algebra's engine.
+type KinematicOf<A, const N: usize> =
+    Kinematic<<A as Algebra<N>>::Path, <A as Algebra<N>>::Column, <A as Algebra<N>>::Inertia, N>;
 
 /// The superelement formulation of a model in one dimension, with its
 /// workspace.
@@ -153,30 +262,87 @@ pub(crate) struct Engine<A: Algebra<N>, const N: usize> {
     algebra: A,
     applied: AppliedForces,
     /// The catalogue superelements, in body order.
-    catalogue: Vec<Catalogued<A::Path, A::Inertia, N>>,
-    kinematic: Option<Box<Kinematic<A::Path, A::Inertia, N>>>,
+    catalogue: Vec<Catalogued<A::Path, A::Column, A::Inertia, N>>,
+    kinematic: Option<Box<KinematicOf<A, N>>>,
     /// The chassis held to the ground (a mechanism, a test rig).
     held: bool,
 }
 
-/// `M_BB − M_Bs M_Bsᵀ / M_ss` and `Q_B − M_Bs Q_s / M_ss`: one element's `s̈`
-/// eliminated onto the chassis' system.
+/// A kinematic superelement's terms added to `terms`: the sum of its
+/// bodies' (each on its pose and its `columns_of(body)`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn element_terms<'c, A: Algebra<N>, const N: usize>(
+    chassis: &A::Chassis,
+    element: &KinematicElement,
+    bodies: &[(A::Inertia, A::Path)],
+    columns_of: impl Fn(usize) -> &'c [A::Column],
+    rates: Rates<'_>,
+    applied: &AppliedForces,
+    tau: &[f64],
+    sums: &mut A::Sums,
+    mut terms: Block<'_, N>,
+) where
+    A::Column: 'c,
+{
+    for &i in element.bodies() {
+        let (inertia, path) = &bodies[i];
+        let w = &applied.bodies[i];
+        A::body(chassis, inertia, path, columns_of(i), rates, w, tau, sums, terms.reborrow());
+    }
+}
+
+/// `M_BB − Wᵀ D⁻¹ W` and `Q_B − Wᵀ D⁻¹ y`: one element's `s̈` eliminated
+/// onto the chassis' system, its block factored in place (`M_ss = L D Lᵀ`,
+/// `W = L⁻¹ M_sB`, `y = L⁻¹ (Q_s − h_s)`; for one coordinate `W = M_sB`,
+/// `D = M_ss`, `y = Q_s − h_s`).
 ///
 /// # Errors
-/// When its `M_ss` is not positive.
-#[inline]
+/// When its `M_ss` is not positive definite.
+#[inline(always)]
 fn eliminate<const N: usize>(
-    t: &Terms<N>,
+    t: Block<'_, N>,
     condensed: &mut SMatrix<f64, N, N>,
     rhs: &mut SVector<f64, N>,
 ) -> Result<(), DynamicsError> {
-    if t.mass.is_nan() || t.mass <= 0.0 {
-        std::hint::cold_path();
-        return Err(DynamicsError::Singular { matrix: "superelement mass" });
+    let Block { coupling, mass, rhs: y } = t;
+    let k = y.len();
+    for a in 0..k {
+        let (done, row) = coupling.split_at_mut(a);
+        for b in 0..a {
+            let l = (0..b).fold(mass[a * k + b], |l, c| {
+                l - mass[a * k + c] * mass[b * k + c] * mass[c * k + c]
+            });
+            let l = l / mass[b * k + b];
+            mass[a * k + b] = l;
+            row[0] -= done[b] * l;
+            y[a] -= l * y[b];
+        }
+        let d = (0..a).fold(mass[a * k + a], |d, b| {
+            let l = mass[a * k + b];
+            d - l * l * mass[b * k + b]
+        });
+        if d.is_nan() || d <= 0.0 {
+            std::hint::cold_path();
+            return Err(DynamicsError::Singular { matrix: "superelement mass" });
+        }
+        mass[a * k + a] = d;
+        let w = &row[0];
+        *condensed -= w * w.transpose() / d;
+        *rhs -= w * (y[a] / d);
     }
-    *condensed -= t.coupling * t.coupling.transpose() / t.mass;
-    *rhs -= t.coupling * (t.rhs / t.mass);
     Ok(())
+}
+
+/// `s̈` from the chassis' `a_B` after [`eliminate`]: `Lᵀ s̈ = D⁻¹ (y − W a_B)`.
+#[inline(always)]
+fn accelerations<const N: usize>(t: Block<'_, N>, a_b: &SVector<f64, N>, sdd: &mut [f64]) {
+    let Block { coupling, mass, rhs: y } = t;
+    let k = y.len();
+    for a in (0..k).rev() {
+        let x = (y[a] - coupling[a].dot(a_b)) / mass[a * k + a];
+        sdd[a] = (a + 1..k).fold(x, |x, b| x - mass[b * k + a] * sdd[b]);
+    }
 }
 
 impl<A: Algebra<N>, const N: usize> Engine<A, N> {
@@ -188,16 +354,19 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         kinematic: Vec<KinematicElement>,
     ) -> Self {
         let frames = model.tree().reference_frames();
+        let rest = A::path_of(&PathPose::REST);
         let kinematic = (!kinematic.is_empty()).then(|| {
-            let n = kinematic.len();
+            let terms = kinematic.iter().map(|el| Blocks::new(el.coordinates())).collect();
+            let elements = KinematicElements::new(&model, kinematic);
             Box::new(Kinematic {
-                elements: KinematicElements::new(&model, kinematic),
                 bodies: frames
                     .iter()
                     .enumerate()
-                    .map(|(i, frame)| (A::inertia(&model, i, frame), A::rest()))
+                    .map(|(i, frame)| (A::inertia(&model, i, frame), rest))
                     .collect(),
-                terms: vec![Terms::zero(); n],
+                columns: vec![A::column_of(&PathColumn::ZERO); elements.columns().len()],
+                elements,
+                terms,
             })
         });
         Self {
@@ -208,7 +377,8 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
                 .map(|&(_, body)| Catalogued {
                     body,
                     inertia: A::inertia(&model, body, &frames[body]),
-                    path: A::rest(),
+                    path: rest,
+                    column: A::column_of(&PathColumn::ZERO),
                     terms: Terms::zero(),
                 })
                 .collect(),
@@ -247,16 +417,21 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         let chassis = algebra.chassis(q, v);
         for (e, c) in catalogue.iter_mut().enumerate() {
             let j = c.body - 1;
-            c.path = algebra.catalogue_path(e, joint_q[j]);
-            algebra.place(&chassis, c.body, &c.path, joint_v[j]);
+            (c.path, c.column) = algebra.catalogue_path(e, joint_q[j]);
+            let (column, rate) =
+                (std::slice::from_ref(&c.column), std::slice::from_ref(&joint_v[j]));
+            algebra.place(&chassis, c.body, &c.path, column, rate);
         }
         if let Some(k) = kinematic.as_deref_mut() {
             k.elements.solve(model, joint_q, joint_v)?;
+            for (c, column) in k.columns.iter_mut().zip(k.elements.columns()) {
+                *c = A::column_of(column);
+            }
             for el in k.elements.elements() {
-                let sd = joint_v[el.independent()];
                 for &i in el.bodies() {
-                    let path = A::path_of(&k.elements.path(i));
-                    algebra.place(&chassis, i, &path, sd);
+                    let path = A::path_of(&k.elements.pose(i));
+                    let columns = &k.columns[k.elements.columns_of(i)];
+                    algebra.place(&chassis, i, &path, columns, el.rates().s);
                     k.bodies[i].1 = path;
                 }
             }
@@ -265,12 +440,12 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         // kinematic superelements' fields apart.
         let (joint_q, joint_v, mut kinematic) = match kinematic.as_deref_mut() {
             None => (joint_q, joint_v, None),
-            Some(Kinematic { elements, bodies, terms }) => {
+            Some(Kinematic { elements, bodies, columns, terms }) => {
                 let elements = &*elements;
                 (
                     elements.joint_positions(),
                     elements.joint_rates(),
-                    Some((elements, &*bodies, terms)),
+                    Some((elements, &*bodies, &*columns, terms)),
                 )
             }
         };
@@ -281,31 +456,54 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         let mut sums = algebra.chassis_sums(model, &chassis, &applied.bodies[0]);
         for c in catalogue.iter_mut() {
             let (j, w) = (c.body - 1, &applied.bodies[c.body]);
-            c.terms =
-                A::body(&chassis, &c.inertia, &c.path, joint_v[j], w, applied.joints[j], &mut sums);
+            let sd = &joint_v[j];
+            let rates = Rates { s: std::slice::from_ref(sd), square: sd * sd };
+            let column = std::slice::from_ref(&c.column);
+            let tau = std::slice::from_ref(&applied.joints[j]);
+            let mut terms = Terms::zero();
+            A::body(&chassis, &c.inertia, &c.path, column, rates, w, tau, &mut sums, terms.block());
+            c.terms = terms;
         }
-        if let Some((elements, bodies, terms)) = kinematic.as_mut() {
-            // A kinematic superelement's terms: its bodies' sum.
+        if let Some((elements, bodies, columns, terms)) = kinematic.as_mut() {
+            // A kinematic superelement's terms: its bodies' sum. One
+            // coordinate (a suspension corner) is the common case: there
+            // the lengths are known to the compiler, and the column loops
+            // unrolled.
             for (el, t) in elements.elements().iter().zip(terms.iter_mut()) {
-                let sd = joint_v[el.independent()];
-                *t = Terms::zero();
-                for &i in el.bodies() {
-                    let (inertia, path) = &bodies[i];
-                    let w = &applied.bodies[i];
-                    t.add(&A::body(&chassis, inertia, path, sd, w, 0.0, &mut sums));
+                let (mut block, none) = t.zeroed();
+                let columns_of = |i: usize| &columns[elements.columns_of(i)];
+                let rates = el.rates();
+                if let ([sd], [tau]) = (rates.s, none) {
+                    let mut one = Terms::zero();
+                    let first = |i: usize| std::slice::from_ref(&columns_of(i)[0]);
+                    let rates = Rates { s: std::slice::from_ref(sd), square: rates.square };
+                    let tau = std::slice::from_ref(tau);
+                    let terms = one.block();
+                    element_terms::<A, N>(
+                        &chassis, el, bodies, first, rates, applied, tau, &mut sums, terms,
+                    );
+                    (block.coupling[0], block.mass[0], block.rhs[0]) =
+                        (one.coupling, one.mass, one.rhs);
+                } else {
+                    let terms = block.reborrow();
+                    element_terms::<A, N>(
+                        &chassis, el, bodies, columns_of, rates, applied, none, &mut sums, terms,
+                    );
                 }
-                t.rhs += el.joint_force(&applied.joints);
+                for (a, rhs) in block.rhs.iter_mut().enumerate() {
+                    *rhs += el.joint_force(a, &applied.joints);
+                }
             }
         }
         // Eliminate every s̈ (each couples to the chassis only):
-        // (M_BB - Σ M_Bs M_Bsᵀ / M_ss) a_B = Q_B - Σ M_Bs Q_s / M_ss.
+        // (M_BB - Σ M_Bs M_ss⁻¹ M_sB) a_B = Q_B - Σ M_Bs M_ss⁻¹ Q_s.
         let (mut condensed, mut rhs) = A::system(sums);
-        for c in catalogue.iter() {
-            eliminate(&c.terms, &mut condensed, &mut rhs)?;
+        for c in catalogue.iter_mut() {
+            eliminate(c.terms.block(), &mut condensed, &mut rhs)?;
         }
-        let kinematic = kinematic.map(|(elements, _, terms)| (elements, &*terms));
-        for t in kinematic.iter().flat_map(|(_, terms)| terms.iter()) {
-            eliminate(t, &mut condensed, &mut rhs)?;
+        let mut kinematic = kinematic.map(|(elements, _, _, terms)| (elements, terms));
+        for t in kinematic.iter_mut().flat_map(|(_, terms)| terms.iter_mut()) {
+            eliminate(t.block(), &mut condensed, &mut rhs)?;
         }
         // A held chassis does not move: its reactions take the rest.
         let a_b = if *held {
@@ -318,14 +516,15 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         };
         A::chassis_acceleration(&chassis, &a_b, qdd);
         let joint_qdd = &mut qdd[N..];
-        for c in catalogue.iter() {
-            let t = &c.terms;
-            joint_qdd[c.body - 1] = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
+        for c in catalogue.iter_mut() {
+            let j = c.body - 1;
+            accelerations(c.terms.block(), &a_b, std::slice::from_mut(&mut joint_qdd[j]));
         }
         if let Some((elements, terms)) = kinematic {
-            for (el, t) in elements.elements().iter().zip(terms) {
-                let sdd = (t.rhs - t.coupling.dot(&a_b)) / t.mass;
-                el.accelerations(joint_v[el.independent()], sdd, joint_qdd);
+            for (el, t) in elements.elements().iter().zip(terms.iter_mut()) {
+                let Blocks { coupling, mass, rhs, sdd, .. } = t;
+                accelerations(Block { coupling, mass, rhs }, &a_b, sdd);
+                el.accelerations(sdd, joint_qdd);
             }
         }
         Ok(())

@@ -1,32 +1,40 @@
 //! Kinematic superelements (McCullough and Haug's idea, solved from the
 //! model): a subsystem hanging from the basebody whose loops close inside
-//! it becomes a superelement in its one independent coordinate `s`, its
-//! dependent coordinates `z_d` found by Newton's method on its closure
-//! equations at every evaluation, so the vehicle stays a tree of
-//! superelements on the chassis and no multiplier is carried
-//! (`docs/superelement.md`, "Kinematic superelements").
+//! it becomes a superelement in its `k` independent coordinates `s` (one
+//! for a suspension corner; two for a corner on a rig's sprung mass, or
+//! two corners an anti-roll bar ties), its dependent coordinates `z_d`
+//! found by Newton's method on its closure equations at every evaluation,
+//! so the vehicle stays a tree of superelements on the chassis and no
+//! multiplier is carried (`docs/superelement.md`, "Kinematic
+//! superelements").
 //!
 //! With the chassis held at its reference pose (the closure rows of a
 //! subsystem do not depend on the chassis' motion: they are written in
 //! chassis axes), `Φ(s, z_d) = 0` and, with `G = Φ_z` split into its
-//! independent column `g_s` and dependent columns `G_d`,
+//! independent columns `G_s` and dependent columns `G_d`,
 //!
 //! ```text
-//! ż_d = Z ṡ,          Z = −G_d⁺ g_s
-//! z̈_d = Z s̈ + c ṡ²,   c = −G_d⁺ b(z, ż)|ṡ=1
+//! ż_d = Z ṡ,           Z = −G_d⁺ G_s
+//! z̈_d = Z s̈ + c σ²,    c = −G_d⁺ b(z, ż)|ṡ=u
 //! ```
+//!
+//! with `σ = |ṡ|` and `u = ṡ / σ` its direction (`u = 1` for one
+//! coordinate, so `c σ² = c ṡ²`): the velocity product `b` is quadratic in
+//! the rates.
 //!
 //! (`G_d⁺` the least-squares solution by Householder QR: `G_d` has full
 //! column rank, and more rows than columns when rows are redundant, as in
 //! Bricard's mechanism; QR's error grows with `cond(G_d)`, which a change
 //! point raises, where the normal equations would square it). The
-//! outward recursions at `ṡ = 1`, `s̈ = 0` then give each body's path in
-//! the form of the catalogue's ([`PathPoint`]): its mass centre `p`, `p'`
-//! (its velocity), `p''` (its acceleration), its rotation, `k` and `k'`.
-//! The chassis-frame kinematics, each body's share of the mass matrix and
-//! the elimination of `s̈` are then the catalogue's own.
+//! outward recursions at each unit `ṡ_a` give each body's columns
+//! ([`PathColumn`]: its mass centre's `∂p/∂s_a` and its `k_a`), and at
+//! `ṡ = u`, `s̈ = 0` its velocity-product accelerations per `σ²`
+//! ([`PathPose`]: with its mass centre `p` and its rotation). The
+//! chassis-frame kinematics, each body's share of the mass matrix and the
+//! elimination of `s̈` are then the catalogue's own, in `k` columns.
 
 use std::collections::BTreeMap;
+use std::ops::Range;
 
 use nalgebra::{DMatrix, Matrix3};
 use vehsim_kinematics::{BodyAcceleration, KinematicState, KinematicTree};
@@ -34,7 +42,8 @@ use vehsim_linalg::{qr_in_place, qr_solve};
 use vehsim_model::{DynamicsError, Model, partition_columns};
 use vehsim_topology::escape;
 
-use crate::catalogue::PathPoint;
+use crate::catalogue::{PathColumn, PathPose};
+use crate::engine::Rates;
 use crate::formulation::SuperelementError;
 
 /// Newton iterations of a kinematic superelement's closure solve.
@@ -49,12 +58,12 @@ const POLISH: f64 = 1e-3;
 /// is taken as singular (its condition number above about 1e12).
 const RANK_TOLERANCE: f64 = 1e-12;
 
-/// The largest `|∂z_d/∂s|` an element keeps its independent coordinate
+/// The largest `|∂z_d/∂s_a|` an element keeps its independent coordinates
 /// at: past it, the dependent joint of the largest rate becomes the
-/// independent one at the end of the step (a rocker nearing its limit,
-/// where `G_d` becomes singular in the old partition while the mechanism
-/// moves on). After the exchange every `|∂z_d/∂s|` is at most 1, so the
-/// partition does not flip back at once.
+/// independent one in `s_a`'s place at the end of the step (a rocker
+/// nearing its limit, where `G_d` becomes singular in the old partition
+/// while the mechanism moves on). After the exchange that rate is
+/// `1 / |∂z_d/∂s_a|` < 1/2, so the partition does not flip back at once.
 const REPARTITION: f64 = 2.0;
 
 /// A subsystem of the model that closes its loops inside itself: its
@@ -63,8 +72,9 @@ const REPARTITION: f64 = 2.0;
 pub struct Subsystem {
     /// Its bodies, in body order.
     pub bodies: Vec<usize>,
-    /// The body whose joint coordinate is the element's independent `s`.
-    pub independent: usize,
+    /// The bodies whose joint coordinates are the element's independent
+    /// `s` (one for a suspension corner).
+    pub independent: Vec<usize>,
     /// The cut constraints that close its loops (indices into the model's
     /// constraints).
     pub cuts: Vec<usize>,
@@ -74,7 +84,9 @@ pub struct Subsystem {
 #[derive(Debug, Clone)]
 pub(crate) struct KinematicElement {
     subsystem: Subsystem,
-    /// The joints of `z_d` (joint `j` moves body `j + 1`).
+    /// The joints of `s` (joint `j` moves body `j + 1`).
+    free: Vec<usize>,
+    /// The joints of `z_d`.
     dependent: Vec<usize>,
     /// Its rows of the model's closure `Φ`.
     rows: Vec<usize>,
@@ -85,10 +97,17 @@ pub(crate) struct KinematicElement {
     y: Vec<f64>,
     /// `G_d⁺ r` of a right-hand side `r`.
     x: Vec<f64>,
-    /// `Z = ∂z_d/∂s`.
+    /// `Z = ∂z_d/∂s` (column-major: column `a` is `∂z_d/∂s_a`).
     rate: Vec<f64>,
-    /// `c`: `z̈_d` at `s̈ = 0` per `ṡ²`.
+    /// `c`: `z̈_d` at `s̈ = 0` per `σ²`, along `u`.
     curvature: Vec<f64>,
+    /// `ṡ` of the last solve.
+    speeds: Vec<f64>,
+    /// `σ² = |ṡ|²` of the last solve.
+    square: f64,
+    /// `u = ṡ / σ` of the last solve (`u = 1` for one coordinate; the
+    /// first axis when at rest).
+    direction: Vec<f64>,
     /// The residual before the closure solve's last step.
     last: f64,
     /// `s`, `z_d`, `Z` and `c` at the end of the last step, for the
@@ -101,10 +120,25 @@ pub(crate) struct KinematicElement {
 struct Anchor {
     /// Whether a step has set it since the run started.
     set: bool,
-    s: f64,
+    s: Vec<f64>,
     z: Vec<f64>,
     rate: Vec<f64>,
     curvature: Vec<f64>,
+    direction: Vec<f64>,
+}
+
+impl Anchor {
+    /// No anchor, for `k` independent and `n` dependent coordinates.
+    fn new(k: usize, n: usize) -> Self {
+        Self {
+            set: false,
+            s: vec![0.0; k],
+            z: vec![0.0; n],
+            rate: vec![0.0; n * k],
+            curvature: vec![0.0; n],
+            direction: vec![0.0; k],
+        }
+    }
 }
 
 impl KinematicElement {
@@ -118,10 +152,20 @@ impl KinematicElement {
         &self.subsystem.bodies
     }
 
-    /// The joint of its independent coordinate (joint `j` moves body
-    /// `j + 1`).
-    pub(crate) fn independent(&self) -> usize {
-        self.subsystem.independent - 1
+    /// Its number of independent coordinates, `k`.
+    pub(crate) fn coordinates(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Its rates `ṡ` at the last solve, with `σ²`.
+    pub(crate) fn rates(&self) -> Rates<'_> {
+        Rates { s: &self.speeds, square: self.square }
+    }
+
+    /// Column `a` of `Z`.
+    fn rate(&self, a: usize) -> &[f64] {
+        let n = self.dependent.len();
+        &self.rate[a * n..(a + 1) * n]
     }
 
     /// `max |Φ|` over its rows.
@@ -159,20 +203,98 @@ impl KinematicElement {
         self.x.copy_from_slice(&self.y[..n]);
     }
 
-    /// `Q_s` of the joint forces `tau` (one per joint): `τ_s + Zᵀ τ_d`.
-    pub(crate) fn joint_force(&self, tau: &[f64]) -> f64 {
-        self.dependent
-            .iter()
-            .zip(&self.rate)
-            .fold(tau[self.independent()], |f, (&d, z)| f + z * tau[d])
+    /// `Z = −G_d⁺ G_s` from the Jacobian `g` (columns offset by the
+    /// chassis' `nvb`), after [`factor`](Self::factor).
+    fn column_rates(&mut self, g: &DMatrix<f64>, nvb: usize) {
+        let n = self.dependent.len();
+        for a in 0..self.free.len() {
+            let s = nvb + self.free[a];
+            self.solve(|r| -g[(r, s)]);
+            self.rate[a * n..(a + 1) * n].copy_from_slice(&self.x);
+        }
     }
 
-    /// The joint accelerations for `s̈ = sdd` at rate `sd` into `qdd`
-    /// (one per joint): `s̈`, and `Z s̈ + c ṡ²` on the dependent joints.
-    pub(crate) fn accelerations(&self, sd: f64, sdd: f64, qdd: &mut [f64]) {
-        qdd[self.independent()] = sdd;
-        for ((&d, z), c) in self.dependent.iter().zip(&self.rate).zip(&self.curvature) {
-            qdd[d] = z * sdd + c * (sd * sd);
+    /// The dependent joint of the largest rate `|Z_da|` exchanged with
+    /// `s_a` when that rate is above [`REPARTITION`] (its warm start
+    /// forgotten); whether it was.
+    fn exchange(&mut self) -> bool {
+        let n = self.dependent.len();
+        let Some((k, z)) =
+            self.rate.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        else {
+            return false;
+        };
+        if z.abs() <= REPARTITION {
+            return false;
+        }
+        let (a, d) = (k / n, k % n);
+        let old = self.free[a];
+        self.free[a] = self.dependent[d];
+        self.subsystem.independent[a] = self.free[a] + 1;
+        self.dependent[d] = old;
+        self.anchor.set = false;
+        true
+    }
+
+    /// The tree velocities of its joints at unit `ṡ_a` (all zero for
+    /// `a ≥ k`) into `v` (the chassis' `nvb` first).
+    fn unit_velocities(&self, a: usize, nvb: usize, v: &mut [f64]) {
+        for (b, &j) in self.free.iter().enumerate() {
+            v[nvb + j] = if a == b { 1.0 } else { 0.0 };
+        }
+        let n = self.dependent.len();
+        for (i, &d) in self.dependent.iter().enumerate() {
+            v[nvb + d] = if a < self.free.len() { self.rate[a * n + i] } else { 0.0 };
+        }
+    }
+
+    /// `u = ṡ / σ` from the last rates (`u = 1` for one coordinate, the
+    /// first axis at rest).
+    fn set_direction(&mut self) {
+        let sigma = self.square.sqrt();
+        if self.free.len() == 1 {
+            self.direction[0] = 1.0;
+        } else if sigma > 0.0 {
+            for (u, s) in self.direction.iter_mut().zip(&self.speeds) {
+                *u = s / sigma;
+            }
+        } else {
+            self.direction.fill(0.0);
+            self.direction[0] = 1.0;
+        }
+    }
+
+    /// The tree velocities of its joints at `ṡ = u` into `v`.
+    fn direction_velocities(&self, nvb: usize, v: &mut [f64]) {
+        for (&j, u) in self.free.iter().zip(&self.direction) {
+            v[nvb + j] = *u;
+        }
+        let n = self.dependent.len();
+        for (i, &d) in self.dependent.iter().enumerate() {
+            v[nvb + d] = self
+                .direction
+                .iter()
+                .enumerate()
+                .fold(0.0, |x, (a, u)| x + self.rate[a * n + i] * u);
+        }
+    }
+
+    /// `Q_{s_a}` of the joint forces `tau` (one per joint): `τ_{s_a} +
+    /// (∂z_d/∂s_a)ᵀ τ_d`.
+    pub(crate) fn joint_force(&self, a: usize, tau: &[f64]) -> f64 {
+        self.dependent.iter().zip(self.rate(a)).fold(tau[self.free[a]], |f, (&d, z)| f + z * tau[d])
+    }
+
+    /// The joint accelerations for `s̈ = sdd` at the last solve's rates into
+    /// `qdd` (one per joint): `s̈`, and `Z s̈ + c σ²` on the dependent joints.
+    pub(crate) fn accelerations(&self, sdd: &[f64], qdd: &mut [f64]) {
+        for (&j, &sdd) in self.free.iter().zip(sdd) {
+            qdd[j] = sdd;
+        }
+        let n = self.dependent.len();
+        for (i, (&d, c)) in self.dependent.iter().zip(&self.curvature).enumerate() {
+            let zs = sdd.iter().enumerate().fold(0.0, |x, (a, s)| x + self.rate[a * n + i] * s);
+            qdd[d] = zs + c * self.square;
         }
     }
 }
@@ -184,13 +306,20 @@ pub(crate) struct KinematicElements {
     elements: Vec<KinematicElement>,
     state: KinematicState,
     scratch: Vec<BodyAcceleration>,
-    /// The bodies' accelerations at `ṡ = 1`, `s̈ = 0`.
+    /// The bodies' accelerations at `ṡ = u`, `s̈ = 0`.
     accelerations: Vec<BodyAcceleration>,
+    /// Every element's bodies' columns, body `i`'s at `offsets[i]..offsets[i + 1]`.
+    columns: Vec<PathColumn>,
+    offsets: Vec<usize>,
+    /// Whether an element has more than one coordinate (the bodies'
+    /// velocities along `u` need a pass of their own).
+    several: bool,
     /// Each body's frame at the reference configuration.
     reference: Vec<Matrix3<f64>>,
     /// Tree positions: the chassis at its reference, the joints solved.
     q: Vec<f64>,
-    /// Tree velocities: the chassis at rest, every element at `ṡ = 1`.
+    /// Tree velocities: the chassis at rest, every element at one unit
+    /// rate, then at `ṡ = u`.
     v: Vec<f64>,
     /// Tree accelerations: `c` on every element's dependent joints.
     a: Vec<f64>,
@@ -209,11 +338,26 @@ impl KinematicElements {
         let rows = model.loops().closure().rows();
         let mut q = vec![0.0; tree.nq()];
         q[..tree.basebody().nq()].copy_from_slice(tree.basebody().origin_coordinates());
+        let mut k = vec![0; tree.len()];
+        for el in &elements {
+            for &i in el.bodies() {
+                k[i] = el.coordinates();
+            }
+        }
+        let offsets: Vec<usize> = std::iter::once(0)
+            .chain(k.iter().scan(0, |sum, k| {
+                *sum += k;
+                Some(*sum)
+            }))
+            .collect();
         Self {
+            several: elements.iter().any(|el| el.coordinates() > 1),
             elements,
             state: tree.new_state(),
             scratch: vec![BodyAcceleration::zero(); tree.len()],
             accelerations: vec![BodyAcceleration::zero(); tree.len()],
+            columns: vec![PathColumn::ZERO; offsets[tree.len()]],
+            offsets,
             reference: tree.reference_frames().iter().map(|f| f.rotation).collect(),
             q,
             v: vec![0.0; tree.nv()],
@@ -231,10 +375,21 @@ impl KinematicElements {
         &self.elements
     }
 
+    /// Every body's columns, body `i`'s at [`columns_of`](Self::columns_of).
+    pub(crate) fn columns(&self) -> &[PathColumn] {
+        &self.columns
+    }
+
+    /// Where body `i`'s columns are in [`columns`](Self::columns) (none
+    /// outside the elements).
+    pub(crate) fn columns_of(&self, i: usize) -> Range<usize> {
+        self.offsets[i]..self.offsets[i + 1]
+    }
+
     /// Every element at the joint positions `joint_q` and rates `joint_v`
     /// (their independent entries read, the dependent ones a warm start):
-    /// `z_d` by Newton's method, `Z`, `c` and every body's path at
-    /// `ṡ = 1`, and the joints' consistent rates.
+    /// `z_d` by Newton's method, `Z`, `c`, every body's pose and columns,
+    /// and the joints' consistent rates.
     ///
     /// # Errors
     /// [`DynamicsError::Projection`] when a closure does not converge,
@@ -265,13 +420,23 @@ impl KinematicElements {
             // change point, where the branches of the loop's solutions
             // cross, the stage's own z_d (RK4's first-order extrapolation)
             // can lie nearer the other branch; this one is off by O(Δs³).
+            // With several coordinates, c is the curvature along the
+            // step's direction u: z_d(s₀) + Z Δs + ½ c (u·Δs)².
             let a = &el.anchor;
-            if a.set {
-                let ds = joint_q[el.independent()] - a.s;
+            if a.set && el.free.len() == 1 {
+                let ds = joint_q[el.free[0]] - a.s[0];
                 for (((&d, z), zs), c) in
                     el.dependent.iter().zip(&a.z).zip(&a.rate).zip(&a.curvature)
                 {
                     self.q[nqb + d] = z + ds * (zs + 0.5 * c * ds);
+                }
+            } else if a.set {
+                let n = el.dependent.len();
+                let ds = |a_: usize| joint_q[el.free[a_]] - a.s[a_];
+                let along = (0..el.free.len()).fold(0.0, |t, b| t + a.direction[b] * ds(b));
+                for (i, (&d, c)) in el.dependent.iter().zip(&a.curvature).enumerate() {
+                    let linear = (0..el.free.len()).fold(0.0, |x, b| x + a.rate[b * n + i] * ds(b));
+                    self.q[nqb + d] = a.z[i] + linear + 0.5 * c * along * along;
                 }
             }
         }
@@ -310,28 +475,57 @@ impl KinematicElements {
         unreachable!("the last iteration returns")
     }
 
-    /// `Z`, `c` and the bodies' accelerations at `ṡ = 1`, `s̈ = 0`, after
-    /// [`positions`](Self::positions); the joints' rates from `joint_v`.
+    /// `Z`, the bodies' columns, `c` and the bodies' accelerations at
+    /// `ṡ = u`, `s̈ = 0`, after [`positions`](Self::positions); the joints'
+    /// rates from `joint_v`.
     fn rates(&mut self, model: &Model, joint_v: &[f64]) {
         let tree = model.tree();
         let closure = model.loops().closure();
         let nvb = tree.basebody().nv();
         self.joint_v.copy_from_slice(joint_v);
+        let mut passes = 0;
         for el in &mut self.elements {
-            let (g, s) = (&self.g, nvb + el.independent());
-            el.solve(|r| -g[(r, s)]);
-            el.rate.copy_from_slice(&el.x);
-            // ṡ = 1, s̈ = 0 (the independent joint may have been a
-            // dependent one before a repartition).
-            self.v[s] = 1.0;
-            self.a[s] = 0.0;
-            let sd = joint_v[el.independent()];
-            for (&d, z) in el.dependent.iter().zip(&el.rate) {
-                self.v[nvb + d] = *z;
-                self.joint_v[d] = z * sd;
+            let n = el.dependent.len();
+            el.column_rates(&self.g, nvb);
+            for &j in &el.free {
+                // s̈ = 0 (the independent joint may have been a dependent
+                // one before a repartition).
+                self.a[nvb + j] = 0.0;
+            }
+            for (a, sd) in el.speeds.iter_mut().enumerate() {
+                *sd = joint_v[el.free[a]];
+            }
+            el.square = el.speeds.iter().fold(0.0, |x, s| x + s * s);
+            for (i, &d) in el.dependent.iter().enumerate() {
+                self.joint_v[d] =
+                    el.speeds.iter().enumerate().fold(0.0, |x, (a, s)| x + el.rate[a * n + i] * s);
+            }
+            passes = passes.max(el.free.len());
+        }
+        // One velocity pass per column: each element at its unit ṡ_a.
+        for a in 0..passes {
+            for el in &self.elements {
+                el.unit_velocities(a, nvb, &mut self.v);
+            }
+            tree.update_velocities(&mut self.state, &self.v);
+            for el in self.elements.iter().filter(|el| a < el.free.len()) {
+                for &i in el.bodies() {
+                    let body = self.state.body(i);
+                    self.columns[self.offsets[i] + a] =
+                        PathColumn { dp: body.mass_centre_velocity(), turn: body.angular_velocity };
+                }
             }
         }
-        tree.update_velocities(&mut self.state, &self.v);
+        // The velocity products at ṡ = u: for one coordinate, the pass of
+        // its unit rate (u = 1), which the last pass left when every
+        // element has one.
+        if self.several {
+            for el in &mut self.elements {
+                el.set_direction();
+                el.direction_velocities(nvb, &mut self.v);
+            }
+            tree.update_velocities(&mut self.state, &self.v);
+        }
         closure.velocity_product(tree, &self.state, &mut self.scratch, &mut self.b);
         for el in &mut self.elements {
             let b = &self.b;
@@ -352,22 +546,7 @@ impl KinematicElements {
     /// forgotten. A [`solve`](Self::solve) at the same state then gives
     /// the new partition's `Z`, `c` and paths.
     pub(crate) fn repartition(&mut self) -> bool {
-        let mut changed = false;
-        for el in &mut self.elements {
-            let Some((k, z)) =
-                el.rate.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-            else {
-                continue;
-            };
-            if z.abs() > REPARTITION {
-                let old = el.independent();
-                el.subsystem.independent = el.dependent[k] + 1;
-                el.dependent[k] = old;
-                el.anchor.set = false;
-                changed = true;
-            }
-        }
-        changed
+        self.elements.iter_mut().fold(false, |changed, el| el.exchange() | changed)
     }
 
     /// Every element's configuration of the last [`solve`](Self::solve)
@@ -375,14 +554,16 @@ impl KinematicElements {
     pub(crate) fn anchor(&mut self) {
         let nqb = self.q.len() - self.joint_v.len();
         for el in &mut self.elements {
-            let s = self.q[nqb + el.independent()];
             let a = &mut el.anchor;
-            a.s = s;
+            for (s, &j) in a.s.iter_mut().zip(&el.free) {
+                *s = self.q[nqb + j];
+            }
             for (z, &d) in a.z.iter_mut().zip(&el.dependent) {
                 *z = self.q[nqb + d];
             }
             a.rate.copy_from_slice(&el.rate);
             a.curvature.copy_from_slice(&el.curvature);
+            a.direction.copy_from_slice(&el.direction);
             a.set = true;
         }
     }
@@ -404,17 +585,15 @@ impl KinematicElements {
         &self.joint_v
     }
 
-    /// Body `i`'s path (chassis frame, per `ṡ` and `ṡ²`) at the last
-    /// [`solve`](Self::solve).
-    pub(crate) fn path(&self, i: usize) -> PathPoint {
+    /// Body `i`'s pose (chassis frame, its accelerations per `σ²`) at the
+    /// last [`solve`](Self::solve).
+    pub(crate) fn pose(&self, i: usize) -> PathPose {
         let (body, base) = (self.state.body(i), self.state.body(0));
         let a = &self.accelerations[i];
-        PathPoint {
+        PathPose {
             p: body.mass_centre() - base.origin,
-            dp: body.mass_centre_velocity(),
-            ddp: a.of_mass_centre(body),
             rotation: body.rotation * self.reference[i].transpose(),
-            turn: body.angular_velocity,
+            ddp: a.of_mass_centre(body),
             dturn: a.angular,
         }
     }
@@ -433,14 +612,13 @@ fn roots(tree: &KinematicTree) -> Vec<usize> {
 }
 
 /// The kinematic superelements of `model`: every set of the basebody's
-/// subsystems its cut constraints tie together, each with one degree of
-/// freedom, and the bodies they cover. The subsystems no cut touches are
-/// left to the catalogue.
+/// subsystems its cut constraints tie together, each with its degrees of
+/// freedom as its independent coordinates, and the bodies they cover. The
+/// subsystems no cut touches are left to the catalogue.
 ///
 /// # Errors
 /// A cut to the ground while the basebody moves (its loop runs through
-/// the basebody's own motion), a subsystem locked by its loops or with
-/// more than one degree of freedom.
+/// the basebody's own motion), a subsystem locked by its loops.
 pub(crate) fn cover(
     model: &Model,
 ) -> Result<(Vec<KinematicElement>, Vec<bool>), SuperelementError> {
@@ -529,40 +707,50 @@ pub(crate) fn cover(
             let partition = partition_columns(&block, &columns);
             let name = |i: usize| escape(topology.body_name(i)).to_string();
             let listed = bodies.iter().map(|&i| name(i)).collect::<Vec<_>>().join(", ");
-            let mobility = partition.free.len();
-            if mobility != 1 {
-                let reason = match mobility {
-                    0 => format!("its subsystem ({listed}) is locked by its loops"),
-                    m => format!(
-                        "its subsystem ({listed}) has {m} degrees of freedom; a kinematic \
-                         superelement has one"
-                    ),
-                };
+            if partition.free.is_empty() {
+                let reason = format!("its subsystem ({listed}) is locked by its loops");
                 return Err(SuperelementError::NotCovered { body: name(bodies[0]), reason });
             }
-            // The first joint whose coordinate the others do not determine.
-            let independent = partition.free[0] - nvb;
+            // The joints whose coordinates the others do not determine.
+            let free: Vec<usize> = partition.free.iter().map(|&c| c - nvb).collect();
             let dependent: Vec<usize> = partition.determined.iter().map(|&c| c - nvb).collect();
-            let (m, n) = (rows.len(), dependent.len());
-            Ok(KinematicElement {
-                subsystem: Subsystem { bodies, independent: independent + 1, cuts },
+            let (m, n, k) = (rows.len(), dependent.len(), free.len());
+            let mut element = KinematicElement {
+                subsystem: Subsystem {
+                    bodies,
+                    independent: free.iter().map(|j| j + 1).collect(),
+                    cuts,
+                },
                 rows,
                 qr: vec![0.0; m * n],
                 tau: vec![0.0; n],
                 y: vec![0.0; m],
                 x: vec![0.0; n],
-                rate: vec![0.0; n],
+                rate: vec![0.0; n * k],
                 curvature: vec![0.0; n],
+                speeds: vec![0.0; k],
+                square: 0.0,
+                direction: vec![0.0; k],
                 last: f64::INFINITY,
-                anchor: Anchor {
-                    set: false,
-                    s: 0.0,
-                    z: vec![0.0; n],
-                    rate: vec![0.0; n],
-                    curvature: vec![0.0; n],
-                },
+                anchor: Anchor::new(k, n),
+                free,
                 dependent,
-            })
+            };
+            // The first free joints need not be good independent ones (a
+            // dependent joint the loops barely move, |Z| in the
+            // thousands): the repartition's rule applied at the initial
+            // configuration until it holds.
+            for _ in 0..=n * k {
+                element.factor(&g, nvb).map_err(|e| SuperelementError::NotCovered {
+                    body: name(element.subsystem.bodies[0]),
+                    reason: format!("its subsystem ({listed}): {e} at the initial configuration"),
+                })?;
+                element.column_rates(&g, nvb);
+                if !element.exchange() {
+                    break;
+                }
+            }
+            Ok(element)
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((elements, covered))

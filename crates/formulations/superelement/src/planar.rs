@@ -8,40 +8,43 @@ use vehsim_kinematics::angle::sin_cos;
 use vehsim_kinematics::planar::{self, perp, rotate};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
-use crate::catalogue::{PathPoint, SuperelementKind};
-use crate::engine::{Algebra, Terms, element_bodies};
+use crate::catalogue::{PathColumn, PathPose, SuperelementKind};
+use crate::engine::{Algebra, Block, Rates, element_bodies};
 
-/// A point of a planar superelement's body on its path, in chassis coordinates:
-/// where it is, how it moves with `s`, and the body's angle.
+/// A point of a planar superelement's body on its path, in chassis
+/// coordinates, without its columns: where it is, the body's angle, and
+/// their velocity-product accelerations per `σ²` (`ṡ²` for one coordinate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlanarPath {
     /// Position `p(s)` relative to the chassis mass centre.
     pub(crate) p: Vector2<f64>,
-    /// `p'(s) = ∂p/∂s`.
-    pub(crate) dp: Vector2<f64>,
     /// `p''(s)`.
     pub(crate) ddp: Vector2<f64>,
     /// The body's angle relative to the chassis, `φ(s)`.
     pub(crate) angle: f64,
-    /// `φ'(s)`.
-    pub(crate) dangle: f64,
     /// `φ''(s)` (zero for both types of the catalogue).
     pub(crate) ddangle: f64,
 }
 
+/// One column of a planar body's path Jacobian: `∂p/∂s_a` and `∂φ/∂s_a`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlanarColumn {
+    /// `p'(s) = ∂p/∂s`.
+    pub(crate) dp: Vector2<f64>,
+    /// `φ'(s)`.
+    pub(crate) dangle: f64,
+}
+
 impl PlanarPath {
-    /// The planar form of a path in 3-D whose motion lies in the X-Y
+    /// The planar form of a pose in 3-D whose motion lies in the X-Y
     /// plane (a kinematic superelement's body).
-    pub(crate) fn of(point: &PathPoint) -> Self {
-        let planar = |v: &Vector3<f64>| Vector2::new(v.x, v.y);
-        let r = &point.rotation;
+    pub(crate) fn of(pose: &PathPose) -> Self {
+        let r = &pose.rotation;
         Self {
-            p: planar(&point.p),
-            dp: planar(&point.dp),
-            ddp: planar(&point.ddp),
+            p: Vector2::new(pose.p.x, pose.p.y),
+            ddp: Vector2::new(pose.ddp.x, pose.ddp.y),
             angle: r[(1, 0)].atan2(r[(0, 0)]),
-            dangle: point.turn.z,
-            ddangle: point.dturn.z,
+            ddangle: pose.dturn.z,
         }
     }
 }
@@ -87,29 +90,26 @@ impl PlanarKind {
     }
 
     /// The path of the body point `rho` (from the joint origin, chassis
-    /// frame at `s = 0`) at joint variable `s`.
+    /// frame at `s = 0`) at joint variable `s`, with its column.
     #[inline]
-    pub(crate) fn path(&self, s: f64, rho: &Vector2<f64>) -> PlanarPath {
+    pub(crate) fn path(&self, s: f64, rho: &Vector2<f64>) -> (PlanarPath, PlanarColumn) {
         match *self {
-            Self::TranslationalStrut { attachment, axis } => PlanarPath {
-                p: attachment + axis * s + rho,
-                dp: axis,
-                ddp: Vector2::zeros(),
-                angle: 0.0,
-                dangle: 0.0,
-                ddangle: 0.0,
-            },
+            Self::TranslationalStrut { attachment, axis } => (
+                PlanarPath {
+                    p: attachment + axis * s + rho,
+                    ddp: Vector2::zeros(),
+                    angle: 0.0,
+                    ddangle: 0.0,
+                },
+                PlanarColumn { dp: axis, dangle: 0.0 },
+            ),
             Self::TrailingArm { pivot, sign } => {
                 let (sin, cos) = sin_cos(sign * s);
                 let r = rotate(cos, sin, rho);
-                PlanarPath {
-                    p: pivot + r,
-                    dp: perp(&r) * sign,
-                    ddp: -r,
-                    angle: sign * s,
-                    dangle: sign,
-                    ddangle: 0.0,
-                }
+                (
+                    PlanarPath { p: pivot + r, ddp: -r, angle: sign * s, ddangle: 0.0 },
+                    PlanarColumn { dp: perp(&r) * sign, dangle: sign },
+                )
             }
         }
     }
@@ -198,6 +198,7 @@ impl Algebra<3> for PlanarAlgebra {
 
     type Chassis = Chassis;
     type Path = PlanarPath;
+    type Column = PlanarColumn;
     type Inertia = PlanarInertia;
     type Sums = (Matrix3<f64>, Vector3<f64>);
 
@@ -229,13 +230,12 @@ impl Algebra<3> for PlanarAlgebra {
         PlanarInertia { mass: body.mass, inertia: body.moment_about_z(&frame.rotation) }
     }
 
-    fn rest() -> PlanarPath {
-        let zero = Vector2::zeros();
-        PlanarPath { p: zero, dp: zero, ddp: zero, angle: 0.0, dangle: 0.0, ddangle: 0.0 }
+    fn path_of(pose: &PathPose) -> PlanarPath {
+        PlanarPath::of(pose)
     }
 
-    fn path_of(point: &PathPoint) -> PlanarPath {
-        PlanarPath::of(point)
+    fn column_of(column: &PathColumn) -> PlanarColumn {
+        PlanarColumn { dp: Vector2::new(column.dp.x, column.dp.y), dangle: column.turn.z }
     }
 
     #[inline]
@@ -251,16 +251,27 @@ impl Algebra<3> for PlanarAlgebra {
     }
 
     #[inline]
-    fn catalogue_path(&self, e: usize, s: f64) -> PlanarPath {
+    fn catalogue_path(&self, e: usize, s: f64) -> (PlanarPath, PlanarColumn) {
         let el = &self.elements[e];
         el.kind.path(s, &el.centre)
     }
 
     #[inline(always)]
-    fn place(&mut self, chassis: &Chassis, i: usize, path: &PlanarPath, sd: f64) {
-        let (ap, adp) = (chassis.rotate(&path.p), chassis.rotate(&path.dp));
+    fn place(
+        &mut self,
+        chassis: &Chassis,
+        i: usize,
+        path: &PlanarPath,
+        columns: &[PlanarColumn],
+        rates: &[f64],
+    ) {
+        let ap = chassis.rotate(&path.p);
         let c = chassis.rb + ap;
-        let cv = chassis.vb + perp(&ap) * chassis.omega + adp * sd;
+        let (mut cv, mut omega) = (chassis.vb + perp(&ap) * chassis.omega, chassis.omega);
+        for (column, sd) in columns.iter().zip(rates) {
+            cv += chassis.rotate(&column.dp) * *sd;
+            omega += column.dangle * sd;
+        }
         self.orientation[i] = if path.angle == 0.0 {
             (chassis.cos, chassis.sin)
         } else {
@@ -269,7 +280,7 @@ impl Algebra<3> for PlanarAlgebra {
         };
         self.centre[i] = Vector3::new(c.x, c.y, self.heights[i]);
         self.velocity[i] = Vector3::new(cv.x, cv.y, 0.0);
-        self.omega[i] = chassis.omega + path.dangle * sd;
+        self.omega[i] = omega;
     }
 
     #[inline]
@@ -295,21 +306,22 @@ impl Algebra<3> for PlanarAlgebra {
         (m_bb, Vector3::new(w0.force.x, w0.force.y, w0.moment.z))
     }
 
-    #[inline]
+    #[inline(always)]
     fn body(
         chassis: &Chassis,
         inertia: &PlanarInertia,
         path: &PlanarPath,
-        sd: f64,
+        columns: &[PlanarColumn],
+        rates: Rates<'_>,
         w: &Wrench,
-        tau: f64,
+        tau: &[f64],
         (m_bb, rhs_b): &mut Self::Sums,
-    ) -> Terms<3> {
+        terms: Block<'_, 3>,
+    ) {
         let omega = chassis.omega;
-        let (ap, adp, addp) =
-            (chassis.rotate(&path.p), chassis.rotate(&path.dp), chassis.rotate(&path.ddp));
+        let (ap, addp) = (chassis.rotate(&path.p), chassis.rotate(&path.ddp));
         let eap = perp(&ap);
-        let (m, j, k) = (inertia.mass, inertia.inertia, path.dangle);
+        let (m, j) = (inertia.mass, inertia.inertia);
         // M_BB += m [1 0 (EAp)x; 0 1 (EAp)y; . . |p|²] + J e₃e₃ᵀ
         m_bb[(0, 0)] += m;
         m_bb[(1, 1)] += m;
@@ -318,20 +330,33 @@ impl Algebra<3> for PlanarAlgebra {
         m_bb[(1, 2)] += m * eap.y;
         m_bb[(2, 1)] += m * eap.y;
         m_bb[(2, 2)] += m * path.p.norm_squared() + j;
-        // M_Bs = m [A p'; (EAp)·(A p')] + J [0; 0; φ'],  M_ss = m |p'|² + J φ'²
-        let coupling = Vector3::new(m * adp.x, m * adp.y, m * eap.dot(&adp) + j * k);
-        let mass = m * path.dp.norm_squared() + j * k * k;
         // Velocity products: m times the mass centre's acceleration at q̈ = 0,
         // J times the angular one (φ'' ṡ², zero in the catalogue).
-        let bias = (-ap * (omega * omega) + perp(&adp) * (2.0 * omega * sd) + addp * (sd * sd)) * m;
-        let spin = j * path.ddangle * (sd * sd);
+        let mut bias = -ap * (omega * omega);
+        for (column, &sd) in columns.iter().zip(rates.s) {
+            bias += perp(&chassis.rotate(&column.dp)) * (2.0 * omega * sd);
+        }
+        let bias = (bias + addp * rates.square) * m;
+        let spin = j * path.ddangle * rates.square;
         // Applied: Q = J_cᵀ F + (angular Jacobian)ᵀ N, and τ on s.
         let f = Vector2::new(w.force.x, w.force.y);
         let qb = Vector3::new(f.x, f.y, eap.dot(&f) + w.moment.z - spin)
             - Vector3::new(bias.x, bias.y, eap.dot(&bias));
         *rhs_b += qb;
-        let rhs = adp.dot(&f) + k * (w.moment.z - spin) + tau - adp.dot(&bias);
-        Terms { coupling, mass, rhs }
+        // Each column: M_Bs = m [A p'; (EAp)·(A p')] + J [0; 0; φ'],
+        // M_ss = m |p'|² + J φ'² (m p'_a·p'_b + J φ'_a φ'_b between two).
+        let n = columns.len();
+        for (a, (column, tau)) in columns.iter().zip(tau).enumerate() {
+            let (adp, k) = (chassis.rotate(&column.dp), column.dangle);
+            terms.coupling[a] += Vector3::new(m * adp.x, m * adp.y, m * eap.dot(&adp) + j * k);
+            terms.mass[a * n + a] += m * column.dp.norm_squared() + j * k * k;
+            for (b, other) in columns.iter().enumerate().skip(a + 1) {
+                let mass = m * column.dp.dot(&other.dp) + j * k * other.dangle;
+                terms.mass[a * n + b] += mass;
+                terms.mass[b * n + a] += mass;
+            }
+            terms.rhs[a] += adp.dot(&f) + k * (w.moment.z - spin) + tau - adp.dot(&bias);
+        }
     }
 
     #[inline]

@@ -13,12 +13,16 @@
 //! α_e = ω̇ + k s̈ + β,                  β = ω × k ṡ + k' ṡ²
 //! ```
 //!
-//! and its Newton-Euler equations projected on the partial velocities
-//! (`1`, `-p̃`, `p'` and `0`, `1`, `k`) give its share of the mass matrix
+//! (a kinematic superelement of `k` coordinates moves at `Σ p'_a ṡ_a` and
+//! `Σ k_a ṡ_a`, its `p'' ṡ²` and `k' ṡ²` at `σ²` along its rates'
+//! direction, and gains a column `a` for each) and its Newton-Euler
+//! equations projected on the partial velocities (`1`, `-p̃`, `p'` and
+//! `0`, `1`, `k`) give its share of the mass matrix
 //!
 //! ```text
 //! M_rr += m 1,   M_rω += -m p̃,   M_ωω += J - m p̃ p̃,
 //! M_rs = m p',   M_ωs = m p × p' + J k,   M_ss = m |p'|² + kᵀ J k
+//! (for columns a, b: M_{s_a s_b} = m p'_a · p'_b + k_aᵀ J k_b)
 //! ```
 //!
 //! and of the right-hand side (`F = f - m b`, `N = n - J β - ω_e × J ω_e`,
@@ -34,8 +38,8 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use vehsim_kinematics::{Placement, euler};
 use vehsim_model::{BodyMotions, Model, Wrench};
 
-use crate::catalogue::{PathPoint, SuperelementKind};
-use crate::engine::{Algebra, Terms, element_bodies};
+use crate::catalogue::{PathColumn, PathPose, SuperelementKind};
+use crate::engine::{Algebra, Block, Rates, element_bodies};
 
 /// One superelement of the catalogue: its type and its body.
 #[derive(Debug, Clone, PartialEq)]
@@ -118,7 +122,8 @@ impl Algebra<6> for SpatialAlgebra {
     const CHASSIS_POSITIONS: usize = 7;
 
     type Chassis = Chassis;
-    type Path = PathPoint;
+    type Path = PathPose;
+    type Column = PathColumn;
     type Inertia = SpatialInertia;
     type Sums = Sums;
 
@@ -146,20 +151,12 @@ impl Algebra<6> for SpatialAlgebra {
         SpatialInertia { mass: body.mass, inertia: w * body.inertia * w.transpose() }
     }
 
-    fn rest() -> PathPoint {
-        let zero = Vector3::zeros();
-        PathPoint {
-            p: zero,
-            dp: zero,
-            ddp: zero,
-            rotation: Matrix3::identity(),
-            turn: zero,
-            dturn: zero,
-        }
+    fn path_of(pose: &PathPose) -> PathPose {
+        *pose
     }
 
-    fn path_of(point: &PathPoint) -> PathPoint {
-        *point
+    fn column_of(column: &PathColumn) -> PathColumn {
+        *column
     }
 
     #[inline]
@@ -176,17 +173,29 @@ impl Algebra<6> for SpatialAlgebra {
     }
 
     #[inline]
-    fn catalogue_path(&self, e: usize, s: f64) -> PathPoint {
+    fn catalogue_path(&self, e: usize, s: f64) -> (PathPose, PathColumn) {
         let el = &self.elements[e];
-        el.kind.path(s, &el.centre)
+        el.kind.path(s, &el.centre).split()
     }
 
     #[inline(always)]
-    fn place(&mut self, c: &Chassis, i: usize, path: &PathPoint, sd: f64) {
+    fn place(
+        &mut self,
+        c: &Chassis,
+        i: usize,
+        path: &PathPose,
+        columns: &[PathColumn],
+        rates: &[f64],
+    ) {
+        let (mut velocity, mut omega) = (c.omega.cross(&path.p), c.omega);
+        for (column, sd) in columns.iter().zip(rates) {
+            velocity += column.dp * *sd;
+            omega += column.turn * *sd;
+        }
         self.frames[i] = c.w_b * path.rotation * self.reference[i];
         self.centre[i] = c.rb + c.w_b * path.p;
-        self.velocity[i] = c.vb + c.w_b * (c.omega.cross(&path.p) + path.dp * sd);
-        self.omega[i] = c.w_b * (c.omega + path.turn * sd);
+        self.velocity[i] = c.vb + c.w_b * velocity;
+        self.omega[i] = c.w_b * omega;
     }
 
     #[inline]
@@ -213,18 +222,20 @@ impl Algebra<6> for SpatialAlgebra {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn body(
         c: &Chassis,
         inertia: &SpatialInertia,
-        path: &PathPoint,
-        sd: f64,
+        path: &PathPose,
+        columns: &[PathColumn],
+        rates: Rates<'_>,
         w: &Wrench,
-        tau: f64,
+        tau: &[f64],
         sums: &mut Sums,
-    ) -> Terms<6> {
+        terms: Block<'_, 6>,
+    ) {
         let omega = c.omega;
-        let (p, dp, k) = (path.p, path.dp, path.turn);
+        let p = path.p;
         let m = inertia.mass;
         let j = path.rotation * inertia.inertia * path.rotation.transpose();
         let px = p.cross_matrix();
@@ -232,21 +243,34 @@ impl Algebra<6> for SpatialAlgebra {
         sums.m_rr += m;
         sums.m_rw -= px * m;
         sums.m_ww += j - px * px * m;
-        let jk = j * k;
-        let ms = p.cross(&dp) * m + jk;
-        let coupling = Vector6::new(m * dp.x, m * dp.y, m * dp.z, ms.x, ms.y, ms.z);
-        let mass = m * dp.norm_squared() + k.dot(&jk);
         // Velocity products and applied forces, chassis components.
-        let bias =
-            omega.cross(&omega.cross(&p)) + omega.cross(&dp) * (2.0 * sd) + path.ddp * (sd * sd);
-        let w_e = omega + k * sd;
-        let beta = omega.cross(&k) * sd + path.dturn * (sd * sd);
+        let (mut bias, mut w_e, mut beta) =
+            (omega.cross(&omega.cross(&p)), omega, Vector3::zeros());
+        for (column, &sd) in columns.iter().zip(rates.s) {
+            bias += omega.cross(&column.dp) * (2.0 * sd);
+            w_e += column.turn * sd;
+            beta += omega.cross(&column.turn) * sd;
+        }
+        let bias = bias + path.ddp * rates.square;
+        let beta = beta + path.dturn * rates.square;
         let f = c.w_b.tr_mul(&w.force) - bias * m;
         let n = c.w_b.tr_mul(&w.moment) - j * beta - w_e.cross(&(j * w_e));
         sums.rhs_r += f;
         sums.rhs_w += p.cross(&f) + n;
-        let rhs = dp.dot(&f) + k.dot(&n) + tau;
-        Terms { coupling, mass, rhs }
+        // Each column's coupling, mass and right-hand side.
+        let k = columns.len();
+        for (a, (column, tau)) in columns.iter().zip(tau).enumerate() {
+            let (dp, jk) = (column.dp, j * column.turn);
+            let ms = p.cross(&dp) * m + jk;
+            terms.coupling[a] += Vector6::new(m * dp.x, m * dp.y, m * dp.z, ms.x, ms.y, ms.z);
+            terms.mass[a * k + a] += m * dp.norm_squared() + column.turn.dot(&jk);
+            for (b, other) in columns.iter().enumerate().skip(a + 1) {
+                let mass = m * dp.dot(&other.dp) + other.turn.dot(&jk);
+                terms.mass[a * k + b] += mass;
+                terms.mass[b * k + a] += mass;
+            }
+            terms.rhs[a] += dp.dot(&f) + column.turn.dot(&n) + tau;
+        }
     }
 
     #[inline]
