@@ -159,7 +159,8 @@ fn main() {
                     sizes
                         .iter()
                         .filter(|m| *m >= *n)
-                        .all(|m| wins.contains(m) || !rec.contains_key(m))
+                        // Sizes only one of the two was measured at do not count.
+                        .all(|m| wins.contains(m) || !rec.contains_key(m) || !other.contains_key(m))
                 });
                 match first_win {
                     Some(n) if *n == sizes[0] => {

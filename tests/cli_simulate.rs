@@ -1,6 +1,6 @@
 //! `vehsim simulate` and `vehsim equilibrium`, run as a user runs them.
 
-use vehsim_suite::{TempDir, run_vehsim, stderr, stdout};
+use vehsim_suite::{TempDir, run_vehsim, run_vehsim_on_terminal, stderr, stdout};
 
 #[test]
 fn simulate_writes_the_full_run_with_the_header_contract() {
@@ -187,4 +187,22 @@ fn a_streamed_file_holds_what_standard_output_does() {
             );
         }
     }
+}
+
+/// On a terminal, a run shows its progress on standard error (rows made
+/// of rows in all) and clears it when done; the file is whole.
+#[test]
+fn a_run_shows_its_progress_on_a_terminal() {
+    let dir = TempDir::new("cli-simulate-progress");
+    let Some((status, screen)) =
+        run_vehsim_on_terminal(&["simulate", "--t-end", "200", "--out", "run.csv"], dir.path())
+    else {
+        return;
+    };
+    assert!(status.success(), "{screen}");
+    assert!(screen.contains("simulating ["), "{screen}");
+    assert!(screen.contains("/200001 rows"), "{screen}");
+    assert!(screen.contains("200000 steps of 0.001 s"), "{screen}");
+    let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    assert_eq!(text.lines().count(), 200_002, "the header and every row");
 }

@@ -698,8 +698,9 @@ pub fn file_order(model: &Model, columns: &[String], q: &[f64]) -> Vec<usize> {
         }
         first.extend(joints.iter().map(|&j| block[nvb + j].as_str()));
     }
-    let mut order: Vec<usize> =
-        first.iter().filter_map(|name| columns.iter().position(|c| c == name)).collect();
+    let index: std::collections::HashMap<&str, usize> =
+        columns.iter().enumerate().map(|(k, c)| (c.as_str(), k)).collect();
+    let mut order: Vec<usize> = first.iter().filter_map(|name| index.get(name).copied()).collect();
     let mut taken = vec![false; columns.len()];
     for &k in &order {
         taken[k] = true;

@@ -180,6 +180,43 @@ pub fn four_bar_chain_toml(n: usize) -> String {
     t
 }
 
+/// The text of a chain of `n` links hanging from a fixed basebody, the
+/// set-up benchmark of large models (`docs/performance.md`, "Set-up
+/// against model size"): link `k` (1 kg, 0.1 kg m², its mass centre at
+/// `(k − ½, 0)`) on a revolute joint at `(k − 1, 0)` to link `k − 1`, under
+/// gravity, released from the horizontal (the file's initial state, so no
+/// equilibrium is solved); 10 ms in steps of 1 ms.
+///
+/// # Panics
+/// For `n = 0`.
+pub fn hanging_chain_toml(n: usize) -> String {
+    use std::fmt::Write;
+    assert!(n > 0, "the chain needs at least one link");
+    let mut t = format!(
+        "# A chain of {n} links hanging from a fixed basebody, released from the horizontal.\n\
+         # Written by vehsim_models::hanging_chain_toml({n}).\n\n\
+         name = \"chain-{n}\"\ngravity = 9.81\n\n\
+         [[bodies]]\nname = \"base\"\nbasebody = true\nfixed = true\nmass = 1.0\ninertia = 1.0\n"
+    );
+    for k in 1..=n {
+        let _ = write!(
+            t,
+            "\n[[bodies]]\nname = \"b{k}\"\nmass = 1.0\ninertia = 0.1\nmass_centre = [{}, 0.0]\n",
+            k as f64 - 0.5
+        );
+    }
+    for k in 1..=n {
+        let parent = if k == 1 { "base".to_owned() } else { format!("b{}", k - 1) };
+        let _ = write!(
+            t,
+            "\n[[joints]]\nname = \"j{k}\"\nkind = \"revolute\"\nparent = \"{parent}\"\n\
+             child = \"b{k}\"\npoint = [{}, 0.0]\n",
+            (k - 1) as f64
+        );
+    }
+    t + "\n[initial.positions]\nphi_2 = 0.0\n\n[run]\nspeed = 0.0\nstep = 0.001\nend_time = 0.01\n"
+}
+
 /// A vehicle with `suspensions` of the paper's wheel assemblies (strut,
 /// bilinear spring, asymmetric damper, tire) spaced 1.4 m apart under one
 /// chassis, over the paper's bump: the many-axle vehicles of the scaling
@@ -259,5 +296,15 @@ mod tests {
         assert_eq!(files, names);
         assert_eq!(trailing_arm_vehicle().dof(), 5);
         assert_eq!(FOUR_BAR_CHAIN_TOML, four_bar_chain_toml(40), "models/four-bar-chain.toml");
+    }
+
+    #[test]
+    fn a_hanging_chain_of_n_links_has_n_degrees_of_freedom_and_its_initial_state() {
+        for n in [1, 7] {
+            let model = Model::from_toml(&hanging_chain_toml(n), Path::new(".")).unwrap();
+            assert_eq!(model.bodies().len(), n + 1);
+            let initial = model.loops().initial().expect("the file's initial state");
+            assert_eq!(model.mobility(&initial.q).dof, n, "the basebody held");
+        }
     }
 }

@@ -1,15 +1,16 @@
 //! `vehsim simulate`: one run, written as CSV or JSON.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use clap::{Args, ValueEnum};
 
 use super::CliError;
 use super::options::{FormulationArgs, MethodArg, RunArgs};
-use crate::output::{Format, RowWriter, Written, write_file_streaming, write_trajectory};
-use crate::{Method, RunInfo, SimulationError, model_or_default, simulate, simulate_streaming};
+use crate::output::{Format, RowWriter, Written, write_file_streaming};
+use crate::{Method, RunInfo, SimulationError, model_or_default, simulate_streaming};
+use vehsim_driver::RowSink;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(super) enum FormatArg {
@@ -53,51 +54,40 @@ pub(super) fn run(
     };
     let method = Method::from(args.method);
     // Into a file, the rows stream as they are made (memory independent of
-    // the run's length) into a file named only when complete; to standard
-    // output, only a finished run is written.
-    let (evaluations, wall_time, written, destination) = match &args.out {
+    // the run's length) into a file named only when complete; for standard
+    // output they are kept and written once the run is done (a failed run
+    // writes nothing), through the same writer. A terminal shows the
+    // progress.
+    let rows = (options.end_time / options.step).round().max(0.0) as u64 + 1;
+    let bar =
+        super::progress_bar(rows, "{spinner} simulating [{bar:30}] {pos}/{len} rows, {eta} left");
+    let outcome = match &args.out {
         Some(path) => {
-            let mut outcome: Option<Result<(RunInfo, Written), SimulationError>> = None;
-            let result = write_file_streaming(path, |w| {
+            let run = |w: &mut dyn Write| -> Result<(RunInfo, Written), crate::Error> {
                 let mut writer = RowWriter::new(&model, method.name(), format, w);
-                match simulate_streaming(&model, method, &options, &mut writer) {
-                    Ok(info) => {
-                        let written = writer.finish()?;
-                        outcome = Some(Ok((info, written)));
-                        Ok(())
-                    }
-                    Err(e) => {
-                        let io = std::io::Error::other(e.to_string());
-                        outcome = Some(Err(e));
-                        Err(io)
-                    }
-                }
-            });
-            match (outcome, result) {
-                (Some(Err(e)), _) => return Err(crate::Error::from(e).into()),
-                (_, Err(e)) => return Err(e.into()),
-                (Some(Ok((info, written))), Ok(())) => (
-                    info.evaluations,
-                    info.wall_time,
-                    written,
-                    format!("; wrote {}", path.display()),
-                ),
-                (None, Ok(())) => unreachable!("the writer ran"),
-            }
+                let info =
+                    simulate_streaming(&model, method, &options, &mut Shown(&mut writer, &bar))?;
+                let written = writer
+                    .finish()
+                    .map_err(|e| SimulationError::Sink(format!("cannot write the run: {e}")))?;
+                Ok((info, written))
+            };
+            into_file(path, run)
         }
         None => {
-            let trajectory = simulate(&model, method, &options).map_err(crate::Error::from)?;
-            write_trajectory(&model, &trajectory, format, out)?;
-            let maxima = trajectory
-                .diagnostic_maxima()
-                .iter()
-                .map(|(name, max)| ((*name).to_owned(), *max))
-                .collect();
-            let written =
-                Written { rows: trajectory.len(), columns: trajectory.columns().len(), maxima };
-            (trajectory.evaluations, trajectory.wall_time, written, String::new())
+            let mut kept = Kept::default();
+            simulate_streaming(&model, method, &options, &mut Shown(&mut kept, &bar))
+                .map_err(|e| CliError::from(crate::Error::from(e)))
+                .and_then(|info| {
+                    let written = kept.write(RowWriter::new(&model, method.name(), format, out))?;
+                    Ok(((info, written), String::new()))
+                })
         }
     };
+    // The bar cleared before any message, a failure's too.
+    bar.finish_and_clear();
+    let ((info, written), destination) = outcome?;
+    let (evaluations, wall_time) = (info.evaluations, info.wall_time);
     let diagnostics: String =
         written.maxima.iter().map(|(name, max)| format!(", max {name} {max:.2e}")).collect();
     writeln!(
@@ -113,4 +103,73 @@ pub(super) fn run(
         written.columns,
     )?;
     Ok(())
+}
+
+/// `run` writing into the file `path`, which is named only once complete;
+/// with the summary's destination.
+fn into_file(
+    path: &Path,
+    run: impl FnOnce(&mut dyn Write) -> Result<(RunInfo, Written), crate::Error>,
+) -> Result<((RunInfo, Written), String), CliError> {
+    let mut outcome = None;
+    let result = write_file_streaming(path, |w| {
+        let ran = run(w);
+        let io = ran.as_ref().err().map(|e| std::io::Error::other(e.to_string()));
+        outcome = Some(ran);
+        io.map_or(Ok(()), Err)
+    });
+    match (outcome, result) {
+        (Some(Err(e)), _) => Err(e.into()),
+        (_, Err(e)) => Err(e.into()),
+        (Some(Ok(done)), Ok(())) => Ok((done, format!("; wrote {}", path.display()))),
+        (None, Ok(())) => {
+            Err(std::io::Error::other(format!("nothing was written to {}", path.display())).into())
+        }
+    }
+}
+
+/// A run's rows kept in memory, for standard output.
+#[derive(Default)]
+struct Kept {
+    columns: Vec<String>,
+    data: Vec<f64>,
+}
+
+impl Kept {
+    /// The rows kept, through `writer`.
+    fn write(self, mut writer: RowWriter<'_>) -> Result<Written, CliError> {
+        let fail = |e: SimulationError| CliError::from(crate::Error::from(e));
+        writer.begin(&self.columns).map_err(fail)?;
+        for row in self.data.chunks_exact(self.columns.len().max(1)) {
+            writer.row(row).map_err(fail)?;
+        }
+        Ok(writer.finish()?)
+    }
+}
+
+impl RowSink for Kept {
+    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
+        self.columns = columns.to_vec();
+        Ok(())
+    }
+
+    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
+        self.data.extend_from_slice(row);
+        Ok(())
+    }
+}
+
+/// A run's rows to `.0`, each one a row more on the progress bar `.1`.
+struct Shown<'a, S: RowSink>(&'a mut S, &'a indicatif::ProgressBar);
+
+impl<S: RowSink> RowSink for Shown<'_, S> {
+    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
+        self.0.begin(columns)
+    }
+
+    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
+        self.0.row(row)?;
+        self.1.inc(1);
+        Ok(())
+    }
 }
