@@ -1,6 +1,6 @@
 //! Static equilibrium: the initial state of the reference run.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, Vector3};
 use vehsim_forces::Road;
 use vehsim_kinematics::euler;
 
@@ -309,6 +309,8 @@ impl Model {
         }
         let mut iterations = 0;
         let (mut plus, mut minus, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let (mut stiffness, mut step) = (vec![0.0; m * m], vec![0.0; m]);
+        let mut lu = vehsim_linalg::LuSolver::new(m);
         // Forces of about the total weight are summed in each residual, so
         // rounding alone leaves about ε times that: a heavy model cannot
         // reach an absolute 1e-10 N. A basebody's residual sums the
@@ -328,27 +330,28 @@ impl Model {
                 polish += 1;
             }
             iterations += 1;
-            let mut stiffness = DMatrix::zeros(m, m);
-            for c in 0..m {
+            // The stiffness by central differences, column-major.
+            for (c, column) in stiffness.chunks_exact_mut(m).enumerate() {
                 let h = 1e-7 * (1.0 + u[c].abs());
                 trial.copy_from_slice(&u);
                 trial[c] = u[c] + h;
                 residual(&trial, &mut plus, &mut q, &mut forces);
                 trial[c] = u[c] - h;
                 residual(&trial, &mut minus, &mut q, &mut forces);
-                for r in 0..m {
-                    stiffness[(r, c)] = (plus[r] - minus[r]) / (2.0 * h);
+                for ((k, p), m) in column.iter_mut().zip(&plus).zip(&minus) {
+                    *k = (p - m) / (2.0 * h);
                 }
             }
-            let rhs = -DVector::from_column_slice(&value);
-            let step = match stiffness.lu().solve(&rhs) {
-                Some(step) if step.iter().all(|x| x.is_finite()) => step,
-                _ => {
-                    return Err(EquilibriumError::Singular {
-                        coordinate: name(self.worst(&value)),
-                    });
-                }
-            };
+            // The Newton step K Δu = -value (faer's blocked LU from
+            // `vehsim_linalg::FAER_FROM` unknowns on: the factorization is
+            // O(m³): a third of a 600-wheel comb's instructions with
+            // nalgebra's unblocked one).
+            for (s, v) in step.iter_mut().zip(&value) {
+                *s = -v;
+            }
+            if lu.solve_in_place(&mut stiffness, &mut step).is_err() {
+                return Err(EquilibriumError::Singular { coordinate: name(self.worst(&value)) });
+            }
             // Halve the step until the residual falls (or accept the smallest).
             let mut alpha = 1.0;
             loop {
