@@ -19,7 +19,7 @@ pub use build::{
 };
 pub use method::Method;
 pub use simulation::{
-    FormulationOptions, Job, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError, Solver,
-    Trajectory, file_order, initial_state, run, run_streaming, simulate, simulate_streaming,
-    with_method,
+    FormulationOptions, Job, PhysicalRange, Recorder, RowSink, RunInfo, RunOptions,
+    SimulationError, Solver, Trajectory, file_order, initial_state, run, run_streaming, simulate,
+    simulate_streaming, with_method,
 };

@@ -626,12 +626,54 @@ pub struct RunInfo {
     pub wall_time: Duration,
 }
 
-/// Records every row (the sink of [`run`]).
-struct Recorder {
+/// Keeps every row of a run in memory, as [`run`] does: a [`RowSink`]
+/// that, with the run's [`RunInfo`], becomes its [`Trajectory`]. For a
+/// recorded run that also goes through another sink on the way (a
+/// progress bar's, say) by [`run_streaming`].
+#[derive(Debug, Clone, Default)]
+pub struct Recorder {
     data: Vec<f64>,
+    /// The rows the run will make.
+    rows: usize,
+}
+
+impl Recorder {
+    /// A recorder of a run with `options`, room for all its rows made at
+    /// the run's start.
+    pub fn new(options: &RunOptions) -> Self {
+        Self { data: Vec::new(), rows: options.steps().saturating_add(1) }
+    }
+
+    /// The run recorded, described by `info` (what [`run_streaming`]
+    /// returned).
+    pub fn into_trajectory(self, info: RunInfo) -> Trajectory {
+        let width = info.columns.len();
+        Trajectory {
+            method: info.method,
+            model: info.model,
+            coordinates: info.coordinates,
+            diagnostics: info.diagnostics,
+            columns: info.columns,
+            blocks: info.blocks,
+            equilibrium: info.equilibrium,
+            evaluations: info.evaluations,
+            wall_time: info.wall_time,
+            width,
+            data: self.data,
+        }
+    }
 }
 
 impl RowSink for Recorder {
+    /// Room for every row at once (no copies as the run grows; a run too
+    /// long to hold is left to grow, and to fail, as it goes).
+    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
+        if let Some(len) = self.rows.checked_mul(columns.len()) {
+            let _ = self.data.try_reserve_exact(len);
+        }
+        Ok(())
+    }
+
     fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
         self.data.extend_from_slice(row);
         Ok(())
@@ -646,22 +688,9 @@ pub fn run<F: Formulation>(
     formulation: &mut F,
     options: &RunOptions,
 ) -> Result<Trajectory, SimulationError> {
-    let mut recorder = Recorder { data: Vec::new() };
+    let mut recorder = Recorder::new(options);
     let info = run_streaming(formulation, options, &mut recorder)?;
-    let width = info.columns.len();
-    Ok(Trajectory {
-        method: info.method,
-        model: info.model,
-        coordinates: info.coordinates,
-        diagnostics: info.diagnostics,
-        columns: info.columns,
-        blocks: info.blocks,
-        equilibrium: info.equilibrium,
-        evaluations: info.evaluations,
-        wall_time: info.wall_time,
-        width,
-        data: recorder.data,
-    })
+    Ok(recorder.into_trajectory(info))
 }
 
 /// The order in which a file of a run of `model` holds its `columns`

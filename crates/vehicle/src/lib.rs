@@ -44,9 +44,9 @@ pub use vehsim_analysis as analysis;
 pub use vehsim_cartesian as cartesian;
 pub use vehsim_driver as driver;
 pub use vehsim_driver::{
-    FormulationOptions, Job, Method, PhysicalRange, RowSink, RunInfo, RunOptions, SimulationError,
-    Solver, Trajectory, initial_state, run, run_streaming, simulate, simulate_streaming,
-    with_method,
+    FormulationOptions, Job, Method, PhysicalRange, Recorder, RowSink, RunInfo, RunOptions,
+    SimulationError, Solver, Trajectory, initial_state, run, run_streaming, simulate,
+    simulate_streaming, with_method,
 };
 pub use vehsim_forces as forces;
 pub use vehsim_integrate as integrate;

@@ -259,13 +259,13 @@ pub fn write_trajectory(
     trajectory: &Trajectory,
     format: Format,
     w: &mut dyn Write,
-) -> std::io::Result<()> {
+) -> std::io::Result<Written> {
     let mut writer = RowWriter::new(model, trajectory.method, format, w);
     writer.start(trajectory.columns());
     for row in trajectory.rows() {
         writer.write_row(row)?;
     }
-    writer.finish().map(|_| ())
+    writer.finish()
 }
 
 /// Writes a file through a temporary file in the same folder, renamed into

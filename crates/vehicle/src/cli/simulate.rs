@@ -8,8 +8,8 @@ use clap::{Args, ValueEnum};
 
 use super::CliError;
 use super::options::{FormulationArgs, MethodArg, RunArgs};
-use crate::output::{Format, RowWriter, Written, write_file_streaming};
-use crate::{Method, RunInfo, SimulationError, model_or_default, simulate_streaming};
+use crate::output::{Format, RowWriter, Written, write_file_streaming, write_trajectory};
+use crate::{Method, Recorder, SimulationError, model_or_default, simulate_streaming};
 use vehsim_driver::RowSink;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -58,36 +58,36 @@ pub(super) fn run(
     // output they are kept and written once the run is done (a failed run
     // writes nothing), through the same writer. A terminal shows the
     // progress.
-    let rows = (options.end_time / options.step).round().max(0.0) as u64 + 1;
+    let rows = options.steps().saturating_add(1) as u64;
     let bar =
         super::progress_bar(rows, "{spinner} simulating [{bar:30}] {pos}/{len} rows, {eta} left");
     let outcome = match &args.out {
         Some(path) => {
-            let run = |w: &mut dyn Write| -> Result<(RunInfo, Written), crate::Error> {
+            let run = |w: &mut dyn Write| -> Result<(Cost, Written), crate::Error> {
                 let mut writer = RowWriter::new(&model, method.name(), format, w);
                 let info =
                     simulate_streaming(&model, method, &options, &mut Shown(&mut writer, &bar))?;
                 let written = writer
                     .finish()
                     .map_err(|e| SimulationError::Sink(format!("cannot write the run: {e}")))?;
-                Ok((info, written))
+                Ok(((info.evaluations, info.wall_time), written))
             };
             into_file(path, run)
         }
         None => {
-            let mut kept = Kept::default();
-            simulate_streaming(&model, method, &options, &mut Shown(&mut kept, &bar))
+            let mut recorder = Recorder::new(&options);
+            simulate_streaming(&model, method, &options, &mut Shown(&mut recorder, &bar))
                 .map_err(|e| CliError::from(crate::Error::from(e)))
                 .and_then(|info| {
-                    let written = kept.write(RowWriter::new(&model, method.name(), format, out))?;
-                    Ok(((info, written), String::new()))
+                    let run = recorder.into_trajectory(info);
+                    let written = write_trajectory(&model, &run, format, out)?;
+                    Ok((((run.evaluations, run.wall_time), written), String::new()))
                 })
         }
     };
     // The bar cleared before any message, a failure's too.
     bar.finish_and_clear();
-    let ((info, written), destination) = outcome?;
-    let (evaluations, wall_time) = (info.evaluations, info.wall_time);
+    let (((evaluations, wall_time), written), destination) = outcome?;
     let diagnostics: String =
         written.maxima.iter().map(|(name, max)| format!(", max {name} {max:.2e}")).collect();
     writeln!(
@@ -105,12 +105,15 @@ pub(super) fn run(
     Ok(())
 }
 
+/// A run's evaluations and wall time.
+type Cost = (usize, std::time::Duration);
+
 /// `run` writing into the file `path`, which is named only once complete;
 /// with the summary's destination.
 fn into_file(
     path: &Path,
-    run: impl FnOnce(&mut dyn Write) -> Result<(RunInfo, Written), crate::Error>,
-) -> Result<((RunInfo, Written), String), CliError> {
+    run: impl FnOnce(&mut dyn Write) -> Result<(Cost, Written), crate::Error>,
+) -> Result<((Cost, Written), String), CliError> {
     let mut outcome = None;
     let result = write_file_streaming(path, |w| {
         let ran = run(w);
@@ -125,37 +128,6 @@ fn into_file(
         (None, Ok(())) => {
             Err(std::io::Error::other(format!("nothing was written to {}", path.display())).into())
         }
-    }
-}
-
-/// A run's rows kept in memory, for standard output.
-#[derive(Default)]
-struct Kept {
-    columns: Vec<String>,
-    data: Vec<f64>,
-}
-
-impl Kept {
-    /// The rows kept, through `writer`.
-    fn write(self, mut writer: RowWriter<'_>) -> Result<Written, CliError> {
-        let fail = |e: SimulationError| CliError::from(crate::Error::from(e));
-        writer.begin(&self.columns).map_err(fail)?;
-        for row in self.data.chunks_exact(self.columns.len().max(1)) {
-            writer.row(row).map_err(fail)?;
-        }
-        Ok(writer.finish()?)
-    }
-}
-
-impl RowSink for Kept {
-    fn begin(&mut self, columns: &[String]) -> Result<(), SimulationError> {
-        self.columns = columns.to_vec();
-        Ok(())
-    }
-
-    fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
-        self.data.extend_from_slice(row);
-        Ok(())
     }
 }
 
