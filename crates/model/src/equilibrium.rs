@@ -15,12 +15,30 @@ pub struct EquilibriumOptions {
     pub tolerance: f64,
     /// Newton iterations before giving up.
     pub max_iterations: usize,
+    /// How the finite-difference stiffness is made.
+    pub stiffness: StiffnessColumns,
 }
 
 impl Default for EquilibriumOptions {
     fn default() -> Self {
-        Self { tolerance: 1e-10, max_iterations: 60 }
+        Self { tolerance: 1e-10, max_iterations: 60, stiffness: StiffnessColumns::ByDepth }
     }
+}
+
+/// How [`Model::static_equilibrium`] makes its finite-difference
+/// stiffness `K = ∂R/∂u` (central differences either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StiffnessColumns {
+    /// On a tree whose forces each act on one body, the joints of one
+    /// depth perturbed together: `2 (basebody unknowns + depth)`
+    /// residuals, 6 for a comb of any size. Models with loops or with
+    /// springs and dampers between two bodies' points take
+    /// [`OneAtATime`](Self::OneAtATime).
+    #[default]
+    ByDepth,
+    /// Every unknown perturbed by itself: `2 m` residuals (the reference
+    /// `ByDepth` is tested against).
+    OneAtATime,
 }
 
 /// A static equilibrium found by [`Model::static_equilibrium`].
@@ -205,12 +223,283 @@ impl Held {
     }
 }
 
+/// The equilibrium's equations `R(u) = 0` and what evaluating them needs:
+/// the unknowns `u` (the basebody's, then the chart's independent joints)
+/// placed into the tree's positions, the generalized forces on them.
+struct Problem<'m> {
+    model: &'m Model,
+    held: Held,
+    chart: crate::Chart,
+    /// The tree's unknowns (as `held` reads them), and which are solved
+    /// for and which placed on the loops.
+    tree_unknowns: Vec<f64>,
+    solved: Vec<usize>,
+    dependent: Vec<usize>,
+    /// The positions of the last evaluation.
+    q: Vec<f64>,
+    forces: GeneralizedForces,
+    zero: Vec<f64>,
+    generalized: Vec<f64>,
+    all: Vec<f64>,
+    directions: DMatrix<f64>,
+    /// The stiffness' pattern, when it is a tree's made a depth at a time.
+    structure: Option<TreeStiffness>,
+    /// The stiffness' workspace.
+    plus: Vec<f64>,
+    minus: Vec<f64>,
+    trial: Vec<f64>,
+    carried: Vec<f64>,
+    equations: Vec<f64>,
+    pushed: Vec<(Vector3<f64>, Vector3<f64>)>,
+}
+
+impl<'m> Problem<'m> {
+    /// The equations of `model` with its basebody held at `x_b`, at the
+    /// first guess placed on the loops.
+    fn new(
+        model: &'m Model,
+        x_b: f64,
+        options: &EquilibriumOptions,
+    ) -> Result<Self, EquilibriumError> {
+        let n = model.dof();
+        let held = Held::new(model, x_b);
+        let mut forces = GeneralizedForces::new(model);
+        let mut q = model.first_guess(held, &mut forces);
+        let chart = model.chart(&q).map_err(EquilibriumError::Loop)?;
+        chart.place(model, &mut q).map_err(EquilibriumError::Loop)?;
+        let tree_unknowns = held.unknowns(&q);
+        let nvb = model.tree().basebody().nv();
+        let joint = |v: usize| held.basebody_unknowns() + v - nvb;
+        let solved: Vec<usize> = (0..held.basebody_unknowns())
+            .chain(chart.independent().iter().filter(|&&v| v >= nvb).map(|&v| joint(v)))
+            .collect();
+        let dependent: Vec<usize> = chart.dependent().iter().map(|&v| joint(v)).collect();
+        let m = solved.len();
+        // A tree whose forces act on one body each (no loops, no springs
+        // or dampers between points of two bodies): the stiffness a depth
+        // at a time.
+        let structure = (options.stiffness == StiffnessColumns::ByDepth
+            && model.loops().is_empty()
+            && model.point_springs().is_empty()
+            && model.point_dampers().is_empty()
+            && m + 1 == held.basebody_unknowns() + model.tree().len())
+        .then(|| TreeStiffness::new(model, held.basebody_unknowns()));
+        Ok(Self {
+            model,
+            held,
+            chart,
+            all: vec![0.0; tree_unknowns.len()],
+            tree_unknowns,
+            solved,
+            dependent,
+            q,
+            forces,
+            zero: vec![0.0; n],
+            generalized: vec![0.0; n],
+            directions: DMatrix::zeros(n, m),
+            structure,
+            plus: vec![0.0; m],
+            minus: vec![0.0; m],
+            trial: vec![0.0; m],
+            carried: vec![0.0; n],
+            equations: vec![0.0; m],
+            pushed: Vec::new(),
+        })
+    }
+
+    /// The equations at unknowns `u` into `out`, their largest magnitude
+    /// (infinite where the loops do not close).
+    fn residual(&mut self, u: &[f64], out: &mut [f64]) -> f64 {
+        let (model, held) = (self.model, self.held);
+        for (&k, &x) in self.solved.iter().zip(u) {
+            self.tree_unknowns[k] = x;
+        }
+        held.positions(&self.tree_unknowns, &mut self.q);
+        if !self.dependent.is_empty() {
+            if self.chart.place(model, &mut self.q).is_err() {
+                out.fill(f64::INFINITY);
+                return f64::INFINITY;
+            }
+            // The next placement starts from this one.
+            self.tree_unknowns.copy_from_slice(&held.unknowns(&self.q));
+        }
+        self.forces.evaluate(model, &self.q, &self.zero, &mut self.generalized);
+        if self.dependent.is_empty() {
+            held.equations(&self.q, &self.generalized, &mut self.all);
+            for (o, &k) in out.iter_mut().zip(&self.solved) {
+                *o = self.all[k];
+            }
+        } else {
+            // Rᵀ Q: each unknown's direction completed on the manifold.
+            self.directions.fill(0.0);
+            let (base, nvb) = (held.basebody_unknowns(), model.tree().basebody().nv());
+            for (c, &k) in self.solved.iter().enumerate() {
+                let mut w = self.directions.column_mut(c);
+                if k < base {
+                    held.direction(&self.q, k, w.as_mut_slice());
+                } else {
+                    w[k - base + nvb] = 1.0;
+                }
+            }
+            self.chart.complete_columns(model, &self.q, &mut self.directions);
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = self
+                    .directions
+                    .column(c)
+                    .iter()
+                    .zip(&self.generalized)
+                    .map(|(w, g)| w * g)
+                    .sum();
+            }
+        }
+        out.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+
+    /// The stiffness `K = ∂R/∂u` at `u` by central differences into `k`,
+    /// column-major: one column at a time, or (a tree) the basebody's so
+    /// and the joints' a depth at a time ([`TreeStiffness`]).
+    fn stiffness(&mut self, u: &[f64], k: &mut [f64]) {
+        let m = u.len();
+        let step_of = |x: f64| 1e-7 * (1.0 + x.abs());
+        let (mut plus, mut minus, mut trial) = (
+            std::mem::take(&mut self.plus),
+            std::mem::take(&mut self.minus),
+            std::mem::take(&mut self.trial),
+        );
+        let structure = self.structure.take();
+        let one_by_one = structure.as_ref().map_or(m, |_| self.held.basebody_unknowns());
+        for (c, column) in k.chunks_exact_mut(m).enumerate().take(one_by_one) {
+            let h = step_of(u[c]);
+            trial.copy_from_slice(u);
+            trial[c] = u[c] + h;
+            self.residual(&trial, &mut plus);
+            trial[c] = u[c] - h;
+            self.residual(&trial, &mut minus);
+            for ((k, p), m) in column.iter_mut().zip(&plus).zip(&minus) {
+                *k = (p - m) / (2.0 * h);
+            }
+        }
+        if let Some(tree) = &structure {
+            let model = self.model;
+            k[one_by_one * m..].fill(0.0);
+            for level in &tree.levels {
+                trial.copy_from_slice(u);
+                for &(c, _) in level {
+                    trial[c] = u[c] + step_of(u[c]);
+                }
+                self.residual(&trial, &mut plus);
+                let forces = &self.forces;
+                self.pushed.clear();
+                self.pushed.extend(level.iter().map(|&(_, i)| forces.onto_parent(model, i)));
+                for &(c, _) in level {
+                    trial[c] = u[c] - step_of(u[c]);
+                }
+                self.residual(&trial, &mut minus);
+                for (&(c, i), (force, moment)) in level.iter().zip(&self.pushed) {
+                    let h2 = 2.0 * step_of(u[c]);
+                    let column = &mut k[c * m..(c + 1) * m];
+                    // The joint's own row and its subtree's: of this
+                    // depth's joints, only it moves them.
+                    for &d in tree.subtree(i) {
+                        let r = tree.column[d];
+                        column[r] = (plus[r] - minus[r]) / h2;
+                    }
+                    // Its ancestors' and the basebody's: the change of the
+                    // wrench its subtree puts on its parent, carried inward.
+                    let (f, g) = self.forces.onto_parent(model, i);
+                    let parent = model.tree().topology().parent(i).expect("a joint");
+                    self.carried.fill(0.0);
+                    let (df, dg) = ((force - f) / h2, (moment - g) / h2);
+                    self.forces.carry(model, parent, &df, &dg, &mut self.carried);
+                    self.held.equations(&self.q, &self.carried, &mut self.equations);
+                    for r in tree.ancestors(model, i) {
+                        column[r] = self.equations[r];
+                    }
+                }
+            }
+        }
+        (self.plus, self.minus, self.trial, self.structure) = (plus, minus, trial, structure);
+    }
+}
+
+/// The pattern of the stiffness `K = ∂R/∂u` of a tree whose forces each
+/// act on one body: joint `a`'s equation depends on the unknowns of the
+/// joints on its path and in its subtree only, so the joints of one depth
+/// (disjoint subtrees) are perturbed together. Their own rows and their
+/// subtrees' then change by one joint each; their ancestors' and the
+/// basebody's change by the sum of what each joint's subtree pushes on its
+/// parent, and that wrench, differenced joint by joint and carried inward
+/// (linear, through the unperturbed ancestors), gives each column there.
+/// `2 (basebody unknowns + depth)` residuals a stiffness instead of `2 m`:
+/// 6 for a comb of any size, where the dense columns made a 1000-wheel
+/// comb's equilibrium O(n²) in residuals alone.
+struct TreeStiffness {
+    /// The joints of each depth, 1 first, as (unknown, body).
+    levels: Vec<Vec<(usize, usize)>>,
+    /// The bodies depth first: each subtree a contiguous run.
+    order: Vec<usize>,
+    /// Where body `i`'s subtree starts in `order`, and its length.
+    start: Vec<usize>,
+    size: Vec<usize>,
+    /// Each body's unknown (the basebody's unused).
+    column: Vec<usize>,
+    /// The basebody's unknowns, first.
+    base: usize,
+}
+
+impl TreeStiffness {
+    fn new(model: &Model, base: usize) -> Self {
+        let tree = model.tree();
+        let topology = tree.topology();
+        let nvb = tree.basebody().nv();
+        let len = tree.len();
+        let column: Vec<usize> =
+            (0..len).map(|i| if i == 0 { 0 } else { base + tree.v_index(i) - nvb }).collect();
+        let mut levels: Vec<Vec<(usize, usize)>> = Vec::new();
+        for (i, &c) in column.iter().enumerate().skip(1) {
+            let d = topology.depth(i);
+            if levels.len() < d {
+                levels.resize_with(d, Vec::new);
+            }
+            levels[d - 1].push((c, i));
+        }
+        let (mut order, mut start, mut stack) = (Vec::with_capacity(len), vec![0; len], vec![0]);
+        while let Some(i) = stack.pop() {
+            start[i] = order.len();
+            order.push(i);
+            stack.extend(topology.children(i).iter().rev());
+        }
+        let mut size = vec![1; len];
+        for i in (1..len).rev() {
+            let p = topology.parent(i).expect("a joint");
+            size[p] += size[i];
+        }
+        Self { levels, order, start, size, column, base }
+    }
+
+    /// Body `i` and the bodies it carries.
+    fn subtree(&self, i: usize) -> &[usize] {
+        &self.order[self.start[i]..self.start[i] + self.size[i]]
+    }
+
+    /// The unknowns of the basebody and of the joints between it and body
+    /// `i` (not `i`'s own).
+    fn ancestors<'a>(&'a self, model: &'a Model, i: usize) -> impl Iterator<Item = usize> + 'a {
+        let topology = model.tree().topology();
+        let joints = std::iter::successors(topology.parent(i), |&p| topology.parent(p))
+            .take_while(|&p| p != 0)
+            .map(|p| self.column[p]);
+        (0..self.base).chain(joints)
+    }
+}
+
 impl Model {
     /// The static equilibrium on the road with the basebody held at
     /// distance `x_b` along it and every rate zero: `Q(q) = 0` for every
     /// coordinate but the held ones, by a damped Newton method
-    /// (finite-difference stiffness, step halving until the residual
-    /// falls). A planar model holds `x_B = x_b`; a spatial one holds
+    /// (finite-difference stiffness, made as
+    /// [`EquilibriumOptions::stiffness`] says; step halving until the
+    /// residual falls). A planar model holds `x_B = x_b`; a spatial one holds
     /// `x_B, y_B = x_b (cos ψ, sin ψ)` and the yaw `ψ` (the run's heading)
     /// and finds the height, roll, pitch and joints. A basebody fixed to
     /// the ground stays at the origin.
@@ -233,71 +522,12 @@ impl Model {
         x_b: f64,
         options: &EquilibriumOptions,
     ) -> Result<Equilibrium, EquilibriumError> {
-        let n = self.dof();
-        let held = Held::new(self, x_b);
-        let mut forces = GeneralizedForces::new(self);
-        let zero = vec![0.0; n];
-        let mut q = self.first_guess(held, &mut forces);
-        let chart = self.chart(&q).map_err(EquilibriumError::Loop)?;
-        chart.place(self, &mut q).map_err(EquilibriumError::Loop)?;
-        // The tree's unknowns (as `held` reads them) and which are solved
-        // for: the basebody's, then the chart's independent joints.
-        let mut tree_unknowns = held.unknowns(&q);
-        let nvb = self.tree().basebody().nv();
-        let joint = |v: usize| held.basebody_unknowns() + v - nvb;
-        let solved: Vec<usize> = (0..held.basebody_unknowns())
-            .chain(chart.independent().iter().filter(|&&v| v >= nvb).map(|&v| joint(v)))
-            .collect();
-        let dependent: Vec<usize> = chart.dependent().iter().map(|&v| joint(v)).collect();
-        let m = solved.len();
-        let mut u: Vec<f64> = solved.iter().map(|&k| tree_unknowns[k]).collect();
-        let mut generalized = vec![0.0; n];
-        let mut all = vec![0.0; tree_unknowns.len()];
-        let mut directions = DMatrix::zeros(n, m);
-        // The equations at unknowns `u`, their largest magnitude (infinite
-        // where the loops do not close).
-        let mut residual =
-            |u: &[f64], out: &mut [f64], q: &mut [f64], f: &mut GeneralizedForces| -> f64 {
-                for (&k, &x) in solved.iter().zip(u) {
-                    tree_unknowns[k] = x;
-                }
-                held.positions(&tree_unknowns, q);
-                if !dependent.is_empty() {
-                    if chart.place(self, q).is_err() {
-                        out.fill(f64::INFINITY);
-                        return f64::INFINITY;
-                    }
-                    // The next placement starts from this one.
-                    tree_unknowns.copy_from_slice(&held.unknowns(q));
-                }
-                f.evaluate(self, q, &zero, &mut generalized);
-                if dependent.is_empty() {
-                    held.equations(q, &generalized, &mut all);
-                    for (o, &k) in out.iter_mut().zip(&solved) {
-                        *o = all[k];
-                    }
-                } else {
-                    // Rᵀ Q: each unknown's direction completed on the manifold.
-                    directions.fill(0.0);
-                    let base = held.basebody_unknowns();
-                    for (c, &k) in solved.iter().enumerate() {
-                        let mut w = directions.column_mut(c);
-                        if k < base {
-                            held.direction(q, k, w.as_mut_slice());
-                        } else {
-                            w[k - base + nvb] = 1.0;
-                        }
-                    }
-                    chart.complete_columns(self, q, &mut directions);
-                    for (c, o) in out.iter_mut().enumerate() {
-                        *o =
-                            directions.column(c).iter().zip(&generalized).map(|(w, g)| w * g).sum();
-                    }
-                }
-                out.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-            };
+        let mut problem = Problem::new(self, x_b, options)?;
+        let m = problem.solved.len();
+        let mut u: Vec<f64> = problem.solved.iter().map(|&k| problem.tree_unknowns[k]).collect();
         let mut value = vec![0.0; m];
-        let mut norm = residual(&u, &mut value, &mut q, &mut forces);
+        let mut norm = problem.residual(&u, &mut value);
+        let (held, solved) = (problem.held, problem.solved.clone());
         let name = |k: usize| held.name(self, solved[k]);
         if !norm.is_finite() {
             return Err(EquilibriumError::NotConverged {
@@ -308,7 +538,7 @@ impl Model {
             });
         }
         let mut iterations = 0;
-        let (mut plus, mut minus, mut trial) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let (mut trial, mut next) = (vec![0.0; m], vec![0.0; m]);
         let (mut stiffness, mut step) = (vec![0.0; m * m], vec![0.0; m]);
         let mut lu = vehsim_linalg::LuSolver::new(m);
         // Forces of about the total weight are summed in each residual, so
@@ -330,18 +560,7 @@ impl Model {
                 polish += 1;
             }
             iterations += 1;
-            // The stiffness by central differences, column-major.
-            for (c, column) in stiffness.chunks_exact_mut(m).enumerate() {
-                let h = 1e-7 * (1.0 + u[c].abs());
-                trial.copy_from_slice(&u);
-                trial[c] = u[c] + h;
-                residual(&trial, &mut plus, &mut q, &mut forces);
-                trial[c] = u[c] - h;
-                residual(&trial, &mut minus, &mut q, &mut forces);
-                for ((k, p), m) in column.iter_mut().zip(&plus).zip(&minus) {
-                    *k = (p - m) / (2.0 * h);
-                }
-            }
+            problem.stiffness(&u, &mut stiffness);
             // The Newton step K Δu = -value (faer's blocked LU from
             // `vehsim_linalg::FAER_FROM` unknowns on: the factorization is
             // O(m³): a third of a 600-wheel comb's instructions with
@@ -355,14 +574,13 @@ impl Model {
             // Halve the step until the residual falls (or accept the smallest).
             let mut alpha = 1.0;
             loop {
-                trial.copy_from_slice(&u);
-                for c in 0..m {
-                    trial[c] += alpha * step[c];
+                for ((t, u), s) in trial.iter_mut().zip(&u).zip(&step) {
+                    *t = u + alpha * s;
                 }
-                let t = residual(&trial, &mut plus, &mut q, &mut forces);
+                let t = problem.residual(&trial, &mut next);
                 if t < norm || (alpha < 1e-6 && norm > tolerance && t.is_finite()) {
                     u.copy_from_slice(&trial);
-                    value.copy_from_slice(&plus);
+                    value.copy_from_slice(&next);
                     norm = t;
                     break;
                 }
@@ -383,7 +601,9 @@ impl Model {
                 tolerance,
             });
         }
-        residual(&u, &mut value, &mut q, &mut forces);
+        problem.residual(&u, &mut value);
+        let mut generalized = vec![0.0; self.dof()];
+        let Problem { mut forces, q, zero, .. } = problem;
         forces.evaluate(self, &q, &zero, &mut generalized);
         Ok(Equilibrium {
             q,
@@ -433,5 +653,62 @@ impl Model {
         };
         q[vertical] = if lowest.is_finite() { lowest } else { 0.0 };
         q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::strategies::{planar_model, spatial_vehicle};
+
+    /// The stiffness of `model` at its first guess, made by `columns`.
+    fn stiffness(model: &Model, columns: StiffnessColumns) -> Vec<f64> {
+        let options = EquilibriumOptions { stiffness: columns, ..Default::default() };
+        let mut problem = Problem::new(model, model.run().start_x, &options).unwrap();
+        let u: Vec<f64> = problem.solved.iter().map(|&k| problem.tree_unknowns[k]).collect();
+        let mut k = vec![0.0; u.len() * u.len()];
+        problem.stiffness(&u, &mut k);
+        k
+    }
+
+    /// Both stiffnesses of one tree agree to the differences' rounding
+    /// (`ε |R| / h`, about 1e-9 of the largest entry).
+    fn same_stiffness(model: &Model) -> Result<(), TestCaseError> {
+        let reference = stiffness(model, StiffnessColumns::OneAtATime);
+        let by_depth = stiffness(model, StiffnessColumns::ByDepth);
+        let m = (reference.len() as f64).sqrt() as usize;
+        let scale = reference.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+        for (k, (a, b)) in by_depth.iter().zip(&reference).enumerate() {
+            prop_assert!(
+                (a - b).abs() <= 1e-7 * scale,
+                "K[{}, {}] of {}: {} by depth, {} one at a time (largest {})",
+                k % m,
+                k / m,
+                m,
+                a,
+                b,
+                scale
+            );
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// The structured stiffness (the joints of one depth perturbed
+        /// together, the ancestors' and the basebody's rows by the carried
+        /// wrench) is the column-by-column one on planar trees and spatial
+        /// vehicles on their tires of any shape, so the Newton steps are
+        /// the same. (Not the equilibria: a random model can have several,
+        /// and two steps that differ by rounding can reach two of them.)
+        #[test]
+        fn the_stiffness_by_depth_is_the_one_by_columns(
+            model in prop_oneof![planar_model(8), spatial_vehicle(7, true)]
+        ) {
+            same_stiffness(&model)?;
+        }
     }
 }

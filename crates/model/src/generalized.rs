@@ -57,27 +57,101 @@ impl GeneralizedForces {
         // total onto its parent's joint origin.
         let topology = tree.topology();
         for i in (1..tree.len()).rev() {
-            let b = self.state.body(i);
             let (force, moment) = self.subtree[i];
-            out[tree.v_index(i)] = match tree.joint(i).kind {
-                JointKind::Revolute => b.axis.dot(&moment),
-                JointKind::Translational => b.axis.dot(&force),
-            };
+            out[tree.v_index(i)] = self.joint_entry(model, i, &force, &moment);
             let p = topology.parent(i).expect("non-basebody body");
-            let arm = b.origin - self.state.body(p).origin;
+            let moment = self.shifted(i, p, &force, &moment);
             let parent = &mut self.subtree[p];
             parent.0 += force;
-            parent.1 += moment + arm.cross(&force);
+            parent.1 += moment;
         }
         let (force, moment) = self.subtree[0];
-        let rotation = self.state.body(0).rotation;
-        for (k, o) in out[..nv0].iter_mut().enumerate() {
-            let (linear, angular) = base.motion_column(&rotation, k);
-            *o = linear.dot(&force) + angular.dot(&moment);
-        }
+        self.basebody_entries(model, &force, &moment, &mut out[..nv0]);
         for (o, tau) in out[nv0..].iter_mut().zip(&self.applied.joints) {
             *o += tau;
         }
+    }
+
+    /// Joint `i`'s entry of `Tᵀ f` for a wrench `(force, moment)` (the
+    /// moment about its origin) on the bodies it carries.
+    #[inline]
+    fn joint_entry(
+        &self,
+        model: &Model,
+        i: usize,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+    ) -> f64 {
+        let axis = &self.state.body(i).axis;
+        match model.tree().joint(i).kind {
+            JointKind::Revolute => axis.dot(moment),
+            JointKind::Translational => axis.dot(force),
+        }
+    }
+
+    /// A wrench's moment about body `i`'s origin taken about its parent
+    /// `p`'s.
+    #[inline]
+    fn shifted(
+        &self,
+        i: usize,
+        p: usize,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let arm = self.state.body(i).origin - self.state.body(p).origin;
+        moment + arm.cross(force)
+    }
+
+    /// The basebody's entries of `Tᵀ f` for the whole tree's wrench
+    /// `(force, moment)` about its origin.
+    fn basebody_entries(
+        &self,
+        model: &Model,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+        out: &mut [f64],
+    ) {
+        let rotation = self.state.body(0).rotation;
+        for (k, o) in out.iter_mut().enumerate() {
+            let (linear, angular) = model.tree().basebody().motion_column(&rotation, k);
+            *o = linear.dot(force) + angular.dot(moment);
+        }
+    }
+
+    /// The wrench body `i`'s subtree put on its parent at the last
+    /// evaluation (`i >= 1`): its resultant and its moment about the
+    /// parent's origin.
+    pub(crate) fn onto_parent(&self, model: &Model, i: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let p = model.tree().topology().parent(i).expect("non-basebody body");
+        let (force, moment) = self.subtree[i];
+        (force, self.shifted(i, p, &force, &moment))
+    }
+
+    /// The generalized forces of a wrench `(force, moment about body
+    /// `p`'s origin)` applied at body `p`, carried inward to the basebody
+    /// through the kinematics of the last evaluation: written into `out`
+    /// at `p`'s joint, its ancestors' and the basebody's entries, the
+    /// others left as they are. Each entry is linear in the wrench, so the
+    /// derivative of a subtree's wrench carries as the derivative of the
+    /// generalized forces it causes (the structured stiffness of
+    /// [`Model::static_equilibrium`]).
+    pub(crate) fn carry(
+        &self,
+        model: &Model,
+        mut p: usize,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+        out: &mut [f64],
+    ) {
+        let tree = model.tree();
+        let mut moment = *moment;
+        while let Some(parent) = tree.topology().parent(p) {
+            out[tree.v_index(p)] = self.joint_entry(model, p, force, &moment);
+            moment = self.shifted(p, parent, force, &moment);
+            p = parent;
+        }
+        self.basebody_entries(model, force, &moment, &mut out[..tree.basebody().nv()]);
     }
 
     /// The kinematic state of the last evaluation.

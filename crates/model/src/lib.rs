@@ -86,7 +86,7 @@ pub use description::{
     ModelDescription, PointDamperDescription, PointSpringDescription, ReferenceDescription,
     RoadDescription, RunDescription, SpringDescription, TireDescription,
 };
-pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions};
+pub use equilibrium::{Equilibrium, EquilibriumError, EquilibriumOptions, StiffnessColumns};
 pub use error::ModelError;
 pub use formulation::{DynamicsError, Formulation};
 pub use generalized::{Energy, GeneralizedForces};
