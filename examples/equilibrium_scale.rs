@@ -13,9 +13,10 @@ fn main() {
     let mut sizes = Vec::new();
     for arg in std::env::args().skip(1) {
         match arg.parse::<usize>() {
-            Ok(n) if n > 0 => sizes.push(n),
+            Ok(n) if (2..=vehsim::models::MAX_SUSPENSIONS).contains(&n) => sizes.push(n),
             _ => {
-                eprintln!("error: not a number of wheels: {arg}");
+                let most = vehsim::models::MAX_SUSPENSIONS;
+                eprintln!("error: not a number of wheels from 2 to {most}: {arg}");
                 std::process::exit(2);
             }
         }

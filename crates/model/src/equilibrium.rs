@@ -251,6 +251,10 @@ struct Problem<'m> {
     carried: Vec<f64>,
     equations: Vec<f64>,
     pushed: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The tree solve's workspace: the system kept for the dense LU, and
+    /// a joint's path.
+    saved: Vec<f64>,
+    path: Vec<usize>,
 }
 
 impl<'m> Problem<'m> {
@@ -304,6 +308,8 @@ impl<'m> Problem<'m> {
             carried: vec![0.0; n],
             equations: vec![0.0; m],
             pushed: Vec::new(),
+            saved: Vec::new(),
+            path: Vec::new(),
         })
     }
 
@@ -353,6 +359,31 @@ impl<'m> Problem<'m> {
             }
         }
         out.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+    }
+
+    /// The Newton step: `K x = b` solved in place (`x` holds `b` on the
+    /// way in; `k` is spoilt), a tree's by its elimination from the leaves
+    /// ([`TreeStiffness::solve`]), or when that meets a small pivot or
+    /// leaves a backward error above 1e-12 (it does not pivot), and for
+    /// any other model, by the dense LU.
+    fn solve(
+        &mut self,
+        k: &mut [f64],
+        x: &mut [f64],
+        lu: &mut vehsim_linalg::LuSolver,
+    ) -> Result<(), vehsim_linalg::SingularMatrix> {
+        if let Some(tree) = self.structure.as_ref().filter(|t| t.shallow) {
+            self.saved.clear();
+            self.saved.extend_from_slice(k);
+            self.saved.extend_from_slice(x);
+            let (saved_k, saved_x) = self.saved.split_at(k.len());
+            if tree.solve(self.model, k, x, &mut self.path) && solves(saved_k, x, saved_x) {
+                return Ok(());
+            }
+            k.copy_from_slice(saved_k);
+            x.copy_from_slice(saved_x);
+        }
+        lu.solve_in_place(k, x)
     }
 
     /// The stiffness `K = ∂R/∂u` at `u` by central differences into `k`,
@@ -422,6 +453,25 @@ impl<'m> Problem<'m> {
     }
 }
 
+/// Whether `x` solves `K x = b` (`k` column-major) to a backward error of
+/// 1e-12: `|K x − b| ≤ 1e-12 (|K| |x| + |b|)` in the largest entries.
+fn solves(k: &[f64], x: &[f64], b: &[f64]) -> bool {
+    let m = x.len();
+    let mut r = b.iter().map(|v| -v).collect::<Vec<f64>>();
+    for (column, &xc) in k.chunks_exact(m).zip(x) {
+        if xc != 0.0 {
+            for (ri, kc) in r.iter_mut().zip(column) {
+                *ri += kc * xc;
+            }
+        }
+    }
+    let largest = |v: &[f64]| v.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+    largest(&r) <= 1e-12 * (largest(k) * largest(x) * m as f64 + largest(b))
+}
+
+/// The fewest unknowns whose Newton step [`TreeStiffness::solve`] takes.
+const TREE_SOLVE_FROM: usize = 64;
+
 /// The pattern of the stiffness `K = ∂R/∂u` of a tree whose forces each
 /// act on one body: joint `a`'s equation depends on the unknowns of the
 /// joints on its path and in its subtree only, so the joints of one depth
@@ -445,6 +495,15 @@ struct TreeStiffness {
     column: Vec<usize>,
     /// The basebody's unknowns, first.
     base: usize,
+    /// Whether the elimination from the leaves ([`solve`](Self::solve))
+    /// takes the Newton step: for a system of more than [`TREE_SOLVE_FROM`]
+    /// unknowns (below, the dense LU takes microseconds, and the shipped
+    /// models keep its rounding: the elimination's moved the equilibrium
+    /// of the symmetric full car by a few ε, and its Cartesian run beyond
+    /// the golden runs' 1e-12) when it is cheaper than the dense LU: its
+    /// `Σ (path length)²` against the blocked LU's `⅔ m³` at about four
+    /// times the speed per operation.
+    shallow: bool,
 }
 
 impl TreeStiffness {
@@ -474,7 +533,71 @@ impl TreeStiffness {
             let p = topology.parent(i).expect("a joint");
             size[p] += size[i];
         }
-        Self { levels, order, start, size, column, base }
+        let m = (base + len - 1) as f64;
+        let work: f64 = (1..len).map(|i| ((topology.depth(i) - 1 + base) as f64).powi(2)).sum();
+        let shallow = base + len - 1 > TREE_SOLVE_FROM && 6.0 * work < m * m * m;
+        Self { levels, order, start, size, column, base, shallow }
+    }
+
+    /// Solves `K x = b` in place (`k` column-major, `m × m`; `x` holds `b`
+    /// on the way in) by elimination from the leaves inward: joint `i`'s
+    /// row and column are non-zero only on its path and in its subtree,
+    /// so once its subtree is eliminated, eliminating it updates only the
+    /// entries among its ancestors and the basebody, which are in the
+    /// pattern already (no fill): O(Σ (depth + basebody unknowns)²), O(n)
+    /// on a comb. The basebody's block last, with partial pivoting.
+    /// Without pivoting on the joints: `false` (and `k`, `x` spoilt) at a
+    /// pivot below `1e-12` of the largest entry, for the dense LU to take.
+    fn solve(&self, model: &Model, k: &mut [f64], x: &mut [f64], path: &mut Vec<usize>) -> bool {
+        let m = x.len();
+        let topology = model.tree().topology();
+        let tiny = 1e-12 * k.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for i in (1..self.column.len()).rev() {
+            let p = self.column[i];
+            let pivot = k[p * m + p];
+            if pivot.is_nan() || pivot.abs() <= tiny {
+                return false;
+            }
+            path.clear();
+            path.extend(self.ancestors(model, i));
+            // L's column, and the right-hand side forward.
+            for &r in path.iter() {
+                k[p * m + r] /= pivot;
+                x[r] -= k[p * m + r] * x[p];
+            }
+            // The Schur complement on the path.
+            for &c in path.iter() {
+                let u = k[c * m + p];
+                if u != 0.0 {
+                    for &r in path.iter() {
+                        k[c * m + r] -= k[p * m + r] * u;
+                    }
+                }
+            }
+        }
+        // The basebody's block.
+        let b = self.base;
+        if b > 0 {
+            let mut block: Vec<f64> =
+                (0..b).flat_map(|c| k[c * m..c * m + b].iter().copied()).collect();
+            let mut pivots = vec![0; b];
+            if vehsim_linalg::lu_in_place(&mut block, b, &mut pivots).is_err() {
+                return false;
+            }
+            vehsim_linalg::lu_solve(&block, b, &pivots, &mut x[..b]);
+        }
+        // Back substitution, parents first.
+        for i in 1..self.column.len() {
+            let p = self.column[i];
+            let known: f64 = std::iter::successors(topology.parent(i), |&a| topology.parent(a))
+                .take_while(|&a| a != 0)
+                .map(|a| self.column[a])
+                .chain(0..b)
+                .map(|c| k[c * m + p] * x[c])
+                .sum();
+            x[p] = (x[p] - known) / k[p * m + p];
+        }
+        x.iter().all(|v| v.is_finite())
     }
 
     /// Body `i` and the bodies it carries.
@@ -568,7 +691,7 @@ impl Model {
             for (s, v) in step.iter_mut().zip(&value) {
                 *s = -v;
             }
-            if lu.solve_in_place(&mut stiffness, &mut step).is_err() {
+            if problem.solve(&mut stiffness, &mut step, &mut lu).is_err() {
                 return Err(EquilibriumError::Singular { coordinate: name(self.worst(&value)) });
             }
             // Halve the step until the residual falls (or accept the smallest).
@@ -673,6 +796,47 @@ mod tests {
         k
     }
 
+    /// The elimination from the leaves follows the tree's pattern: on the
+    /// stiffness by depth with a dominant diagonal added (where elimination
+    /// without pivoting is stable; the pattern is the same), it solves to
+    /// the rounding. And the Newton step with it (its fallback to the dense
+    /// LU included) solves the stiffness itself.
+    fn tree_solve_solves(model: &Model) -> Result<(), TestCaseError> {
+        let k = stiffness(model, StiffnessColumns::ByDepth);
+        let options = EquilibriumOptions::default();
+        let mut problem = Problem::new(model, model.run().start_x, &options).unwrap();
+        let Some(tree) = problem.structure.as_mut() else { return Ok(()) };
+        tree.shallow = true;
+        let m = problem.solved.len();
+        let b: Vec<f64> = (0..m).map(|i| (i as f64 * 0.7).sin() + 0.5).collect();
+        let norm = |v: &[f64]| v.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        let shift = m as f64 * norm(&k) + 1.0;
+        let mut dominant = k.clone();
+        for i in 0..m {
+            dominant[i * m + i] += shift;
+        }
+        let (mut factors, mut x) = (dominant.clone(), b.clone());
+        let tree = problem.structure.as_ref().unwrap();
+        prop_assert!(tree.solve(model, &mut factors, &mut x, &mut Vec::new()), "no pivot");
+        prop_assert!(solves(&dominant, &x, &b), "dominant: x = {:?}", x);
+        let (mut factors, mut x) = (k.clone(), b.clone());
+        let mut lu = vehsim_linalg::LuSolver::new(m);
+        if problem.solve(&mut factors, &mut x, &mut lu).is_ok() {
+            let scale = norm(&k) * norm(&x) * m as f64 + norm(&b);
+            for r in 0..m {
+                let kx: f64 = (0..m).map(|c| k[c * m + r] * x[c]).sum();
+                prop_assert!(
+                    (kx - b[r]).abs() <= 1e-9 * scale,
+                    "row {}: {} against {}",
+                    r,
+                    kx,
+                    b[r]
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Both stiffnesses of one tree agree to the differences' rounding
     /// (`ε |R| / h`, about 1e-9 of the largest entry).
     fn same_stiffness(model: &Model) -> Result<(), TestCaseError> {
@@ -702,13 +866,15 @@ mod tests {
         /// together, the ancestors' and the basebody's rows by the carried
         /// wrench) is the column-by-column one on planar trees and spatial
         /// vehicles on their tires of any shape, so the Newton steps are
-        /// the same. (Not the equilibria: a random model can have several,
-        /// and two steps that differ by rounding can reach two of them.)
+        /// the same (not the equilibria: a random model can have several,
+        /// and two steps that differ by rounding can reach two of them);
+        /// and the elimination from the leaves solves it.
         #[test]
         fn the_stiffness_by_depth_is_the_one_by_columns(
             model in prop_oneof![planar_model(8), spatial_vehicle(7, true)]
         ) {
             same_stiffness(&model)?;
+            tree_solve_solves(&model)?;
         }
     }
 }

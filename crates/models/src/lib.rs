@@ -217,6 +217,11 @@ pub fn hanging_chain_toml(n: usize) -> String {
     t + "\n[initial.positions]\nphi_2 = 0.0\n\n[run]\nspeed = 0.0\nstep = 0.001\nend_time = 0.01\n"
 }
 
+/// The most suspensions of [`multi_axle_vehicle`]: a longer chassis (its
+/// mass and length both grow with them) has a moment of inertia beyond
+/// the model file's range of 1e12 kg m².
+pub const MAX_SUSPENSIONS: usize = 2047;
+
 /// A vehicle with `suspensions` of the paper's wheel assemblies (strut,
 /// bilinear spring, asymmetric damper, tire) spaced 1.4 m apart under one
 /// chassis, over the paper's bump: the many-axle vehicles of the scaling
@@ -224,9 +229,12 @@ pub fn hanging_chain_toml(n: usize) -> String {
 /// wheels) and its moment of inertia as that of a uniform beam.
 ///
 /// # Panics
-/// For fewer than two suspensions.
+/// For fewer than two suspensions or more than [`MAX_SUSPENSIONS`].
 pub fn multi_axle_vehicle(suspensions: usize) -> Model {
-    assert!(suspensions >= 2, "a vehicle needs at least two suspensions");
+    assert!(
+        (2..=MAX_SUSPENSIONS).contains(&suspensions),
+        "a multi-axle vehicle has 2 to {MAX_SUSPENSIONS} suspensions, not {suspensions}"
+    );
     let paper = paper_vehicle();
     let base = paper.description().expect("the paper vehicle has a description").clone();
     let mut d = base.clone();
@@ -306,5 +314,15 @@ mod tests {
             let initial = model.loops().initial().expect("the file's initial state");
             assert_eq!(model.mobility(&initial.q).dof, n, "the basebody held");
         }
+    }
+
+    #[test]
+    fn the_longest_multi_axle_vehicle_is_a_valid_model_and_one_more_is_refused() {
+        let model = multi_axle_vehicle(MAX_SUSPENSIONS);
+        assert_eq!(model.bodies().len(), MAX_SUSPENSIONS + 1);
+        let refused = std::panic::catch_unwind(|| multi_axle_vehicle(MAX_SUSPENSIONS + 1));
+        let message = refused.expect_err("beyond the range");
+        let text = message.downcast_ref::<String>().expect("a formatted message");
+        assert!(text.contains("2 to 2047 suspensions, not 2048"), "{text}");
     }
 }
