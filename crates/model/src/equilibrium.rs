@@ -278,6 +278,7 @@ impl<'m> Problem<'m> {
             .chain(chart.independent().iter().filter(|&&v| v >= nvb).map(|&v| joint(v)))
             .collect();
         let dependent: Vec<usize> = chart.dependent().iter().map(|&v| joint(v)).collect();
+        let on_loops = !dependent.is_empty();
         let m = solved.len();
         // A tree whose forces act on one body each (no loops, no springs
         // or dampers between points of two bodies): the stiffness a depth
@@ -300,7 +301,9 @@ impl<'m> Problem<'m> {
             forces,
             zero: vec![0.0; n],
             generalized: vec![0.0; n],
-            directions: DMatrix::zeros(n, m),
+            // The unknowns' directions on the loops' manifold (none
+            // without loops: not n × m of zeros for a large tree).
+            directions: DMatrix::zeros(if on_loops { n } else { 0 }, m),
             structure,
             plus: vec![0.0; m],
             minus: vec![0.0; m],
