@@ -144,4 +144,18 @@ impl<S: RowSink> RowSink for Shown<'_, S> {
         self.1.inc(1);
         Ok(())
     }
+
+    fn wants_forces(&self) -> bool {
+        self.0.wants_forces()
+    }
+
+    fn row_with_forces(
+        &mut self,
+        row: &[f64],
+        forces: &vehsim_model::AppliedForces,
+    ) -> Result<(), SimulationError> {
+        self.0.row_with_forces(row, forces)?;
+        self.1.inc(1);
+        Ok(())
+    }
 }
