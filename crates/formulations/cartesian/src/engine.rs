@@ -40,6 +40,16 @@ pub(crate) struct Engine<A: Algebra<B, J>, const B: usize, const J: usize> {
     violation: (f64, f64),
     /// The cut constraints and a held basebody, for a model with loops.
     cuts: Option<Box<Cuts<A::Pose, B, J>>>,
+    /// The states the last two projections left, each with its `(|Φ|,
+    /// |Φ_Q Q̇|)` when the projection's last constraint evaluation was at
+    /// that very state (empty when not): the
+    /// [`diagnostics`](Self::diagnostics) of a run's row without
+    /// evaluating the constraints again. Two, because a run writes the
+    /// row of a step's start after the step, whose projection came one
+    /// step before.
+    projected: [(Vec<f64>, (f64, f64)); 2],
+    /// Which of the two the next projection overwrites.
+    older: usize,
 }
 
 impl<A: Algebra<B, J>, const B: usize, const J: usize> Engine<A, B, J>
@@ -76,6 +86,8 @@ where
             phi: vec![SVector::zeros(); n],
             cache: vec![A::Cache::default(); n],
             violation: (0.0, 0.0),
+            projected: Default::default(),
+            older: 0,
             model,
         }
     }
@@ -274,7 +286,16 @@ where
         }
         // Velocities only when they drift too (Φ_Q was evaluated at the
         // final positions by the last `constraints` call).
+        let (state, violation) = &mut self.projected[self.older];
+        self.older = 1 - self.older;
+        state.clear();
         if velocity_residual <= tolerance {
+            // The last evaluation was at the state left: its violation is
+            // the state's (cut constraints measure theirs otherwise).
+            if self.cuts.is_none() {
+                state.extend_from_slice(x);
+                *violation = (residual, velocity_residual);
+            }
             return Ok((residual, velocity_residual));
         }
         // [M Φᵀ; Φ 0] [Q̇'; μ] = [M Q̇; 0]
@@ -368,6 +389,13 @@ where
 
     /// The largest `|Φ|` and `|Φ_Q Q̇|` of a state, into `out`.
     pub(crate) fn diagnostics(&mut self, state: &[f64], out: &mut [f64]) {
+        let same = |s: &[f64]| {
+            s.len() == state.len() && s.iter().zip(state).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if let Some((_, violation)) = self.projected.iter().find(|(s, _)| same(s)) {
+            (out[0], out[1]) = *violation;
+            return;
+        }
         let np = self.positions();
         let (q, qd) = state.split_at(np);
         self.poses(q, qd);

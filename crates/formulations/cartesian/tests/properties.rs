@@ -180,4 +180,27 @@ proptest! {
         c.diagnostics(&x, &mut d);
         prop_assert!(d[0] <= 1e-12 && d[1] <= 1e-10, "violations after projection {d:?}");
     }
+
+    /// The violation a projection keeps for the diagnostics of the state it
+    /// left (a run's row) is the one the constraints give at that state, to
+    /// the bit: a consistent state projected again is left as it is, with
+    /// its violation known.
+    #[test]
+    fn the_violation_a_projection_keeps_is_the_states(
+        (model, q, v) in with_state(spatial_vehicle(MAX_BODIES, true)),
+        noise in prop::collection::vec(-1e-4..1e-4f64, 80),
+    ) {
+        let mut c = Cartesian::new(model.clone(), options(KktSolver::Tree)).unwrap();
+        let mut x = vec![0.0; c.dimension()];
+        c.initial_state(&q, &v, &mut x).unwrap();
+        for (k, xi) in x.iter_mut().enumerate() {
+            *xi += noise[k % noise.len()];
+        }
+        c.project(&mut x, 1e-12).unwrap();
+        c.project(&mut x, 1e-10).unwrap();
+        let (mut kept, mut fresh) = ([0.0; 2], [0.0; 2]);
+        c.diagnostics(&x, &mut kept);
+        Cartesian::new(model, options(KktSolver::Tree)).unwrap().diagnostics(&x, &mut fresh);
+        prop_assert_eq!(kept.map(f64::to_bits), fresh.map(f64::to_bits), "{:?} kept, {:?} evaluated", kept, fresh);
+    }
 }
