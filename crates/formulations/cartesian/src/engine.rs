@@ -86,7 +86,10 @@ where
             phi: vec![SVector::zeros(); n],
             cache: vec![A::Cache::default(); n],
             violation: (0.0, 0.0),
-            projected: Default::default(),
+            // Room for a state each: a run's projections allocate nothing.
+            projected: std::array::from_fn(|_| {
+                (Vec::with_capacity((A::POSITIONS + B) * n), (0.0, 0.0))
+            }),
             older: 0,
             model,
         }
