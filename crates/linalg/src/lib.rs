@@ -358,6 +358,72 @@ impl BranchFactor {
     }
 }
 
+impl BranchFactor {
+    /// Factors a general (unsymmetric) `a` of the same pattern in place,
+    /// from the leaves without pivoting: eliminating coordinate `k` once
+    /// its descendants are updates only the entries among its ancestors,
+    /// which are in the pattern, so again no fill and O(n d²). `L`'s
+    /// multipliers go into `k`'s column above the diagonal (rows of its
+    /// ancestors), `U` stays in `k`'s row; the diagonal holds the pivots.
+    /// An equilibrium's stiffness on a tree has this pattern
+    /// (`vehsim-model`).
+    ///
+    /// # Errors
+    /// At the first pivot of magnitude `smallest_pivot` or below (or not a
+    /// number): without pivoting, the caller's dense LU should take it.
+    pub fn factor_unsymmetric(
+        &self,
+        a: &mut [f64],
+        smallest_pivot: f64,
+    ) -> Result<(), SingularMatrix> {
+        let n = self.parent.len();
+        assert_eq!(a.len(), n * n, "matrix storage");
+        for k in (0..n).rev() {
+            let d = a[k * n + k];
+            if d.is_nan() || d.abs() <= smallest_pivot {
+                std::hint::cold_path();
+                return Err(SingularMatrix { pivot: k });
+            }
+            let mut i = self.parent[k];
+            while i != ROOT {
+                let l = a[k * n + i] / d;
+                a[k * n + i] = l;
+                let mut j = self.parent[k];
+                while j != ROOT {
+                    a[j * n + i] -= l * a[j * n + k];
+                    j = self.parent[j];
+                }
+                i = self.parent[i];
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `a x = b` in place with the factors of
+    /// [`factor_unsymmetric`](Self::factor_unsymmetric).
+    pub fn solve_unsymmetric(&self, a: &[f64], b: &mut [f64]) {
+        let n = self.parent.len();
+        // The multipliers, leaves first.
+        for k in (0..n).rev() {
+            let mut i = self.parent[k];
+            while i != ROOT {
+                b[i] -= a[k * n + i] * b[k];
+                i = self.parent[i];
+            }
+        }
+        // U, roots first.
+        for k in 0..n {
+            let mut j = self.parent[k];
+            let mut known = 0.0;
+            while j != ROOT {
+                known += a[j * n + k] * b[j];
+                j = self.parent[j];
+            }
+            b[k] = (b[k] - known) / a[k * n + k];
+        }
+    }
+}
+
 impl std::fmt::Debug for SpdSolver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SpdSolver").field("n", &self.n).field("faer", &self.faer.is_some()).finish()
@@ -524,6 +590,34 @@ mod tests {
             let (mut a, mut x) = (h.clone(), rhs.clone());
             f.factor(&mut a).unwrap();
             f.solve(&a, &mut x);
+            prop_assert!(residual(&h, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
+        }
+
+        /// The unsymmetric factorization of the same pattern: the branch
+        /// matrix with each pattern entry above the diagonal scaled apart
+        /// from its mirror (the diagonal stays dominant).
+        #[test]
+        fn unsymmetric_branch_factor_solves_tree_sparse_systems(
+            picks in prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 1..30),
+            seed in prop::collection::vec(-1.0..1.0f64, 16),
+        ) {
+            let parent: Vec<Option<usize>> = picks
+                .iter()
+                .enumerate()
+                .map(|(k, (i, root))| if k == 0 || *root { None } else { Some(i.index(k)) })
+                .collect();
+            let n = parent.len();
+            let mut h = branch_matrix(&parent, &seed);
+            for c in 0..n {
+                for r in 0..c {
+                    h[c * n + r] *= 1.0 + seed[(r + 5 * c) % seed.len()];
+                }
+            }
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+            let f = BranchFactor::new(&parent);
+            let (mut a, mut x) = (h.clone(), rhs.clone());
+            f.factor_unsymmetric(&mut a, 0.0).unwrap();
+            f.solve_unsymmetric(&a, &mut x);
             prop_assert!(residual(&h, n, &x, &rhs) < 1e-9 * (1.0 + n as f64));
         }
     }

@@ -251,10 +251,8 @@ struct Problem<'m> {
     carried: Vec<f64>,
     equations: Vec<f64>,
     pushed: Vec<(Vector3<f64>, Vector3<f64>)>,
-    /// The tree solve's workspace: the system kept for the dense LU, and
-    /// a joint's path.
+    /// The system kept for the dense LU, behind the tree's elimination.
     saved: Vec<f64>,
-    path: Vec<usize>,
 }
 
 impl<'m> Problem<'m> {
@@ -312,7 +310,6 @@ impl<'m> Problem<'m> {
             equations: vec![0.0; m],
             pushed: Vec::new(),
             saved: Vec::new(),
-            path: Vec::new(),
         })
     }
 
@@ -380,7 +377,7 @@ impl<'m> Problem<'m> {
             self.saved.extend_from_slice(k);
             self.saved.extend_from_slice(x);
             let (saved_k, saved_x) = self.saved.split_at(k.len());
-            if tree.solve(self.model, k, x, &mut self.path) && solves(saved_k, x, saved_x) {
+            if tree.solve(k, x) && solves(saved_k, x, saved_x) {
                 return Ok(());
             }
             k.copy_from_slice(saved_k);
@@ -498,6 +495,10 @@ struct TreeStiffness {
     column: Vec<usize>,
     /// The basebody's unknowns, first.
     base: usize,
+    /// The unknowns as a tree for the elimination: the basebody's a chain,
+    /// each joint's under its parent's (the last basebody unknown for a
+    /// joint on the basebody).
+    factor: vehsim_linalg::BranchFactor,
     /// Whether the elimination from the leaves ([`solve`](Self::solve))
     /// takes the Newton step: for a system of more than [`TREE_SOLVE_FROM`]
     /// unknowns (below, the dense LU takes microseconds, and the shipped
@@ -539,67 +540,30 @@ impl TreeStiffness {
         let m = (base + len - 1) as f64;
         let work: f64 = (1..len).map(|i| ((topology.depth(i) - 1 + base) as f64).powi(2)).sum();
         let shallow = base + len - 1 > TREE_SOLVE_FROM && 6.0 * work < m * m * m;
-        Self { levels, order, start, size, column, base, shallow }
+        let mut parents: Vec<Option<usize>> = (0..base).map(|k| k.checked_sub(1)).collect();
+        parents.extend((1..len).map(|i| match topology.parent(i) {
+            Some(0) | None => base.checked_sub(1),
+            Some(p) => Some(column[p]),
+        }));
+        let factor = vehsim_linalg::BranchFactor::new(&parents);
+        Self { levels, order, start, size, column, base, factor, shallow }
     }
 
     /// Solves `K x = b` in place (`k` column-major, `m × m`; `x` holds `b`
-    /// on the way in) by elimination from the leaves inward: joint `i`'s
-    /// row and column are non-zero only on its path and in its subtree,
-    /// so once its subtree is eliminated, eliminating it updates only the
-    /// entries among its ancestors and the basebody, which are in the
-    /// pattern already (no fill): O(Σ (depth + basebody unknowns)²), O(n)
-    /// on a comb. The basebody's block last, with partial pivoting.
-    /// Without pivoting on the joints: `false` (and `k`, `x` spoilt) at a
-    /// pivot below `1e-12` of the largest entry, for the dense LU to take.
-    fn solve(&self, model: &Model, k: &mut [f64], x: &mut [f64], path: &mut Vec<usize>) -> bool {
-        let m = x.len();
-        let topology = model.tree().topology();
+    /// on the way in) by elimination from the leaves inward
+    /// ([`BranchFactor::factor_unsymmetric`](vehsim_linalg::BranchFactor)):
+    /// joint `i`'s row and column are non-zero only on its path and in
+    /// its subtree, and the basebody's unknowns are everyone's ancestors
+    /// (a chain above the joints), so the elimination makes no fill:
+    /// O(Σ (depth + basebody unknowns)²), O(n) on a comb. Without
+    /// pivoting: `false` (and `k`, `x` spoilt) at a pivot below `1e-12` of
+    /// the largest entry, for the dense LU to take.
+    fn solve(&self, k: &mut [f64], x: &mut [f64]) -> bool {
         let tiny = 1e-12 * k.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-        for i in (1..self.column.len()).rev() {
-            let p = self.column[i];
-            let pivot = k[p * m + p];
-            if pivot.is_nan() || pivot.abs() <= tiny {
-                return false;
-            }
-            path.clear();
-            path.extend(self.ancestors(model, i));
-            // L's column, and the right-hand side forward.
-            for &r in path.iter() {
-                k[p * m + r] /= pivot;
-                x[r] -= k[p * m + r] * x[p];
-            }
-            // The Schur complement on the path.
-            for &c in path.iter() {
-                let u = k[c * m + p];
-                if u != 0.0 {
-                    for &r in path.iter() {
-                        k[c * m + r] -= k[p * m + r] * u;
-                    }
-                }
-            }
+        if self.factor.factor_unsymmetric(k, tiny).is_err() {
+            return false;
         }
-        // The basebody's block.
-        let b = self.base;
-        if b > 0 {
-            let mut block: Vec<f64> =
-                (0..b).flat_map(|c| k[c * m..c * m + b].iter().copied()).collect();
-            let mut pivots = vec![0; b];
-            if vehsim_linalg::lu_in_place(&mut block, b, &mut pivots).is_err() {
-                return false;
-            }
-            vehsim_linalg::lu_solve(&block, b, &pivots, &mut x[..b]);
-        }
-        // Back substitution, parents first.
-        for i in 1..self.column.len() {
-            let p = self.column[i];
-            let known: f64 = std::iter::successors(topology.parent(i), |&a| topology.parent(a))
-                .take_while(|&a| a != 0)
-                .map(|a| self.column[a])
-                .chain(0..b)
-                .map(|c| k[c * m + p] * x[c])
-                .sum();
-            x[p] = (x[p] - known) / k[p * m + p];
-        }
+        self.factor.solve_unsymmetric(k, x);
         x.iter().all(|v| v.is_finite())
     }
 
@@ -820,7 +784,7 @@ mod tests {
         }
         let (mut factors, mut x) = (dominant.clone(), b.clone());
         let tree = problem.structure.as_ref().unwrap();
-        prop_assert!(tree.solve(model, &mut factors, &mut x, &mut Vec::new()), "no pivot");
+        prop_assert!(tree.solve(&mut factors, &mut x), "no pivot");
         prop_assert!(solves(&dominant, &x, &b), "dominant: x = {:?}", x);
         let (mut factors, mut x) = (k.clone(), b.clone());
         let mut lu = vehsim_linalg::LuSolver::new(m);
