@@ -384,16 +384,12 @@ impl BranchFactor {
                 std::hint::cold_path();
                 return Err(SingularMatrix { pivot: k });
             }
-            let mut i = self.parent[k];
-            while i != ROOT {
+            for i in self.ancestors(k) {
                 let l = a[k * n + i] / d;
                 a[k * n + i] = l;
-                let mut j = self.parent[k];
-                while j != ROOT {
+                for j in self.ancestors(k) {
                     a[j * n + i] -= l * a[j * n + k];
-                    j = self.parent[j];
                 }
-                i = self.parent[i];
             }
         }
         Ok(())
@@ -405,22 +401,21 @@ impl BranchFactor {
         let n = self.parent.len();
         // The multipliers, leaves first.
         for k in (0..n).rev() {
-            let mut i = self.parent[k];
-            while i != ROOT {
+            for i in self.ancestors(k) {
                 b[i] -= a[k * n + i] * b[k];
-                i = self.parent[i];
             }
         }
         // U, roots first.
         for k in 0..n {
-            let mut j = self.parent[k];
-            let mut known = 0.0;
-            while j != ROOT {
-                known += a[j * n + k] * b[j];
-                j = self.parent[j];
-            }
+            let known: f64 = self.ancestors(k).map(|j| a[j * n + k] * b[j]).sum();
             b[k] = (b[k] - known) / a[k * n + k];
         }
+    }
+
+    /// The ancestors of coordinate `k`, nearest first.
+    fn ancestors(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
+        let up = move |j: usize| (j != ROOT).then_some(j);
+        std::iter::successors(up(self.parent[k]), move |&j| up(self.parent[j]))
     }
 }
 
@@ -572,17 +567,26 @@ mod tests {
         h
     }
 
+    /// Random forests of up to `n` coordinates, as parent arrays (each
+    /// parent before its child).
+    fn forest(n: usize) -> impl Strategy<Value = Vec<Option<usize>>> {
+        prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 1..n).prop_map(
+            |picks| {
+                picks
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (i, root))| if k == 0 || *root { None } else { Some(i.index(k)) })
+                    .collect()
+            },
+        )
+    }
+
     proptest! {
         #[test]
         fn branch_factor_solves_tree_sparse_systems(
-            picks in prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 1..30),
+            parent in forest(30),
             seed in prop::collection::vec(-1.0..1.0f64, 16),
         ) {
-            let parent: Vec<Option<usize>> = picks
-                .iter()
-                .enumerate()
-                .map(|(k, (i, root))| if k == 0 || *root { None } else { Some(i.index(k)) })
-                .collect();
             let n = parent.len();
             let h = branch_matrix(&parent, &seed);
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
@@ -598,14 +602,9 @@ mod tests {
         /// from its mirror (the diagonal stays dominant).
         #[test]
         fn unsymmetric_branch_factor_solves_tree_sparse_systems(
-            picks in prop::collection::vec((any::<prop::sample::Index>(), any::<bool>()), 1..30),
+            parent in forest(30),
             seed in prop::collection::vec(-1.0..1.0f64, 16),
         ) {
-            let parent: Vec<Option<usize>> = picks
-                .iter()
-                .enumerate()
-                .map(|(k, (i, root))| if k == 0 || *root { None } else { Some(i.index(k)) })
-                .collect();
             let n = parent.len();
             let mut h = branch_matrix(&parent, &seed);
             for c in 0..n {
