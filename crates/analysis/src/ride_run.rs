@@ -76,7 +76,7 @@ pub fn ride(
     check_road(model, &eq.q, options.end_time)?;
     let mut sink = Sink {
         ride: Ride::new(model, options.step, options.end_time, ride)?,
-        rows: options.steps() + 1,
+        rows: options.rows(),
         progress,
     };
     let run = vehsim_driver::simulate_streaming(model, method, options, &mut sink)?;

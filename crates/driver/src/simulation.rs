@@ -199,6 +199,11 @@ impl RunOptions {
     pub fn steps(&self) -> usize {
         (self.end_time / self.step).round() as usize
     }
+
+    /// The rows a run writes: one per step and the last state's.
+    pub fn rows(&self) -> usize {
+        self.steps().saturating_add(1)
+    }
 }
 
 /// Why a simulation stopped without a result.
@@ -641,7 +646,7 @@ impl Recorder {
     /// A recorder of a run with `options`, room for all its rows made at
     /// the run's start.
     pub fn new(options: &RunOptions) -> Self {
-        Self { data: Vec::new(), rows: options.steps().saturating_add(1) }
+        Self { data: Vec::new(), rows: options.rows() }
     }
 
     /// The run recorded, described by `info` (what [`run_streaming`]

@@ -313,6 +313,11 @@ impl<'m> Problem<'m> {
         })
     }
 
+    /// Unknown `k`'s name in messages.
+    fn name(&self, k: usize) -> String {
+        self.held.name(self.model, self.solved[k])
+    }
+
     /// The equations at unknowns `u` into `out`, their largest magnitude
     /// (infinite where the loops do not close).
     fn residual(&mut self, u: &[f64], out: &mut [f64]) -> f64 {
@@ -617,13 +622,11 @@ impl Model {
         let mut u: Vec<f64> = problem.solved.iter().map(|&k| problem.tree_unknowns[k]).collect();
         let mut value = vec![0.0; m];
         let mut norm = problem.residual(&u, &mut value);
-        let (held, solved) = (problem.held, problem.solved.clone());
-        let name = |k: usize| held.name(self, solved[k]);
         if !norm.is_finite() {
             return Err(EquilibriumError::NotConverged {
                 iterations: 0,
                 residual: norm,
-                coordinate: name(self.worst(&value)),
+                coordinate: problem.name(self.worst(&value)),
                 tolerance: options.tolerance,
             });
         }
@@ -659,7 +662,8 @@ impl Model {
                 *s = -v;
             }
             if problem.solve(&mut stiffness, &mut step, &mut lu).is_err() {
-                return Err(EquilibriumError::Singular { coordinate: name(self.worst(&value)) });
+                let coordinate = problem.name(self.worst(&value));
+                return Err(EquilibriumError::Singular { coordinate });
             }
             // Halve the step until the residual falls (or accept the smallest).
             let mut alpha = 1.0;
@@ -687,19 +691,19 @@ impl Model {
             return Err(EquilibriumError::NotConverged {
                 iterations,
                 residual: norm,
-                coordinate: name(self.worst(&value)),
+                coordinate: problem.name(self.worst(&value)),
                 tolerance,
             });
         }
+        // The forces at the equilibrium: those of its last evaluation.
         problem.residual(&u, &mut value);
-        let mut generalized = vec![0.0; self.dof()];
-        let Problem { mut forces, q, zero, .. } = problem;
-        forces.evaluate(self, &q, &zero, &mut generalized);
+        let unknowns = value.iter().enumerate().map(|(k, &f)| (problem.name(k), f)).collect();
+        let Problem { forces, q, generalized, .. } = problem;
         Ok(Equilibrium {
             q,
             forces: generalized,
             residual: norm,
-            unknowns: value.iter().enumerate().map(|(k, &f)| (name(k), f)).collect(),
+            unknowns,
             iterations,
             tire_forces: forces.applied().tires.clone(),
         })

@@ -242,8 +242,13 @@ impl vehsim_driver::RowSink for RowWriter<'_> {
     }
 
     fn row(&mut self, row: &[f64]) -> Result<(), SimulationError> {
-        self.write_row(row).map_err(|e| SimulationError::Sink(format!("cannot write the run: {e}")))
+        self.write_row(row).map_err(unwritten)
     }
+}
+
+/// A writer's failure as the run sees it.
+pub(crate) fn unwritten(e: std::io::Error) -> SimulationError {
+    SimulationError::Sink(format!("cannot write the run: {e}"))
 }
 
 /// Writes a recorded run of `model` in `format`, through a [`RowWriter`]:

@@ -8,7 +8,9 @@ use clap::{Args, ValueEnum};
 
 use super::CliError;
 use super::options::{FormulationArgs, MethodArg, RunArgs};
-use crate::output::{Format, RowWriter, Written, write_file_streaming, write_trajectory};
+use crate::output::{
+    Format, RowWriter, Written, unwritten, write_file_streaming, write_trajectory,
+};
 use crate::{Method, Recorder, SimulationError, model_or_default, simulate_streaming};
 use vehsim_driver::RowSink;
 
@@ -58,7 +60,7 @@ pub(super) fn run(
     // output they are kept and written once the run is done (a failed run
     // writes nothing), through the same writer. A terminal shows the
     // progress.
-    let rows = options.steps().saturating_add(1) as u64;
+    let rows = options.rows() as u64;
     let bar =
         super::progress_bar(rows, "{spinner} simulating [{bar:30}] {pos}/{len} rows, {eta} left");
     let outcome = match &args.out {
@@ -67,9 +69,7 @@ pub(super) fn run(
                 let mut writer = RowWriter::new(&model, method.name(), format, w);
                 let info =
                     simulate_streaming(&model, method, &options, &mut Shown(&mut writer, &bar))?;
-                let written = writer
-                    .finish()
-                    .map_err(|e| SimulationError::Sink(format!("cannot write the run: {e}")))?;
+                let written = writer.finish().map_err(unwritten)?;
                 Ok(((info.evaluations, info.wall_time), written))
             };
             into_file(path, run)
