@@ -116,8 +116,11 @@ mod tests {
         }
     }
 
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
+    /// `a` and `b` to 1e-12 of the larger of them and of the `terms`
+    /// they sum: terms that cancel leave round-off of their own size
+    /// (0.63 out of terms of about 1e4 once, 1.8e-12 apart).
+    fn close(a: f64, b: f64, terms: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()).max(terms))
     }
 
     proptest! {
@@ -153,14 +156,19 @@ mod tests {
             };
             strut.articulate(&b, &w, tau, &mut closed);
             let (g, k) = (&general.links[0], &closed.links[0]);
-            let pairs = [
+            // The size of the terms each entry sums.
+            let arm = 1.0 + Vector2::from(r).norm();
+            let inertia = (m * arm * arm + j, [
                 (g.inertia.xx, k.inertia.xx), (g.inertia.xy, k.inertia.xy),
                 (g.inertia.xz, k.inertia.xz), (g.inertia.yy, k.inertia.yy),
                 (g.inertia.yz, k.inertia.yz), (g.inertia.zz, k.inertia.zz),
-                (g.bias.x, k.bias.x), (g.bias.y, k.bias.y), (g.bias.z, k.bias.z),
-            ];
-            for (a, e) in pairs {
-                prop_assert!(close(a, e), "{a} against {e}");
+            ]);
+            let forces = (bias.abs().max() + m * Vector2::from(c).norm() + tau.abs()) * arm;
+            let force = (forces, [(g.bias.x, k.bias.x), (g.bias.y, k.bias.y), (g.bias.z, k.bias.z)]);
+            for (terms, pairs) in [(inertia.0, &inertia.1[..]), (force.0, &force.1[..])] {
+                for &(a, e) in pairs {
+                    prop_assert!(close(a, e, terms), "{a} against {e} (terms {terms})");
+                }
             }
             // Outward from the same basebody acceleration.
             let a0 = Vector3::from(base);
@@ -169,7 +177,12 @@ mod tests {
             let mut qdd = [0.0];
             general.outward(&OneJoint(b), &mut qdd);
             let q = strut.accelerate(&b, &closed);
-            prop_assert!(close(qdd[0], q), "{} against {q}", qdd[0]);
+            // `q̈`'s terms: the effort over the mass, the parent's and the
+            // velocity products' accelerations at the strut.
+            let terms = (tau.abs() + bias.x.abs() + bias.y.abs()) / m
+                + a0.norm() * (1.0 + Vector2::from(r).norm())
+                + Vector2::from(c).norm();
+            prop_assert!(close(qdd[0], q, terms), "{} against {q} (terms {terms})", qdd[0]);
         }
     }
 }
