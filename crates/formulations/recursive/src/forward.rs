@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use vehsim_integrate::SecondOrder;
 use vehsim_kinematics::planar::{PlanarBody, PlanarTree, cross};
 use vehsim_kinematics::{BodyAcceleration, BodyKinematics, JointKind, KinematicState};
+use vehsim_linalg::Spd3;
 use vehsim_model::{
     AppliedForces, DynamicsError, Formulation, LoopDynamics, Model, PlanarBodies, Stabilization,
     Wrench, relative,
@@ -329,33 +330,13 @@ pub(crate) fn net_wrench(
     Pair { linear: f, angular: n }
 }
 
-/// Solves the 3 × 3 symmetric positive definite `k x = b` by its adjugate,
-/// `x = adj(k) b / det k` (`None` when `k` is not positive definite: a
-/// leading minor `k_xx`, `k_xx k_yy - k_xy²` or `det k` not positive).
-/// One division, off the chain of the right-hand side: the planar
+/// Solves the 3 × 3 symmetric positive definite `k x = b` by its adjugate
+/// ([`Spd3`]; `None` when `k` is not positive definite): the planar
 /// basebody's equation.
 #[inline]
 fn solve_spd3(k: &PlanarInertia, b: &Vector3<f64>) -> Option<Vector3<f64>> {
     let PlanarInertia { xx, xy, xz, yy, yz, zz } = *k;
-    // The cofactors (symmetric).
-    let c_xx = yy * zz - yz * yz;
-    let c_xy = xz * yz - xy * zz;
-    let c_xz = xy * yz - xz * yy;
-    let c_yy = xx * zz - xz * xz;
-    let c_yz = xy * xz - xx * yz;
-    let c_zz = xx * yy - xy * xy;
-    let det = xx * c_xx + xy * c_xy + xz * c_xz;
-    // Sylvester's criterion; a NaN fails every comparison.
-    if !(xx > 0.0 && c_zz > 0.0 && det > 0.0) {
-        std::hint::cold_path();
-        return None;
-    }
-    let inv = 1.0 / det;
-    Some(Vector3::new(
-        (c_xx * b.x + c_xy * b.y + c_xz * b.z) * inv,
-        (c_xy * b.x + c_yy * b.y + c_yz * b.z) * inv,
-        (c_xz * b.x + c_yz * b.y + c_zz * b.z) * inv,
-    ))
+    Some(Spd3::from_upper(xx, xy, xz, yy, yz, zz)?.apply(b))
 }
 
 /// `forward_dynamics` checks the accelerations itself, in its outward pass.

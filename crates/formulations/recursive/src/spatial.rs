@@ -16,6 +16,7 @@
 //! going back (Eq. 34's `r_{k,k+1} × f_{k+1}`), inertias `Xᵀ I X`.
 
 use nalgebra::{Matrix3, Vector3};
+use vehsim_linalg::Spd6;
 
 /// A force and a moment about a body's origin, or a linear and an angular
 /// motion of it, in global components.
@@ -99,6 +100,17 @@ impl Inertia {
             linear: self.m * x.linear + self.h * x.angular,
             angular: self.h.tr_mul(&x.linear) + self.j * x.angular,
         }
+    }
+
+    /// `x` with `I x = f`, by the 3 × 3 blocks ([`Spd6`]: two divisions, no
+    /// square root). With nalgebra's 6 × 6 Cholesky (six square roots and
+    /// 27 divisions in one chain) the full car's evaluation took 360 ns and
+    /// 4 817 instructions, with this 255 ns and 4 407
+    /// (`docs/performance.md`). `None` unless `I` is positive definite.
+    #[inline]
+    pub fn solve(&self, f: &Pair) -> Option<Pair> {
+        let (linear, angular) = Spd6::new(&self.m, &self.h, &self.j)?.solve(&f.linear, &f.angular);
+        Some(Pair { linear, angular })
     }
 
     /// `I - u uᵀ / d`: the articulated inertia a joint passes to its parent

@@ -427,24 +427,23 @@ fn solve_basebody(
 ) -> Result<Pair, DynamicsError> {
     let singular = DynamicsError::Singular { matrix: "articulated inertia of the basebody" };
     let (inertia, bias) = (&link.inertia, &link.bias);
-    let mut k = Matrix6::zeros();
-    k.fixed_view_mut::<3, 3>(0, 0).copy_from(&inertia.m);
-    k.fixed_view_mut::<3, 3>(0, 3).copy_from(&inertia.h);
-    k.fixed_view_mut::<3, 3>(3, 0).copy_from(&inertia.h.transpose());
-    k.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia.j);
-    let rhs = -Vector6::from_iterator(bias.linear.iter().chain(bias.angular.iter()).copied());
     match base {
         Basebody::Spatial => {
-            // nalgebra's fixed-size Cholesky: `vehsim-linalg`'s loops over
-            // run-time sizes measured 6200 instructions per evaluation
-            // against 4775 with it.
-            let x = k.cholesky().ok_or(singular)?.solve(&rhs);
-            let (a, alpha) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+            let Pair { linear: a, angular: alpha } = inertia
+                .solve(&Pair { linear: -bias.linear, angular: -bias.angular })
+                .ok_or(singular)?;
             qdd[..3].copy_from_slice((w * a).as_slice());
             qdd[3..6].copy_from_slice(alpha.as_slice());
             Ok(Pair { linear: a, angular: alpha })
         }
         Basebody::Planar => {
+            let mut k = Matrix6::zeros();
+            k.fixed_view_mut::<3, 3>(0, 0).copy_from(&inertia.m);
+            k.fixed_view_mut::<3, 3>(0, 3).copy_from(&inertia.h);
+            k.fixed_view_mut::<3, 3>(3, 0).copy_from(&inertia.h.transpose());
+            k.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia.j);
+            let rhs =
+                -Vector6::from_iterator(bias.linear.iter().chain(bias.angular.iter()).copied());
             // S_B: 6 × 3, columns (Wᵀ e_x, 0), (Wᵀ e_y, 0), (0, e_z).
             let mut s = nalgebra::Matrix6x3::zeros();
             s.fixed_view_mut::<3, 1>(0, 0).copy_from(&w.row(0).transpose());

@@ -1,0 +1,231 @@
+//! A basebody's equation, `K a = b` with `K` symmetric positive definite
+//! and 3 × 3 (a planar basebody) or 6 × 6 (a spatial one), solved without a
+//! square root: each 3 × 3 by its adjugate, `K⁻¹ = adj(K) / det K` (one
+//! division, off the chain of the right-hand side), and the 6 × 6 by its
+//! 3 × 3 blocks.
+//!
+//! Measured on the full car's evaluation (`docs/performance.md`, "The
+//! basebody's equation by its blocks"): nalgebra's fixed-size 6 × 6
+//! Cholesky takes six square roots and 27 divisions in one chain, this two
+//! divisions. The recursive evaluation fell from 360 to 255 ns (medians of
+//! nine alternating runs) while its instructions fell only from 4 817 to
+//! 4 407: the chain of square roots and divisions was what it waited on.
+//! The superelement's fell from 505 to 398 ns.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// `K⁻¹` of a symmetric positive definite 3 × 3 `K`, kept as its
+/// cofactors and `1 / det K`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use vehsim_linalg::Spd3;
+///
+/// let k = Matrix3::new(4.0, 1.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 2.0);
+/// let x = Spd3::new(&k).expect("positive definite").apply(&Vector3::new(5.0, 4.0, 2.0));
+/// assert!((x - Vector3::new(1.0, 1.0, 1.0)).norm() < 1e-15);
+/// assert!(Spd3::new(&-k).is_none());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spd3 {
+    c_xx: f64,
+    c_xy: f64,
+    c_xz: f64,
+    c_yy: f64,
+    c_yz: f64,
+    c_zz: f64,
+    inv_det: f64,
+}
+
+impl Spd3 {
+    /// The inverse of the symmetric `k` (its upper triangle read).
+    #[inline]
+    pub fn new(k: &Matrix3<f64>) -> Option<Self> {
+        Self::from_upper(k.m11, k.m12, k.m13, k.m22, k.m23, k.m33)
+    }
+
+    /// The inverse of `K` of upper triangle `xx xy xz / yy yz / zz`;
+    /// `None` unless `K` is positive definite (Sylvester's criterion: the
+    /// leading minors `k_xx`, `k_xx k_yy - k_xy²` and `det K` positive; a
+    /// NaN fails every comparison).
+    #[inline]
+    pub fn from_upper(xx: f64, xy: f64, xz: f64, yy: f64, yz: f64, zz: f64) -> Option<Self> {
+        let c_xx = yy * zz - yz * yz;
+        let c_xy = xz * yz - xy * zz;
+        let c_xz = xy * yz - xz * yy;
+        let c_yy = xx * zz - xz * xz;
+        let c_yz = xy * xz - xx * yz;
+        let c_zz = xx * yy - xy * xy;
+        let det = xx * c_xx + xy * c_xy + xz * c_xz;
+        if !(xx > 0.0 && c_zz > 0.0 && det > 0.0) {
+            std::hint::cold_path();
+            return None;
+        }
+        Some(Self { c_xx, c_xy, c_xz, c_yy, c_yz, c_zz, inv_det: 1.0 / det })
+    }
+
+    /// `K⁻¹ b`.
+    #[inline]
+    pub fn apply(&self, b: &Vector3<f64>) -> Vector3<f64> {
+        let Self { c_xx, c_xy, c_xz, c_yy, c_yz, c_zz, inv_det } = *self;
+        Vector3::new(
+            (c_xx * b.x + c_xy * b.y + c_xz * b.z) * inv_det,
+            (c_xy * b.x + c_yy * b.y + c_yz * b.z) * inv_det,
+            (c_xz * b.x + c_yz * b.y + c_zz * b.z) * inv_det,
+        )
+    }
+
+    /// `K⁻¹ B`, column by column.
+    #[inline]
+    pub fn apply_columns(&self, b: &Matrix3<f64>) -> Matrix3<f64> {
+        // Entry by entry: nalgebra's `from_columns` and column views go
+        // through its iterator adapters (some 300 instructions more on the
+        // full car's superelement evaluation).
+        let x = self.apply(&Vector3::new(b.m11, b.m21, b.m31));
+        let y = self.apply(&Vector3::new(b.m12, b.m22, b.m32));
+        let z = self.apply(&Vector3::new(b.m13, b.m23, b.m33));
+        Matrix3::new(x.x, y.x, z.x, x.y, y.y, z.y, x.z, y.z, z.z)
+    }
+}
+
+/// `K⁻¹` of a symmetric positive definite 6 × 6 `K = [M H; Hᵀ J]` by its
+/// 3 × 3 blocks: with `Y = M⁻¹ H` and the Schur complement
+/// `S = J - Hᵀ Y`, the solution of `K (x, y) = (f, n)` is
+///
+/// ```text
+/// y = S⁻¹ (n - Hᵀ M⁻¹ f),   x = M⁻¹ f - Y y,
+/// ```
+///
+/// `M⁻¹` and `S⁻¹` by their adjugates ([`Spd3`]). `K` is positive definite
+/// exactly when `M` and `S` both are.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use vehsim_linalg::Spd6;
+///
+/// // A rigid body of mass 2 with its centre 0.5 along x from the origin.
+/// let (m, r) = (2.0, Vector3::new(0.5, 0.0, 0.0).cross_matrix());
+/// let k = Spd6::new(&(Matrix3::identity() * m), &(r * -m), &(Matrix3::identity() - r * r * m));
+/// let (a, alpha) = k.expect("positive definite").solve(&Vector3::new(0.0, 2.0, 0.0), &Vector3::zeros());
+/// // A force through the origin, off the centre: it turns the body too.
+/// assert!(alpha.z < 0.0 && a.y > 1.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spd6 {
+    m_inv: Spd3,
+    s_inv: Spd3,
+    h: Matrix3<f64>,
+    y: Matrix3<f64>,
+}
+
+impl Spd6 {
+    /// The inverse of `[m h; hᵀ j]` (`m`, `j` symmetric: their upper
+    /// triangles read); `None` unless it is positive definite.
+    #[inline]
+    pub fn new(m: &Matrix3<f64>, h: &Matrix3<f64>, j: &Matrix3<f64>) -> Option<Self> {
+        let m_inv = Spd3::new(m)?;
+        let y = m_inv.apply_columns(h);
+        let s_inv = Spd3::new(&(j - h.tr_mul(&y)))?;
+        Some(Self { m_inv, s_inv, h: *h, y })
+    }
+
+    /// The inverse of the symmetric `k` (its upper triangle read).
+    #[inline]
+    pub fn from_matrix(k: &Matrix6<f64>) -> Option<Self> {
+        let block = |r: usize, c: usize| {
+            Matrix3::new(
+                k[(r, c)],
+                k[(r, c + 1)],
+                k[(r, c + 2)],
+                k[(r + 1, c)],
+                k[(r + 1, c + 1)],
+                k[(r + 1, c + 2)],
+                k[(r + 2, c)],
+                k[(r + 2, c + 1)],
+                k[(r + 2, c + 2)],
+            )
+        };
+        Self::new(&block(0, 0), &block(0, 3), &block(3, 3))
+    }
+
+    /// `(x, y)` with `K (x, y) = (f, n)`.
+    #[inline]
+    pub fn solve(&self, f: &Vector3<f64>, n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let x = self.m_inv.apply(f);
+        let y = self.s_inv.apply(&(n - self.h.tr_mul(&x)));
+        (x - self.y * y, y)
+    }
+
+    /// `K⁻¹ b` of a 6-vector.
+    #[inline]
+    pub fn solve_vector(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let (x, y) =
+            self.solve(&b.fixed_rows::<3>(0).into_owned(), &b.fixed_rows::<3>(3).into_owned());
+        Vector6::new(x.x, x.y, x.z, y.x, y.y, y.z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{SMatrix, SVector};
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// `AᵀA + c 1` of a random `A`: symmetric positive definite, of
+    /// condition up to about 1e8 for the smallest `c`.
+    fn spd<const N: usize>(entries: &[f64], c: f64) -> SMatrix<f64, N, N> {
+        let a = SMatrix::<f64, N, N>::from_iterator(entries.iter().copied());
+        a.transpose() * a + SMatrix::identity() * c
+    }
+
+    proptest! {
+        /// Against nalgebra's Cholesky, to round-off of the system's
+        /// condition; fails if any block term is dropped or mis-signed.
+        #[test]
+        fn solves_as_cholesky_does(
+            a in proptest::collection::vec(-100.0..100.0f64, 36),
+            c in prop_oneof![Just(1e-4), Just(1.0), Just(1e3)],
+            b in proptest::collection::vec(-1e4..1e4f64, 6),
+        ) {
+            let k6: Matrix6<f64> = spd(&a, c);
+            let b6 = Vector6::from_column_slice(&b);
+            let expected = k6.cholesky().expect("positive definite").solve(&b6);
+            let x = Spd6::from_matrix(&k6).expect("positive definite").solve_vector(&b6);
+            let tolerance = 1e-6 * expected.norm() + 1e-9;
+            prop_assert!((x - expected).norm() <= tolerance, "{x} against {expected}");
+
+            let k3: Matrix3<f64> = spd(&a[..9], c);
+            let b3 = SVector::<f64, 3>::from_column_slice(&b[..3]);
+            let expected = k3.cholesky().expect("positive definite").solve(&b3);
+            let x = Spd3::new(&k3).expect("positive definite").apply(&b3);
+            prop_assert!((x - expected).norm() <= 1e-6 * expected.norm() + 1e-9);
+        }
+
+        /// A matrix with a negative eigenvalue (`AᵀA - c 1` with `c` above
+        /// the largest) is refused at either block.
+        #[test]
+        fn refuses_what_is_not_positive_definite(
+            a in proptest::collection::vec(-10.0..10.0f64, 36),
+            shift in 0usize..6,
+        ) {
+            let mut k: Matrix6<f64> = spd(&a, 1.0);
+            k[(shift, shift)] = -1.0;
+            prop_assert!(Spd6::from_matrix(&k).is_none());
+        }
+    }
+
+    #[test]
+    fn refuses_singular_and_nan_blocks() {
+        let id = Matrix3::identity();
+        let singular = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0));
+        assert!(Spd3::new(&singular).is_none());
+        assert!(Spd6::new(&singular, &Matrix3::zeros(), &id).is_none());
+        assert!(Spd6::new(&id, &Matrix3::zeros(), &singular).is_none());
+        // J - Hᵀ M⁻¹ H singular although J alone is not.
+        assert!(Spd6::new(&id, &id, &id).is_none());
+        let mut nan = id;
+        nan[(0, 1)] = f64::NAN;
+        assert!(Spd3::new(&nan).is_none());
+    }
+}
