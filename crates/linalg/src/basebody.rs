@@ -12,7 +12,7 @@
 //! 4 407: the chain of square roots and divisions was what it waited on.
 //! The superelement's fell from 505 to 398 ns.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Cholesky, Const, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// `K⁻¹` of a symmetric positive definite 3 × 3 `K`, kept as its
 /// cofactors and `1 / det K`.
@@ -132,20 +132,7 @@ impl Spd6 {
     /// The inverse of the symmetric `k` (its upper triangle read).
     #[inline]
     pub fn from_matrix(k: &Matrix6<f64>) -> Option<Self> {
-        let block = |r: usize, c: usize| {
-            Matrix3::new(
-                k[(r, c)],
-                k[(r, c + 1)],
-                k[(r, c + 2)],
-                k[(r + 1, c)],
-                k[(r + 1, c + 1)],
-                k[(r + 1, c + 2)],
-                k[(r + 2, c)],
-                k[(r + 2, c + 1)],
-                k[(r + 2, c + 2)],
-            )
-        };
-        Self::new(&block(0, 0), &block(0, 3), &block(3, 3))
+        Self::new(&block(k, 0, 0), &block(k, 0, 3), &block(k, 3, 3))
     }
 
     /// `(x, y)` with `K (x, y) = (f, n)`.
@@ -165,9 +152,85 @@ impl Spd6 {
     }
 }
 
+/// The 3 × 3 block of `k` from row `r`, column `c`, entry by entry
+/// (nalgebra's views go through its iterator adapters: some 300
+/// instructions more on the full car's superelement evaluation).
+#[inline]
+fn block<const N: usize>(k: &SMatrix<f64, N, N>, r: usize, c: usize) -> Matrix3<f64> {
+    Matrix3::new(
+        k[(r, c)],
+        k[(r, c + 1)],
+        k[(r, c + 2)],
+        k[(r + 1, c)],
+        k[(r + 1, c + 1)],
+        k[(r + 1, c + 2)],
+        k[(r + 2, c)],
+        k[(r + 2, c + 1)],
+        k[(r + 2, c + 2)],
+    )
+}
+
+/// The factor of a basebody's `N × N` symmetric positive definite
+/// equation, for code generic over the basebody's freedoms: [`Spd6`] for a
+/// spatial basebody's 6, nalgebra's Cholesky for any other size.
+///
+/// A planar basebody's 3 × 3 keeps the Cholesky (of three square roots):
+/// [`Spd3`] in its place moved the velocity transformation's run of the
+/// IFToMM four-bar chain by 3.7e-11 (relative) at 2.8 s, where the golden outputs
+/// (`tests/golden.rs`) allow 1e-12; its speed is not where the planar runs
+/// lose time.
+///
+/// ```
+/// use nalgebra::{Matrix6, Vector6};
+/// use vehsim_linalg::BasebodyFactor;
+///
+/// let k = Matrix6::from_diagonal(&Vector6::new(1.0, 2.0, 4.0, 1.0, 2.0, 4.0));
+/// let x = BasebodyFactor::new(&k).expect("positive definite").solve(&Vector6::repeat(4.0));
+/// assert_eq!(x, Vector6::new(4.0, 2.0, 1.0, 4.0, 2.0, 1.0));
+/// ```
+#[derive(Debug, Clone)]
+pub struct BasebodyFactor<const N: usize>(Factor<N>);
+
+/// One variant per size: for a given `N` only one is ever built (clippy
+/// sizes `Other` at `N = 0`).
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+enum Factor<const N: usize> {
+    Six(Spd6),
+    Other(Cholesky<f64, Const<N>>),
+}
+
+impl<const N: usize> BasebodyFactor<N> {
+    /// The factor of the symmetric `k` (its upper triangle read for 6, its
+    /// lower one otherwise); `None` unless `k` is positive definite.
+    #[inline]
+    pub fn new(k: &SMatrix<f64, N, N>) -> Option<Self> {
+        // `N` is a constant: the compiler keeps one branch.
+        let factor = match N {
+            6 => Factor::Six(Spd6::new(&block(k, 0, 0), &block(k, 0, 3), &block(k, 3, 3))?),
+            _ => Factor::Other(Cholesky::new(*k)?),
+        };
+        Some(Self(factor))
+    }
+
+    /// `K⁻¹ b`.
+    #[inline]
+    pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut x = *b;
+        match &self.0 {
+            Factor::Six(k) => {
+                let (y, z) =
+                    k.solve(&Vector3::new(b[0], b[1], b[2]), &Vector3::new(b[3], b[4], b[5]));
+                (x[0], x[1], x[2], x[3], x[4], x[5]) = (y.x, y.y, y.z, z.x, z.y, z.z);
+            }
+            Factor::Other(k) => k.solve_mut(&mut x),
+        }
+        x
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use nalgebra::{SMatrix, SVector};
     use proptest::prelude::*;
 
     use super::*;
@@ -195,11 +258,20 @@ mod tests {
             let tolerance = 1e-6 * expected.norm() + 1e-9;
             prop_assert!((x - expected).norm() <= tolerance, "{x} against {expected}");
 
+            let by_size = BasebodyFactor::new(&k6).expect("positive definite").solve(&b6);
+            prop_assert_eq!(by_size, x);
+            let k4: SMatrix<f64, 4, 4> = spd(&a[..16], c);
+            let b4 = SVector::<f64, 4>::from_column_slice(&b[..4]);
+            let by_size = BasebodyFactor::new(&k4).expect("positive definite").solve(&b4);
+            prop_assert_eq!(by_size, k4.cholesky().unwrap().solve(&b4));
+
             let k3: Matrix3<f64> = spd(&a[..9], c);
             let b3 = SVector::<f64, 3>::from_column_slice(&b[..3]);
             let expected = k3.cholesky().expect("positive definite").solve(&b3);
             let x = Spd3::new(&k3).expect("positive definite").apply(&b3);
             prop_assert!((x - expected).norm() <= 1e-6 * expected.norm() + 1e-9);
+            let by_size = BasebodyFactor::new(&k3).expect("positive definite").solve(&b3);
+            prop_assert_eq!(by_size, k3.cholesky().unwrap().solve(&b3));
         }
 
         /// A matrix with a negative eigenvalue (`AᵀA - c 1` with `c` above
@@ -212,6 +284,7 @@ mod tests {
             let mut k: Matrix6<f64> = spd(&a, 1.0);
             k[(shift, shift)] = -1.0;
             prop_assert!(Spd6::from_matrix(&k).is_none());
+            prop_assert!(BasebodyFactor::new(&k).is_none());
         }
     }
 

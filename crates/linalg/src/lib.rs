@@ -12,7 +12,8 @@
 //! - [`LuSolver`]: general square systems (the augmented matrix of the
 //!   paper's Eq. 2) by LU with partial pivoting;
 //! - [`Spd3`] and [`Spd6`]: a basebody's 3 × 3 or 6 × 6 symmetric positive
-//!   definite equation without a square root (adjugates, 3 × 3 blocks);
+//!   definite equation without a square root (adjugates, 3 × 3 blocks), and
+//!   [`BasebodyFactor`] choosing between them by the size;
 //! - [`qr_in_place`] and [`qr_solve`]: tall consistent systems (a
 //!   kinematic superelement's closure in its dependent coordinates) by
 //!   Householder QR;
@@ -33,7 +34,7 @@
 mod basebody;
 mod least_squares;
 mod semidefinite;
-pub use basebody::{Spd3, Spd6};
+pub use basebody::{BasebodyFactor, Spd3, Spd6};
 pub use least_squares::{qr_in_place, qr_solve};
 pub use semidefinite::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
 

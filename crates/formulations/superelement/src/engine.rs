@@ -20,6 +20,7 @@ use std::sync::Arc;
 
 use nalgebra::{SMatrix, SVector, Vector3};
 use vehsim_kinematics::Placement;
+use vehsim_linalg::BasebodyFactor;
 use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench};
 
 use crate::SuperelementKind;
@@ -220,10 +221,6 @@ pub(crate) trait Algebra<const N: usize>: Sized {
 
     /// The chassis' mass matrix `M_BB` and right-hand side from the sums.
     fn system(sums: Self::Sums) -> (SMatrix<f64, N, N>, SVector<f64, N>);
-
-    /// `a_B` of the condensed chassis equation `K a_B = b` (`K` symmetric
-    /// positive definite; `None` when it is not).
-    fn solve_chassis(k: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> Option<SVector<f64, N>>;
 
     /// The chassis' generalized accelerations from `a_B` into `qdd`.
     fn chassis_acceleration(chassis: &Self::Chassis, a_b: &SVector<f64, N>, qdd: &mut [f64]);
@@ -513,8 +510,12 @@ impl<A: Algebra<N>, const N: usize> Engine<A, N> {
         let a_b = if *held {
             SVector::zeros()
         } else {
-            A::solve_chassis(&condensed, &rhs)
+            // By blocks and adjugates, no square root ([`BasebodyFactor`]:
+            // nalgebra's 6 × 6 Cholesky made the full car's evaluation
+            // 505 ns and 6 406 instructions against 398 ns and 5 959).
+            BasebodyFactor::new(&condensed)
                 .ok_or(DynamicsError::Singular { matrix: "condensed chassis mass matrix" })?
+                .solve(&rhs)
         };
         A::chassis_acceleration(&chassis, &a_b, qdd);
         let joint_qdd = &mut qdd[N..];

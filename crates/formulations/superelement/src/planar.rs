@@ -359,13 +359,6 @@ impl Algebra<3> for PlanarAlgebra {
         }
     }
 
-    /// By nalgebra's Cholesky (the paper vehicle's superelement run keeps
-    /// its rounding).
-    #[inline]
-    fn solve_chassis(k: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
-        Some(k.cholesky()?.solve(b))
-    }
-
     fn system(sums: Self::Sums) -> (Matrix3<f64>, Vector3<f64>) {
         sums
     }

@@ -36,7 +36,6 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use vehsim_kinematics::{Placement, euler};
-use vehsim_linalg::Spd6;
 use vehsim_model::{BodyMotions, Model, Wrench};
 
 use crate::catalogue::{PathColumn, PathPose, SuperelementKind};
@@ -283,14 +282,6 @@ impl Algebra<6> for SpatialAlgebra {
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&s.m_ww);
         let (r, w) = (s.rhs_r, s.rhs_w);
         (m, Vector6::new(r.x, r.y, r.z, w.x, w.y, w.z))
-    }
-
-    /// By the 3 × 3 blocks ([`Spd6`]: no square root). With nalgebra's 6 × 6
-    /// Cholesky the full car's evaluation took 505 ns and 6 406
-    /// instructions, with this 398 ns and 5 959 (`docs/performance.md`).
-    #[inline]
-    fn solve_chassis(k: &Matrix6<f64>, b: &Vector6<f64>) -> Option<Vector6<f64>> {
-        Some(Spd6::from_matrix(k)?.solve_vector(b))
     }
 
     /// `r̈_B = W_B a'`, `ω̇`.

@@ -14,9 +14,10 @@
 //! H_ij -= H_ik H_jk / d_k,   c_i -= H_ik c_k / d_k,   A -= c_k c_kᵀ / d_k,
 //! ```
 //!
-//! and what is left of `A` is factored by one `N × N` Cholesky.
+//! and what is left of `A` is factored once ([`BasebodyFactor`]).
 
-use nalgebra::{Cholesky, Const, DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
+use vehsim_linalg::BasebodyFactor;
 
 /// The matrix and its factors, in place.
 #[derive(Debug, Clone)]
@@ -30,7 +31,9 @@ pub(crate) struct RootBlock<const N: usize> {
     pub(crate) entries: Vec<Vec<f64>>,
     /// Each joint's ancestor joints, nearest first.
     ancestors: Vec<Vec<usize>>,
-    factor: Option<Cholesky<f64, Const<N>>>,
+    /// `A`'s factor, by blocks and adjugates ([`BasebodyFactor`]: no
+    /// square root).
+    factor: Option<BasebodyFactor<N>>,
 }
 
 impl<const N: usize> RootBlock<N> {
@@ -113,7 +116,7 @@ impl<const N: usize> RootBlock<N> {
             }
             self.coupling[k] = c * inv;
         }
-        self.factor = Cholesky::new(self.root);
+        self.factor = BasebodyFactor::new(&self.root);
         self.factor.is_some()
     }
 
@@ -132,7 +135,7 @@ impl<const N: usize> RootBlock<N> {
             *b /= e[0];
         }
         if let Some(f) = &self.factor {
-            f.solve_mut(root);
+            *root = f.solve(root);
         }
         // L x = z, roots first.
         for k in 0..joints.len() {
