@@ -169,6 +169,32 @@ impl Inertia {
         self.h[(2, 1)] -= mr.x;
     }
 
+    /// Adds the part of a strut's `Xᵀ I^a X` ([`add_strut`](Self::add_strut))
+    /// that changes with its travel `d`: `add_strut` at `r = s + d U`
+    /// equals `add_strut` at `s`, once, plus this at `d` (to round-off).
+    #[inline]
+    pub(crate) fn add_travel(&mut self, d: f64, travel: &StrutTravel) {
+        let d2 = d * d;
+        let (j1, j2) = (&travel.j1, &travel.j2);
+        for a in 0..3 {
+            for b in a..3 {
+                let jab = d * j1[(a, b)] + d2 * j2[(a, b)];
+                self.j[(a, b)] += jab;
+                if a != b {
+                    self.j[(b, a)] += jab;
+                }
+            }
+        }
+        // -d m Ũ.
+        let mu = travel.mu * d;
+        self.h[(0, 1)] += mu.z;
+        self.h[(0, 2)] -= mu.y;
+        self.h[(1, 0)] -= mu.z;
+        self.h[(1, 2)] += mu.x;
+        self.h[(2, 0)] += mu.y;
+        self.h[(2, 1)] -= mu.x;
+    }
+
     /// Adds `Xᵀ I X` of a child's inertia `child`, `r` from this origin to
     /// the child's: `M += M_c`, `H += H_c - M_c r̃`,
     /// `J += J_c - H_cᵀ r̃ + r̃ H_c - r̃ M_c r̃`.
@@ -181,5 +207,76 @@ impl Inertia {
         self.h += h;
         // J_c - H_cᵀ r̃ + r̃ H_c - r̃ M_c r̃ = J_c + r̃ (H_c - M_c r̃) - H_cᵀ r̃
         self.j += child.j + rx * h - child.h.tr_mul(&rx);
+    }
+}
+
+/// The coefficients of a strut's `Xᵀ I^a X` in its travel `d` along the
+/// unit axis `U`, its origin at `r = s + d U` from its parent's: with
+/// `w = r × U = s × U` constant, [`Inertia::add_strut`]'s terms are
+///
+/// ```text
+/// M: constant,   H: constant - d m Ũ,
+/// J: constant + d J₁ + d² J₂,   J₁ = -m (s Uᵀ + U sᵀ - 2 (s·U) 1),   J₂ = m (1 - U Uᵀ)
+/// ```
+///
+/// (from `r rᵀ - |r|² 1 = s sᵀ - |s|² 1 + d J₁/(-m) + d² (U Uᵀ - 1)`): the
+/// constants are added once, at the model's load, and an evaluation adds
+/// only the travel's terms ([`Inertia::add_travel`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StrutTravel {
+    /// `m U`.
+    mu: Vector3<f64>,
+    j1: Matrix3<f64>,
+    j2: Matrix3<f64>,
+}
+
+impl StrutTravel {
+    /// The strut of mass `mass` on the unit axis `u` through `s`.
+    pub(crate) fn new(mass: f64, u: &Vector3<f64>, s: &Vector3<f64>) -> Self {
+        let (su, uu) = (s * u.transpose(), u * u.transpose());
+        let id = Matrix3::identity();
+        Self {
+            mu: u * mass,
+            j1: (su + su.transpose() - id * (2.0 * s.dot(u))) * -mass,
+            j2: (id - uu) * mass,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    fn vector() -> impl Strategy<Value = Vector3<f64>> {
+        proptest::array::uniform3(-2.0..2.0f64).prop_map(Vector3::from)
+    }
+
+    proptest! {
+        /// A strut's inertia at travel `d` is its inertia at zero travel
+        /// plus the travel's terms; fails if either of `J₁`, `J₂` or the
+        /// `H` term is dropped or mis-signed.
+        #[test]
+        fn the_travel_terms_complete_the_strut(
+            mass in 1.0..100.0f64,
+            axis in vector().prop_filter("an axis", |u| u.norm() > 0.1),
+            s in vector(),
+            d in -0.5..0.5f64,
+            j in proptest::array::uniform6(0.1..10.0f64),
+        ) {
+            let u = axis.normalize();
+            let j = Matrix3::new(j[0], j[3], j[4], j[3], j[1], j[5], j[4], j[5], j[2]);
+            let zero = Inertia { m: Matrix3::zeros(), h: Matrix3::zeros(), j: Matrix3::zeros() };
+            let mut direct = zero;
+            direct.add_strut(mass, &u, &j, &(s + u * d));
+            let mut split = zero;
+            split.add_strut(mass, &u, &j, &s);
+            split.add_travel(d, &StrutTravel::new(mass, &u, &s));
+            let scale = mass * (1.0 + s.norm_squared()) + j.norm();
+            for (a, b) in [(direct.m, split.m), (direct.h, split.h), (direct.j, split.j)] {
+                prop_assert!((a - b).norm() <= 1e-12 * scale, "{a} against {b}");
+            }
+        }
     }
 }

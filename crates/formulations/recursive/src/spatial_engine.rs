@@ -25,7 +25,7 @@ use vehsim_model::{AppliedForces, BodyMotions, DynamicsError, Model, Wrench, rel
 use crate::algebra::Spatial;
 use crate::forward::net_wrench;
 use crate::passes::{JointTerms, Joints, Link, Passes, Quiet};
-use crate::spatial::{Inertia, Pair};
+use crate::spatial::{Inertia, Pair, StrutTravel};
 
 /// A leaf body whose origin is its mass centre, on a translational joint
 /// at the basebody (a wheel assembly on its strut): its kinematics and its
@@ -49,7 +49,11 @@ pub(crate) struct SpatialStrut {
     axis: Vector3<f64>,
     /// `J`, about the mass centre.
     inertia: Matrix3<f64>,
-    /// `r`, `c` and `u` of the last evaluation.
+    /// Its inertia's terms in the travel ([`StrutTravel`]; the constant
+    /// ones are in the engine's `base_inertia`).
+    travel: StrutTravel,
+    /// `d`, `r`, `c` and `u` of the last evaluation.
+    d: f64,
     position: Vector3<f64>,
     bias: Vector3<f64>,
     effort: f64,
@@ -64,7 +68,7 @@ impl SpatialStrut {
         let r = self.attachment + self.axis * d;
         let u_rate = self.axis * rate;
         let w_r = w.cross(&r);
-        self.position = r;
+        (self.d, self.position) = (d, r);
         self.bias = w.cross(&w_r) + w.cross(&u_rate) * 2.0;
         body.centre = r;
         body.velocity = chassis.velocity + w_r + u_rate;
@@ -72,8 +76,9 @@ impl SpatialStrut {
     }
 
     /// The inward step: with `w` the applied wrench on the strut's body
-    /// and `tau` its joint's force, adds `Xᵀ I^a X` and `Xᵀ p^a` to the
-    /// basebody's link. The bias force is the gyroscopic moment minus the
+    /// and `tau` its joint's force, adds `Xᵀ I^a X` (its terms in the
+    /// travel: the rest is in the basebody's link from the start) and
+    /// `Xᵀ p^a` to the basebody's link. The bias force is the gyroscopic moment minus the
     /// applied wrench (`ρ = 0`: no centripetal force).
     #[inline]
     fn articulate(&mut self, omega: &Vector3<f64>, w: &Wrench, tau: f64, base: &mut Link<Spatial>) {
@@ -85,7 +90,7 @@ impl SpatialStrut {
         let r = self.position;
         base.bias.linear += linear;
         base.bias.angular += angular + r.cross(&linear);
-        base.inertia.add_strut(m, &u, &self.inertia, &r);
+        base.inertia.add_travel(self.d, &self.travel);
     }
 
     /// The outward step, the basebody's acceleration known: `q̈`.
@@ -186,6 +191,9 @@ pub(crate) struct SpatialEngine {
     wrenches: Vec<Wrench>,
     struts: Vec<SpatialStrut>,
     is_strut: Vec<bool>,
+    /// The basebody's link's inertia before the inward steps: its rigid
+    /// inertia and the struts' at zero travel.
+    base_inertia: Inertia,
     passes: Passes<Spatial>,
     /// `W_B` of the last evaluation.
     rotation: Matrix3<f64>,
@@ -230,15 +238,31 @@ impl SpatialEngine {
                 attachment: frames[i].origin,
                 axis: frames[i].z_axis(),
                 inertia: fixed[i].expect("a strut turns with the basebody"),
+                travel: StrutTravel::new(
+                    model.bodies()[i].mass,
+                    &frames[i].z_axis(),
+                    &frames[i].origin,
+                ),
+                d: 0.0,
                 position: Vector3::zeros(),
                 bias: Vector3::zeros(),
                 effort: 0.0,
             })
             .collect();
         let mut is_strut = vec![false; n];
+        // The basebody's rigid inertia (its origin is its mass centre) and
+        // the struts' articulated inertias at zero travel: constants in its
+        // axes.
+        let inertia_b = fixed[0].expect("the basebody turns with itself");
+        let mut base_inertia = Inertia {
+            m: Matrix3::identity() * model.bodies()[0].mass,
+            h: Matrix3::zeros(),
+            j: inertia_b,
+        };
         for s in &struts {
             passes.condense(s.body);
             is_strut[s.body] = true;
+            base_inertia.add_strut(s.mass, &s.axis, &s.inertia, &s.attachment);
         }
         let mut local_q = vec![0.0; tree.nq()];
         let base = tree.basebody();
@@ -253,6 +277,7 @@ impl SpatialEngine {
             wrenches: vec![Wrench::zero(); n],
             struts,
             is_strut,
+            base_inertia,
             passes,
             rotation: Matrix3::identity(),
         }
@@ -316,15 +341,12 @@ impl SpatialEngine {
         for (local, global) in self.wrenches.iter_mut().zip(&applied.bodies) {
             *local = Wrench { force: w.tr_mul(&global.force), moment: w.tr_mul(&global.moment) };
         }
-        // The basebody's rigid terms (its origin is its mass centre).
+        // The basebody's rigid terms (its origin is its mass centre) and
+        // the struts' constant ones.
         let inertia_b = self.fixed[0].expect("the basebody turns with itself");
         let (link, wb) = (&mut self.passes.links[0], &self.wrenches[0]);
         let omega = chassis.angular;
-        link.inertia = Inertia {
-            m: Matrix3::identity() * model.bodies()[0].mass,
-            h: Matrix3::zeros(),
-            j: inertia_b,
-        };
+        link.inertia = self.base_inertia;
         link.bias =
             Pair { linear: -wb.force, angular: omega.cross(&(inertia_b * omega)) - wb.moment };
         for s in &mut self.struts {
