@@ -192,7 +192,11 @@ impl Algebra<6> for SpatialAlgebra {
             velocity += column.dp * *sd;
             omega += column.turn * *sd;
         }
-        self.frames[i] = c.w_b * path.rotation * self.reference[i];
+        self.frames[i] = if turns(path) {
+            c.w_b * path.rotation * self.reference[i]
+        } else {
+            c.w_b * self.reference[i]
+        };
         self.centre[i] = c.rb + c.w_b * path.p;
         self.velocity[i] = c.vb + c.w_b * velocity;
         self.omega[i] = c.w_b * omega;
@@ -237,7 +241,11 @@ impl Algebra<6> for SpatialAlgebra {
         let omega = c.omega;
         let p = path.p;
         let m = inertia.mass;
-        let j = path.rotation * inertia.inertia * path.rotation.transpose();
+        let j = if turns(path) {
+            path.rotation * inertia.inertia * path.rotation.transpose()
+        } else {
+            inertia.inertia
+        };
         let px = p.cross_matrix();
         // Mass matrix shares.
         sums.m_rr += m;
@@ -291,4 +299,13 @@ impl Algebra<6> for SpatialAlgebra {
         qdd[..3].copy_from_slice(linear.as_slice());
         qdd[3..6].copy_from_slice(&a_b.as_slice()[3..6]);
     }
+}
+
+/// Whether a body turns relative to the chassis (`R ≠ 1`). A strut's body
+/// does not, and its products with `R` are skipped: the same values (a
+/// product with the identity is exact) for 2 of the 3 × 3 products per body
+/// and evaluation (`docs/performance.md`).
+#[inline]
+fn turns(path: &PathPose) -> bool {
+    path.rotation != Matrix3::identity()
 }
