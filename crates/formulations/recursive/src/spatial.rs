@@ -161,12 +161,7 @@ impl Inertia {
                 self.h[(a, b)] -= mu[a] * w[b];
             }
         }
-        self.h[(0, 1)] += mr.z;
-        self.h[(0, 2)] -= mr.y;
-        self.h[(1, 0)] -= mr.z;
-        self.h[(1, 2)] += mr.x;
-        self.h[(2, 0)] += mr.y;
-        self.h[(2, 1)] -= mr.x;
+        subtract_cross_matrix(&mut self.h, &mr);
     }
 
     /// Adds the part of a strut's `Xᵀ I^a X` ([`add_strut`](Self::add_strut))
@@ -186,13 +181,7 @@ impl Inertia {
             }
         }
         // -d m Ũ.
-        let mu = travel.mu * d;
-        self.h[(0, 1)] += mu.z;
-        self.h[(0, 2)] -= mu.y;
-        self.h[(1, 0)] -= mu.z;
-        self.h[(1, 2)] += mu.x;
-        self.h[(2, 0)] += mu.y;
-        self.h[(2, 1)] -= mu.x;
+        subtract_cross_matrix(&mut self.h, &(travel.mu * d));
     }
 
     /// Adds `Xᵀ I X` of a child's inertia `child`, `r` from this origin to
@@ -208,6 +197,17 @@ impl Inertia {
         // J_c - H_cᵀ r̃ + r̃ H_c - r̃ M_c r̃ = J_c + r̃ (H_c - M_c r̃) - H_cᵀ r̃
         self.j += child.j + rx * h - child.h.tr_mul(&rx);
     }
+}
+
+/// `h -= ṽ` (`ṽ x = v × x`), its six off-diagonal entries in place.
+#[inline]
+fn subtract_cross_matrix(h: &mut Matrix3<f64>, v: &Vector3<f64>) {
+    h[(0, 1)] += v.z;
+    h[(0, 2)] -= v.y;
+    h[(1, 0)] -= v.z;
+    h[(1, 2)] += v.x;
+    h[(2, 0)] += v.y;
+    h[(2, 1)] -= v.x;
 }
 
 /// The coefficients of a strut's `Xᵀ I^a X` in its travel `d` along the
