@@ -394,8 +394,16 @@ fn a_planar_four_bar_on_spatial_joints_finds_its_redundant_row_and_moves_as_the_
         // amplify it. The Cartesian method integrates other coordinates in
         // 3-D (Euler parameters, not angles), whose RK4 error differs: its
         // planar run is itself 6.3e-8 from the recursive one, its spatial
-        // run 1.2e-7 from its planar one (measured).
-        let bound = if method == Method::Cartesian { 5e-7 } else { 1e-7 };
+        // run 2.0e-7 from its planar one (measured). For the relative
+        // methods the difference is round-off amplified some 1e7 times:
+        // one crank's inertia changed by 1e-15 to 2e-14 (relative) in the
+        // spatial model moves the recursive run's worst `k1_dot` anywhere
+        // from 6e-13 to 4.1e-8 and the velocity transformation's from
+        // 4.3e-9 to 5.2e-8 (measured at 12c1519), and the basebody's block
+        // solve (ead8151), another rounding, put the recursive one at
+        // 1.4e-7. One bound for all, well above that spread; a wrong
+        // motion is off by far more.
+        let bound = 5e-7;
         let run = simulate(&spatial, method, &options).unwrap();
         for name in ["c0", "c1", "k1", "c0_dot", "k1_dot"] {
             let (a, b) = (run.column(name).unwrap(), reference.column(name).unwrap());
