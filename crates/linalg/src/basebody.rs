@@ -99,6 +99,12 @@ impl Spd3 {
 /// `M⁻¹` and `S⁻¹` by their adjugates ([`Spd3`]). `K` is positive definite
 /// exactly when `M` and `S` both are.
 ///
+/// The adjugates are Cramer's rule, which is not backward stable the way
+/// a Cholesky is. On random matrices of condition up to about 1e9 the
+/// solution agrees with nalgebra's Cholesky to 1e-6 relative (the module's
+/// proptest). A vehicle's basebody matrix is far better conditioned than
+/// that.
+///
 /// ```
 /// use nalgebra::{Matrix3, Vector3};
 /// use vehsim_linalg::Spd6;
