@@ -14,6 +14,8 @@
 //! - [`Spd3`] and [`Spd6`]: a basebody's 3 × 3 or 6 × 6 symmetric positive
 //!   definite equation without a square root (adjugates, 3 × 3 blocks), and
 //!   [`BasebodyFactor`] choosing between them by the size;
+//! - [`spd_inverse`]: a small fixed-size symmetric positive definite
+//!   inverse by `L D Lᵀ` (`N` divisions, no square root);
 //! - [`qr_in_place`] and [`qr_solve`]: tall consistent systems (a
 //!   kinematic superelement's closure in its dependent coordinates) by
 //!   Householder QR;
@@ -34,9 +36,11 @@
 mod basebody;
 mod least_squares;
 mod semidefinite;
+mod small_spd;
 pub use basebody::{BasebodyFactor, Spd3, Spd6};
 pub use least_squares::{qr_in_place, qr_solve};
 pub use semidefinite::{pivoted_cholesky_in_place, pivoted_cholesky_solve};
+pub use small_spd::spd_inverse;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;

@@ -18,8 +18,8 @@
 //! and their joints by Schur complements and leaves the chassis' 3 × 3
 //! system.
 
-use nalgebra::{Cholesky, Const, Matrix2, Matrix3, Matrix6, SMatrix, SVector};
-use vehsim_linalg::LuSolver;
+use nalgebra::{Cholesky, Matrix2, Matrix3, Matrix6, SMatrix, SVector};
+use vehsim_linalg::{LuSolver, spd_inverse};
 
 /// How Eq. (2) is solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -62,11 +62,12 @@ impl Invert for Matrix6<f64> {
 }
 
 /// A spatial joint's block `-H D⁻¹ Hᵀ` (negative definite), by the
-/// Cholesky factors of its negative.
+/// `L D Lᵀ` of its negative ([`spd_inverse`]: five divisions, where
+/// nalgebra's Cholesky inverse takes five square roots and 60 divisions).
 impl Invert for SMatrix<f64, 5, 5> {
     #[inline]
     fn invert(&self) -> Option<Self> {
-        Cholesky::<f64, Const<5>>::new(-*self).map(|c| -c.inverse())
+        spd_inverse(&-*self).map(|inverse| -inverse)
     }
 }
 
