@@ -12,7 +12,7 @@
 //! 4 407: the chain of square roots and divisions was what it waited on.
 //! The superelement's fell from 505 to 398 ns.
 
-use nalgebra::{Cholesky, Const, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Cholesky, Const, Matrix3, SMatrix, SVector, Vector3};
 
 /// `K⁻¹` of a symmetric positive definite 3 × 3 `K`, kept as its
 /// cofactors and `1 / det K`.
@@ -135,26 +135,12 @@ impl Spd6 {
         Some(Self { m_inv, s_inv, h: *h, y })
     }
 
-    /// The inverse of the symmetric `k` (its upper triangle read).
-    #[inline]
-    pub fn from_matrix(k: &Matrix6<f64>) -> Option<Self> {
-        Self::new(&block(k, 0, 0), &block(k, 0, 3), &block(k, 3, 3))
-    }
-
     /// `(x, y)` with `K (x, y) = (f, n)`.
     #[inline]
     pub fn solve(&self, f: &Vector3<f64>, n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let x = self.m_inv.apply(f);
         let y = self.s_inv.apply(&(n - self.h.tr_mul(&x)));
         (x - self.y * y, y)
-    }
-
-    /// `K⁻¹ b` of a 6-vector.
-    #[inline]
-    pub fn solve_vector(&self, b: &Vector6<f64>) -> Vector6<f64> {
-        let (x, y) =
-            self.solve(&b.fixed_rows::<3>(0).into_owned(), &b.fixed_rows::<3>(3).into_owned());
-        Vector6::new(x.x, x.y, x.z, y.x, y.y, y.z)
     }
 }
 
@@ -237,12 +223,13 @@ impl<const N: usize> BasebodyFactor<N> {
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::{Matrix6, Vector6};
     use proptest::prelude::*;
 
     use super::*;
 
     /// `AᵀA + c 1` of a random `A`: symmetric positive definite, of
-    /// condition up to about 1e8 for the smallest `c`.
+    /// condition up to about 1e9 for the smallest `c`.
     fn spd<const N: usize>(entries: &[f64], c: f64) -> SMatrix<f64, N, N> {
         let a = SMatrix::<f64, N, N>::from_iterator(entries.iter().copied());
         a.transpose() * a + SMatrix::identity() * c
@@ -260,7 +247,10 @@ mod tests {
             let k6: Matrix6<f64> = spd(&a, c);
             let b6 = Vector6::from_column_slice(&b);
             let expected = k6.cholesky().expect("positive definite").solve(&b6);
-            let x = Spd6::from_matrix(&k6).expect("positive definite").solve_vector(&b6);
+            let (f, n) = Spd6::new(&block(&k6, 0, 0), &block(&k6, 0, 3), &block(&k6, 3, 3))
+                .expect("positive definite")
+                .solve(&Vector3::new(b[0], b[1], b[2]), &Vector3::new(b[3], b[4], b[5]));
+            let x = Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z);
             let tolerance = 1e-6 * expected.norm() + 1e-9;
             prop_assert!((x - expected).norm() <= tolerance, "{x} against {expected}");
 
@@ -280,8 +270,8 @@ mod tests {
             prop_assert_eq!(by_size, k3.cholesky().unwrap().solve(&b3));
         }
 
-        /// A matrix with a negative eigenvalue (`AᵀA - c 1` with `c` above
-        /// the largest) is refused at either block.
+        /// A negative diagonal entry makes a symmetric matrix indefinite:
+        /// refused, in either block.
         #[test]
         fn refuses_what_is_not_positive_definite(
             a in proptest::collection::vec(-10.0..10.0f64, 36),
@@ -289,7 +279,7 @@ mod tests {
         ) {
             let mut k: Matrix6<f64> = spd(&a, 1.0);
             k[(shift, shift)] = -1.0;
-            prop_assert!(Spd6::from_matrix(&k).is_none());
+            prop_assert!(Spd6::new(&block(&k, 0, 0), &block(&k, 0, 3), &block(&k, 3, 3)).is_none());
             prop_assert!(BasebodyFactor::new(&k).is_none());
         }
     }

@@ -78,8 +78,8 @@ impl SpatialStrut {
     /// The inward step: with `w` the applied wrench on the strut's body
     /// and `tau` its joint's force, adds `Xᵀ I^a X` (its terms in the
     /// travel: the rest is in the basebody's link from the start) and
-    /// `Xᵀ p^a` to the basebody's link. The bias force is the gyroscopic moment minus the
-    /// applied wrench (`ρ = 0`: no centripetal force).
+    /// `Xᵀ p^a` to the basebody's link. The bias force is the gyroscopic
+    /// moment minus the applied wrench (`ρ = 0`: no centripetal force).
     #[inline]
     fn articulate(&mut self, omega: &Vector3<f64>, w: &Wrench, tau: f64, base: &mut Link<Spatial>) {
         let (u, c, m) = (self.axis, self.bias, self.mass);
@@ -231,22 +231,22 @@ impl SpatialEngine {
                     && *tree.mass_centre(i) == Vector3::zeros()
                     && tree.topology().children(i).is_empty()
             })
-            .map(|i| SpatialStrut {
-                body: i,
-                mass: model.bodies()[i].mass,
-                inverse_mass: 1.0 / model.bodies()[i].mass,
-                attachment: frames[i].origin,
-                axis: frames[i].z_axis(),
-                inertia: fixed[i].expect("a strut turns with the basebody"),
-                travel: StrutTravel::new(
-                    model.bodies()[i].mass,
-                    &frames[i].z_axis(),
-                    &frames[i].origin,
-                ),
-                d: 0.0,
-                position: Vector3::zeros(),
-                bias: Vector3::zeros(),
-                effort: 0.0,
+            .map(|i| {
+                let (mass, axis, attachment) =
+                    (model.bodies()[i].mass, frames[i].z_axis(), frames[i].origin);
+                SpatialStrut {
+                    body: i,
+                    mass,
+                    inverse_mass: 1.0 / mass,
+                    attachment,
+                    axis,
+                    inertia: fixed[i].expect("a strut turns with the basebody"),
+                    travel: StrutTravel::new(mass, &axis, &attachment),
+                    d: 0.0,
+                    position: Vector3::zeros(),
+                    bias: Vector3::zeros(),
+                    effort: 0.0,
+                }
             })
             .collect();
         let mut is_strut = vec![false; n];

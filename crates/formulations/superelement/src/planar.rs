@@ -359,6 +359,7 @@ impl Algebra<3> for PlanarAlgebra {
         }
     }
 
+    #[inline]
     fn system(sums: Self::Sums) -> (Matrix3<f64>, Vector3<f64>) {
         sums
     }
